@@ -1,0 +1,159 @@
+"""The results contract: atomic writes of ``results/<pipeline>/{metrics.json,tables,figures}``.
+
+A pipeline writes into a staging folder beside its results; :meth:`ResultWriter.commit`
+swaps each part in with ``os.replace`` only after the run succeeded. A failed run removes the
+staging folder, so earlier results stay untouched, and records its status (stage, message) in
+``results/.status/<pipeline>.json`` (not tracked by git).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import sys
+import tempfile
+import time
+import traceback
+from collections.abc import Callable, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+__all__ = ["ResultWriter", "atomic_write_text", "report_failure", "run_guarded"]
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _status_path(out_dir: Path) -> Path:
+    return out_dir.parent / ".status" / f"{out_dir.name}.json"
+
+
+def report_failure(out_dir: Path, stage: str, message: str) -> None:
+    """Print the failure to stderr and record it in the status file."""
+    print(f"error [{out_dir.name}/{stage}]: {message}", file=sys.stderr)
+    status = {"status": "failed", "stage": stage, "message": message, "time": time.time()}
+    atomic_write_text(_status_path(out_dir), json.dumps(status, indent=2) + "\n")
+
+
+class ResultWriter:
+    """Stages a pipeline's results and swaps them in atomically.
+
+    Parameters
+    ----------
+    out_dir : path
+        ``results/<pipeline>``.
+    """
+
+    def __init__(self, out_dir: str | Path) -> None:
+        self.out_dir = Path(out_dir)
+        self.out_dir.parent.mkdir(parents=True, exist_ok=True)
+        self.stage_dir = Path(
+            tempfile.mkdtemp(dir=self.out_dir.parent, prefix=f".{self.out_dir.name}.staging-")
+        )
+        (self.stage_dir / "tables").mkdir()
+        (self.stage_dir / "figures").mkdir()
+        self.metrics: dict[str, float | int | bool | str] = {}
+
+    def add_metrics(self, metrics: Mapping[str, Any]) -> None:
+        """Add flat scalar metrics; nested values or non-finite floats are rejected."""
+        for key, value in metrics.items():
+            if hasattr(value, "item"):
+                value = value.item()
+            if not isinstance(value, bool | int | float | str):
+                raise TypeError(f"metric {key!r} is not a scalar: {value!r}")
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ValueError(f"metric {key!r} is not finite: {value}")
+            self.metrics[key] = value
+
+    def table(self, name: str, frame: pd.DataFrame) -> Path:
+        """Stage ``tables/<name>.csv``."""
+        path = self.stage_dir / "tables" / f"{name}.csv"
+        frame.to_csv(path, index=False, float_format="%.10g")
+        return path
+
+    @property
+    def tables_dir(self) -> Path:
+        """Staged tables folder (plots read tables from here before the commit)."""
+        return self.stage_dir / "tables"
+
+    @property
+    def figures_dir(self) -> Path:
+        """Staged figures folder."""
+        return self.stage_dir / "figures"
+
+    def commit(self) -> None:
+        """Swap the staged results in, part by part, each with ``os.replace``."""
+        metrics = self.stage_dir / "metrics.json"
+        metrics.write_text(json.dumps(self.metrics, indent=2, sort_keys=True) + "\n")
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        for part in ("tables", "figures"):
+            target = self.out_dir / part
+            old = self.stage_dir / f"{part}.old"
+            if target.exists():
+                os.replace(target, old)
+            os.replace(self.stage_dir / part, target)
+        os.replace(metrics, self.out_dir / "metrics.json")
+        shutil.rmtree(self.stage_dir, ignore_errors=True)
+        status = {"status": "ok", "time": time.time()}
+        atomic_write_text(_status_path(self.out_dir), json.dumps(status, indent=2) + "\n")
+
+    def discard(self) -> None:
+        """Remove the staging folder (earlier results are untouched)."""
+        shutil.rmtree(self.stage_dir, ignore_errors=True)
+
+
+class StageError(RuntimeError):
+    """Wraps a failure with the pipeline stage it happened in."""
+
+    def __init__(self, stage: str, cause: BaseException) -> None:
+        self.stage = stage
+        self.cause = cause
+        super().__init__(f"{stage}: {cause}")
+
+
+@contextmanager
+def stage(name: str):
+    """Tag any exception raised inside with the stage name."""
+    try:
+        yield
+    except StageError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - re-raised with the stage attached
+        raise StageError(name, exc) from exc
+
+
+def run_guarded(out_dir: str | Path, body: Callable[[ResultWriter], None]) -> None:
+    """Run ``body(writer)``; commit on success, else discard, report and exit non-zero."""
+    out = Path(out_dir)
+    writer = ResultWriter(out)
+    try:
+        body(writer)
+        writer.commit()
+    except StageError as exc:
+        writer.discard()
+        report_failure(out, exc.stage, f"{type(exc.cause).__name__}: {exc.cause}")
+        if os.environ.get("CWS_TRACEBACK"):
+            traceback.print_exception(exc.cause)
+        sys.exit(1)
+    except BaseException:
+        writer.discard()
+        raise
+    print(f"wrote {out}/metrics.json, {out}/tables, {out}/figures")
+
+
+__all__ += ["StageError", "stage"]

@@ -1,0 +1,131 @@
+"""Figures of the chapter-3 pipeline, drawn from its tables only.
+
+``python -m experiments.plots.cws`` redraws ``results/cws/figures`` without solving.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+__all__ = ["plot_fig3_4", "plot_fig3_5", "plot_margins", "plot_all"]
+
+_AXES = ["$f_x$ (N)", "$f_y$ (N)", "$f_z$ (N)", r"$\tau_x$ (Nm)", r"$\tau_y$ (Nm)",
+         r"$\tau_z$ (Nm)"]
+
+
+def _closed(df: pd.DataFrame, a: str, b: str) -> tuple[np.ndarray, np.ndarray]:
+    return np.append(df[a].to_numpy(), df[a].iloc[0]), np.append(df[b].to_numpy(), df[b].iloc[0])
+
+
+def plot_fig3_4(tables: Path, figures: Path) -> Path:
+    """Fig. 3-4: CWS slice at the gravity wrench and the support region it maps to."""
+    slc = pd.read_csv(tables / "fig3_4_slice.csv")
+    sup = pd.read_csv(tables / "fig3_4_support.csv")
+    contacts = pd.read_csv(tables / "contacts.csv")
+    feet = contacts[contacts["set"] == "flat_double_support"]
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4.5))
+    ax1.fill(*_closed(slc, "tau_x", "tau_y"), alpha=0.3, color="tab:blue")
+    ax1.plot(*_closed(slc, "tau_x", "tau_y"), color="tab:blue")
+    ax1.set(xlabel=_AXES[3], ylabel=_AXES[4], title=r"CWS slice at $f = (0, 0, mg)$, $\tau_z = 0$")
+    ax1.axhline(0, color="0.7", lw=0.5)
+    ax1.axvline(0, color="0.7", lw=0.5)
+    ax2.fill(*_closed(sup, "x", "y"), alpha=0.25, color="tab:green", label="support region")
+    ax2.plot(*_closed(slc, "x", "y"), "--", color="tab:blue",
+             label=r"slice mapped: $(-\tau_y, \tau_x)/mg$")
+    ax2.plot(feet["px"], feet["py"], "k.", label="foot contacts")
+    ax2.set(xlabel="x (m)", ylabel="y (m)", title="Support region (convex hull of feet)")
+    ax2.set_aspect("equal")
+    ax2.legend(loc="lower left", fontsize=8)
+    fig.suptitle("Fig. 3-4: the CWS slice equals the support region after scaling and rotation")
+    fig.tight_layout()
+    out = figures / "fig3_4_cws_slice_support_region.png"
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def plot_fig3_5(tables: Path, figures: Path) -> Path:
+    """Fig. 3-5: the contacts, and a 2-D slice of the CWS with the margin ellipse."""
+    slc = pd.read_csv(tables / "fig3_5_slice.csv")
+    ell = pd.read_csv(tables / "fig3_5_ellipse.csv")
+    wrench = pd.read_csv(tables / "fig3_5_wrench.csv")
+    contacts = pd.read_csv(tables / "contacts.csv")
+    cs = contacts[contacts["set"] == "blocks_hand"]
+    axes = [i for i, v in enumerate(wrench["in_slice"]) if v]
+    fig = plt.figure(figsize=(15, 4.8))
+    ax = fig.add_subplot(1, 3, 1, projection="3d")
+    P = cs[["px", "py", "pz"]].to_numpy()
+    N = cs[["nx", "ny", "nz"]].to_numpy()
+    bounded = cs["max_force"].notna().to_numpy()
+    ax.scatter(*P[~bounded].T, color="tab:blue", label="foot contacts (cones)")
+    ax.scatter(*P[bounded].T, color="tab:red", label="hand contact (bounded polytope)")
+    ax.quiver(*P.T, *(0.15 * N).T, color="k", lw=0.8)
+    ax.set(xlabel="x", ylabel="y", zlabel="z", title="Non-coplanar contacts")
+    ax.legend(fontsize=7, loc="upper left")
+    ax2 = fig.add_subplot(1, 3, 2)
+    bs = pd.read_csv(tables / "fig3_5_binding_slice.csv")
+    bc = pd.read_csv(tables / "fig3_5_binding_circle.csv")
+    ax2.fill(*_closed(bs, "s", "t"), alpha=0.25, color="tab:blue", label="CWS slice")
+    ax2.plot(*_closed(bs, "s", "t"), color="tab:blue")
+    ax2.plot(bc["s"], bc["t"], color="tab:orange", label=r"margin ball, radius $\epsilon$")
+    ax2.plot(0, 0, "k*", ms=10, label=r"desired wrench $\dot h - w_g$")
+    ax2.set_aspect("equal")
+    ax2.set(xlabel=r"$u_1$: towards the binding facet ($\|w\|_{Q_w}$)",
+            ylabel=r"$u_2$: next facet ($\|w\|_{Q_w}$)", title="Plane of the binding facets")
+    ax2.legend(fontsize=7, loc="lower left")
+    ax3 = fig.add_subplot(1, 3, 3)
+    ax3.fill(*_closed(slc, "s", "t"), alpha=0.25, color="tab:blue", label="CWS slice")
+    ax3.plot(*_closed(slc, "s", "t"), color="tab:blue")
+    ax3.plot(*_closed(ell, "s", "t"), color="tab:orange", label="margin ellipsoid (section)")
+    ax3.plot(0, 0, "k*", ms=10)
+    ax3.set(xlabel=f"{_AXES[axes[0]]} offset", ylabel=f"{_AXES[axes[1]]} offset",
+            title="Plane of two wrench axes")
+    ax3.legend(fontsize=7, loc="lower left")
+    fig.suptitle("Fig. 3-5: contact wrench set margin")
+    fig.tight_layout()
+    out = figures / "fig3_5_cws_margin.png"
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def plot_margins(tables: Path, figures: Path) -> Path:
+    """Exact margin vs SOS bound and second-order-cone bracket, per contact set."""
+    t = pd.read_csv(tables / "margins.csv")
+    x = np.arange(len(t))
+    scale = t["margin"].abs().to_numpy()
+    fig, ax = plt.subplots(figsize=(10, 4))
+    ax.plot(x, t["margin"] / scale, "ko", label="Eq. (4.8), linearized (=1)")
+    ax.plot(x, t["sos_eps"] / scale, "b_", ms=14, label="SOS bound, Eq. (5.19)")
+    ax.vlines(x, t["soc_lower"] / scale, t["soc_upper"] / scale, color="tab:green", lw=3,
+              label="second-order cone bracket")
+    ax.plot(x, t["sos_soc_eps"] / scale, "g_", ms=14, label="SOS bound, Eq. (5.20)")
+    ax.set_xticks(x, t["set"], rotation=70, fontsize=7)
+    ax.set_ylabel("margin / |exact linearized margin|")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    out = figures / "margins_by_set.png"
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+def plot_all(tables: Path, figures: Path) -> list[Path]:
+    """Every chapter-3 figure."""
+    figures.mkdir(parents=True, exist_ok=True)
+    return [plot_fig3_4(tables, figures), plot_fig3_5(tables, figures),
+            plot_margins(tables, figures)]
+
+
+if __name__ == "__main__":
+    root = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("results/cws")
+    for p in plot_all(root / "tables", root / "figures"):
+        print(p)
