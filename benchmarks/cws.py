@@ -15,7 +15,7 @@ from cwslib.checks import support_region_lp
 from cwslib.contact_sets import rectangle_contacts, rpy_to_rotation
 from cwslib.contacts import Contact
 from cwslib.geometry import gravity_wrench
-from cwslib.wrench_set import _CACHE, contact_wrench_set
+from cwslib.wrench_set import contact_wrench_set
 
 
 def scene(mu: float = 0.7) -> list[Contact]:
@@ -25,11 +25,9 @@ def scene(mu: float = 0.7) -> list[Contact]:
     return out + [Contact([0.6, 0.25, 1.1], [-1, 0, 0], mu, 4, 200.0)]
 
 
-def median_time(fn, repeats: int, clear_cache: bool = False) -> float:
+def median_time(fn, repeats: int) -> float:
     times = []
     for _ in range(repeats):
-        if clear_cache:
-            _CACHE.clear()
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
@@ -46,20 +44,19 @@ def main() -> None:
     w = -gravity_wrench(90.27, com)
     soc = [Contact(c.position, c.normal, c.mu, None) for c in feet]
     rows = [
-        ("H-rep, 8 foot contacts (double description)", lambda: contact_wrench_set(feet), True),
-        ("H-rep, 8 feet + bounded hand", lambda: contact_wrench_set(contacts), True),
-        ("cws_margin, cached H-rep", lambda: cws_margin(contacts, w, com), False),
-        ("cws_margin bracket, 8 second-order cones", lambda: cws_margin(soc, w, com), True),
-        ("support_region (cdd)", lambda: support_region(contacts, 90.27), True),
-        ("support_region_lp (HiGHS projection)", lambda: support_region_lp(contacts, 90.27),
-         False),
-        ("SOS lower bound, Eq. (5.19), 1 SDP", lambda: sos_cws_margin_lower_bound(
-            feet, w, com), False),
+        ("H-rep, 8 foot contacts (double description)",
+         lambda: contact_wrench_set(feet, cache=False)),
+        ("H-rep, 8 feet + bounded hand", lambda: contact_wrench_set(contacts, cache=False)),
+        ("cws_margin, cached H-rep", lambda: cws_margin(contacts, w, com)),
+        ("cws_margin bracket, 8 second-order cones (cached)", lambda: cws_margin(soc, w, com)),
+        ("support_region (cdd, cached H-rep)", lambda: support_region(contacts, 90.27)),
+        ("support_region_lp (HiGHS projection)", lambda: support_region_lp(contacts, 90.27)),
+        ("SOS lower bound, Eq. (5.19), 1 SDP", lambda: sos_cws_margin_lower_bound(feet, w, com)),
     ]
-    print(f"{'operation':<48} {'median (s)':>12}")
-    print("-" * 61)
-    for name, fn, clear in rows:
-        print(f"{name:<48} {median_time(fn, args.repeats, clear):>12.4f}")
+    print(f"{'operation':<52} {'median (s)':>12}")
+    print("-" * 65)
+    for name, fn in rows:
+        print(f"{name:<52} {median_time(fn, args.repeats):>12.4f}")
 
 
 if __name__ == "__main__":

@@ -159,13 +159,14 @@ _CACHE: OrderedDict[tuple, ContactWrenchSet] = OrderedDict()
 _CACHE_SIZE = 256
 
 
-def contact_wrench_set(contacts: Sequence[Contact]) -> ContactWrenchSet:
+def contact_wrench_set(contacts: Sequence[Contact], cache: bool = True) -> ContactWrenchSet:
     """The contact wrench set of linearized contacts (Eq. 3.8) in H-representation (Eq. 4.3).
 
-    Cached by the contact set. Raises :class:`EmptyContactSetError` for no contacts,
-    :class:`DegenerateWrenchSetError` when the set has no interior (e.g. a single point
-    contact, or all contacts on one line), and ``ValueError`` for second-order cones
-    (linearize them with :meth:`Contact.linearized`).
+    Cached by the contact set (``cache=False`` recomputes, e.g. for timing). Raises
+    :class:`EmptyContactSetError` for no contacts, :class:`DegenerateWrenchSetError` when
+    the set has no interior (e.g. a single point contact, or all contacts on one line),
+    and ``ValueError`` for second-order cones (linearize them with
+    :meth:`Contact.linearized`).
     """
     contacts = list(contacts)
     if not contacts:
@@ -177,7 +178,7 @@ def contact_wrench_set(contacts: Sequence[Contact]) -> ContactWrenchSet:
             "cones (Contact.linearized), or use cws_margin, which brackets them"
         )
     key = tuple(c.key() for c in contacts)
-    if key in _CACHE:
+    if cache and key in _CACHE:
         _CACHE.move_to_end(key)
         return _CACHE[key]
     rays = wrench_rays(contacts)

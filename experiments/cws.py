@@ -265,7 +265,7 @@ def evaluate_set(cfg: CwsConfig, name: str, contacts: list[Contact], com: np.nda
     row.update({f"w_{k}": v for k, v in zip(("fx", "fy", "fz", "tx", "ty", "tz"), w,
                                              strict=True)})
     t0 = time.perf_counter()
-    cws = contact_wrench_set(contacts)
+    cws = contact_wrench_set(contacts, cache=False)
     row["hrep_time_s"] = time.perf_counter() - t0
     row["cws_facets"] = cws.num_facets
     row["margin"] = cws_margin(contacts, w, com, Q)
@@ -312,7 +312,7 @@ def fig3_4(cfg: CwsConfig, writer: ResultWriter) -> dict:
     pts = np.array([c.position[:2] for c in contacts])
     hull = pts[ConvexHull(pts).vertices]
     d = np.linalg.norm(scaled[:, None, :] - hull[None, :, :], axis=2)
-    err = max(d.min(axis=1).max(), d.min(axis=0).max()) if len(scaled) == len(hull) else np.inf
+    err = max(d.min(axis=1).max(), d.min(axis=0).max())  # Hausdorff distance of the vertices
     writer.table("fig3_4_slice", pd.DataFrame({"tau_x": slc[:, 0], "tau_y": slc[:, 1],
                                                "x": scaled[:, 0], "y": scaled[:, 1]}))
     writer.table("fig3_4_support", pd.DataFrame({"x": hull[:, 0], "y": hull[:, 1]}))
