@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cwslib.contacts import Contact
-from cwslib.errors import EmptyContactSetError
+from cwslib.errors import EmptyContactSetError, UnboundedRegionError
 from cwslib.geometry import GRAVITY, wrench_transform
 from cwslib.polygon import polygon_from_halfplanes, polygon_signed_distance
 from cwslib.wrench_set import ContactWrenchSet, contact_wrench_set
@@ -75,6 +75,9 @@ def margin_from_hrep(
     """
     W = np.atleast_2d(np.asarray(wrench, dtype=float))
     A = cws.A
+    if len(A) == 0:  # the whole wrench space: every ellipsoid fits
+        eps = np.full(len(W), np.inf)
+        return eps if np.ndim(wrench) > 1 else eps[0]
     if S.ndim == 2:
         scale = np.sqrt(np.einsum("ij,jk,ik->i", A, S, A))[None, :]
     else:
@@ -148,6 +151,8 @@ def support_region_halfplanes(
     if not mass > 0:
         raise ValueError(f"mass must be > 0, got {mass}")
     cws = contact_wrench_set(contacts)
+    if cws.num_facets == 0:
+        raise UnboundedRegionError("the contact wrench set is the whole wrench space")
     mg = mass * float(-GRAVITY[2])
     G = mg * np.stack([-cws.A[:, 4], cws.A[:, 3]], axis=1)
     h = cws.b - mg * cws.A[:, 2]

@@ -3,9 +3,12 @@
 The CWS of linearized contacts is ``K_1 + ... + K_n1 + P_1 + ... + P_n2`` (Eq. 3.8): cones
 spanned by the wrench rays ``[e; p x e]`` of unbounded contacts (Eq. 3.5) plus polytopes with
 vertices ``{0, max_force [e; p x e]}`` of bounded contacts (Eq. 3.7). Its H-representation
-``{w : A w <= b}`` (Eq. 4.3) comes from the double-description method (pycddlib).
+``{w : A w <= b}`` (Eq. 4.3) comes from the double-description method (pycddlib). Float cdd
+can silently drop facets of nearly degenerate stances (e.g. feet tilted by 1e-5 rad), so for
+pointed cones the facets are also computed by qhull on a slice of the cone, and the rows of
+both that every generator satisfies are kept; cones containing a line use cdd alone.
 
-cdd works in a normalized frame: the origin moved to the contacts' centroid, torques divided by
+Both work in a normalized frame: the origin moved to the contacts' centroid, torques divided by
 the contacts' spread and forces by the largest force bound, so every generator is O(1). The rows
 are mapped back to the world frame and normalized to unit length.
 """
@@ -19,6 +22,9 @@ from dataclasses import dataclass
 import cdd
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import null_space
+from scipy.optimize import linprog
+from scipy.spatial import ConvexHull, QhullError
 
 from cwslib.contacts import Contact
 from cwslib.errors import CWSError, DegenerateWrenchSetError, EmptyContactSetError
@@ -31,6 +37,7 @@ __all__ = [
     "wrench_vertices",
     "normalizing_transform",
     "hrep_from_generators",
+    "hrep_from_generators_qhull",
 ]
 
 _MAX_MINKOWSKI_POINTS = 200_000
@@ -118,6 +125,79 @@ def hrep_from_generators(
     return A[sel] / norms[sel, None], b[sel] / norms[sel], E
 
 
+def _homogenize(rays: NDArray, points: NDArray) -> NDArray:
+    """Generators of the cone ``{(x, t) : x in t P}`` over ``P = cone(rays) + conv(points)``."""
+    return np.vstack([np.hstack([rays, np.zeros((len(rays), 1))]),
+                      np.hstack([points, np.ones((len(points), 1))])])
+
+
+def pointing_direction(G: NDArray, tol: float = 1e-9) -> NDArray | None:
+    """A direction ``d`` with ``d . g > 0`` for every generator (rows of ``G``), from an LP;
+    ``None`` when the cone contains a line (is not pointed)."""
+    Gn = G / np.linalg.norm(G, axis=1, keepdims=True)
+    n = G.shape[1]
+    res = linprog(np.r_[np.zeros(n), -1.0], A_ub=np.hstack([-Gn, np.ones((len(Gn), 1))]),
+                  b_ub=np.zeros(len(Gn)), bounds=[(-1, 1)] * n + [(None, 1)], method="highs")
+    if res.status != 0 or -res.fun <= tol:
+        return None
+    return res.x[:n]
+
+
+def _cone_facets_qhull(G: NDArray, d: NDArray) -> NDArray:
+    """Facet normals ``a`` (``a . g <= 0``) of the pointed full-dimensional cone ``cone(G)``:
+    the convex hull (qhull) of the generators scaled onto the hyperplane ``d . x = 1``."""
+    P = G / (G @ d)[:, None]
+    B = null_space(d[None, :])
+    x0 = d / (d @ d)
+    hull = ConvexHull((P - x0) @ B)
+    e, f = hull.equations[:, :-1] @ B.T, hull.equations[:, -1]
+    return e + (f - e @ x0)[:, None] * d[None, :]
+
+
+def hrep_from_generators_qhull(
+    rays: NDArray[np.float64], points: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """``A x <= b`` of ``cone(rays) + conv(points)`` by qhull, or ``None`` when the
+    (homogenized) cone contains a line. Unit rows, duplicates of triangulated facets kept."""
+    bounded = bool(np.any(np.linalg.norm(points, axis=1) > 0))
+    G = _homogenize(rays, points) if bounded else rays
+    d = pointing_direction(G)
+    if d is None:
+        return None
+    try:
+        F = _cone_facets_qhull(G, d)
+    except QhullError as exc:
+        raise CWSError(f"qhull failed on the wrench generators: {exc}") from exc
+    A, b = (F[:, :-1], -F[:, -1]) if bounded else (F, np.zeros(len(F)))
+    norms = np.linalg.norm(A, axis=1)
+    keep = norms > 1e-10
+    return A[keep] / norms[keep, None], b[keep] / norms[keep]
+
+
+def _dedupe(A: NDArray, b: NDArray, tol: float = 1e-6) -> tuple[NDArray, NDArray]:
+    """Drop rows equal (to ``tol``) to an earlier row."""
+    H = np.hstack([A, b[:, None]])
+    keep: list[int] = []
+    for i in range(len(H)):
+        if not keep or np.min(np.max(np.abs(H[keep] - H[i]), axis=1)) > tol:
+            keep.append(i)
+    return A[keep], b[keep]
+
+
+def _sound_rows(A: NDArray, b: NDArray, rays: NDArray, points: NDArray,
+                tol: float = 1e-7) -> NDArray[np.bool_]:
+    """Rows valid for every generator (``a . r <= tol``, ``a . v <= b + tol``) that are
+    facets: tight on generators spanning a hyperplane (others only support a lower face)."""
+    G = _homogenize(rays, points)
+    slack = G @ np.hstack([A, -b[:, None]]).T  # (generators, rows), <= 0 when valid
+    ok = np.max(slack, axis=0) <= tol
+    dim = G.shape[1]
+    for i in np.flatnonzero(ok):
+        tight = G[np.abs(slack[:, i]) <= 1e3 * tol]
+        ok[i] = len(tight) >= dim - 1 and np.linalg.matrix_rank(tight, tol=1e-6) >= dim - 1
+    return ok
+
+
 @dataclass(frozen=True, eq=False)
 class ContactWrenchSet:
     """A polyhedral contact wrench set ``{w : A w <= b}`` in the world frame (Eq. 4.3).
@@ -132,12 +212,17 @@ class ContactWrenchSet:
         Generating rays (Eq. 3.5).
     vertices : ndarray, shape (V, 6)
         Generating points of the bounded part (Eq. 5.12), zero included.
+    method : str
+        ``"cdd"`` (double description only, for sets containing a line) or ``"cdd+qhull"``.
+
+    A set with no rows is the whole wrench space (e.g. squeezing hands with enough force).
     """
 
     A: NDArray[np.float64]
     b: NDArray[np.float64]
     rays: NDArray[np.float64]
     vertices: NDArray[np.float64]
+    method: str = "cdd"
 
     @property
     def num_facets(self) -> int:
@@ -147,6 +232,8 @@ class ContactWrenchSet:
     def violation(self, wrench: ArrayLike) -> NDArray[np.float64]:
         """``max_i (a_i^T w - b_i)`` for each wrench (rows of ``wrench``); <= 0 inside."""
         W = np.atleast_2d(np.asarray(wrench, dtype=float))
+        if self.num_facets == 0:  # the whole wrench space
+            return np.full(len(W), -np.inf)
         return np.max(W @ self.A.T - self.b, axis=1)
 
     def contains(self, wrench: ArrayLike, tol: float = 1e-9) -> NDArray[np.bool_] | bool:
@@ -187,15 +274,40 @@ def contact_wrench_set(contacts: Sequence[Contact], cache: bool = True) -> Conta
     rays_n = rays @ K.T
     if len(rays_n):
         rays_n /= np.linalg.norm(rays_n, axis=1, keepdims=True)
-    A_n, b, E = hrep_from_generators(rays_n, points @ K.T)
-    if len(E) or len(A_n) == 0:
+    points_n = points @ K.T
+    G = _homogenize(rays_n, points_n)
+    rank = np.linalg.matrix_rank(G, tol=1e-9)
+    if rank < G.shape[1]:
         raise DegenerateWrenchSetError(
             f"the contact wrench set of {len(contacts)} contacts has no interior "
-            f"(it spans {6 - len(E)} of 6 wrench dimensions); add contacts or friction"
+            f"(its generators span {rank - 1} of 6 wrench dimensions); add contacts or friction"
         )
+    # Double description (cdd) and, for pointed cones, qhull on a slice: float cdd can drop
+    # facets of nearly degenerate stances, so the rows of both that every generator satisfies
+    # are kept (each is a valid inequality; the union is complete if either method is).
+    qh = hrep_from_generators_qhull(rays_n, points_n)
+    try:
+        A_n, b, _ = hrep_from_generators(rays_n, points_n)
+    except CWSError:
+        if qh is None:
+            raise
+        A_n, b = np.zeros((0, 6)), np.zeros(0)  # cdd gave up: qhull's rows alone
+    sound = _sound_rows(A_n, b, rays_n, points_n)
+    method = "cdd"
+    if qh is not None:
+        qs = _sound_rows(*qh, rays_n, points_n)
+        A_n = np.vstack([A_n[sound], qh[0][qs]])
+        b = np.concatenate([b[sound], qh[1][qs]])
+        method = "cdd+qhull"
+    elif not np.all(sound):
+        raise CWSError(
+            f"double description returned {int(np.sum(~sound))} invalid facets for a wrench "
+            "set that contains a line"
+        )
+    A_n, b = _dedupe(A_n, b)
     A = A_n @ K
     norms = np.linalg.norm(A, axis=1)
-    cws = ContactWrenchSet(A / norms[:, None], b / norms, rays, points)
+    cws = ContactWrenchSet(A / norms[:, None], b / norms, rays, points, method)
     _CACHE[key] = cws
     if len(_CACHE) > _CACHE_SIZE:
         _CACHE.popitem(last=False)
