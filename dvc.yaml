@@ -11,8 +11,8 @@ stages:
       - experiments/io.py
       - experiments/plots/cws.py
     params:
-      - conf/cws.yaml:
-      - conf/profile/full.yaml:
+      - conf/cws/config.yaml:
+      - conf/cws/profile/full.yaml:
     outs:
       - results/cws/tables:
           cache: false

@@ -177,11 +177,18 @@ def hrep_from_generators_qhull(
 def _dedupe(A: NDArray, b: NDArray, tol: float = 1e-6) -> tuple[NDArray, NDArray]:
     """Drop rows equal (to ``tol``) to an earlier row."""
     H = np.hstack([A, b[:, None]])
-    keep: list[int] = []
+    _, first = np.unique(np.round(H, 9), axis=0, return_index=True)  # exact repeats first
+    first.sort()
+    A, b, H = A[first], b[first], H[first]
+    if len(H) <= 1500:  # vectorized: row i is dropped if an earlier row j is within tol
+        close = np.max(np.abs(H[:, None, :] - H[None, :, :]), axis=2) <= tol
+        keep = ~np.any(np.tril(close, k=-1), axis=1)
+        return A[keep], b[keep]
+    kept: list[int] = []
     for i in range(len(H)):
-        if not keep or np.min(np.max(np.abs(H[keep] - H[i]), axis=1)) > tol:
-            keep.append(i)
-    return A[keep], b[keep]
+        if not kept or np.min(np.max(np.abs(H[kept] - H[i]), axis=1)) > tol:
+            kept.append(i)
+    return A[kept], b[kept]
 
 
 def _sound_rows(A: NDArray, b: NDArray, rays: NDArray, points: NDArray,
@@ -292,18 +299,23 @@ def contact_wrench_set(contacts: Sequence[Contact], cache: bool = True) -> Conta
         if qh is None:
             raise
         A_n, b = np.zeros((0, 6)), np.zeros(0)  # cdd gave up: qhull's rows alone
-    sound = _sound_rows(A_n, b, rays_n, points_n)
-    method = "cdd"
     if qh is not None:
-        qs = _sound_rows(*qh, rays_n, points_n)
-        A_n = np.vstack([A_n[sound], qh[0][qs]])
-        b = np.concatenate([b[sound], qh[1][qs]])
+        # qhull's rows are facets by construction; keep cdd's only where they add a facet
+        Aq, bq = _dedupe(*qh)
+        Hq, Hc = np.hstack([Aq, bq[:, None]]), np.hstack([A_n, b[:, None]])
+        new = np.min(np.max(np.abs(Hc[:, None, :] - Hq[None, :, :]), axis=2), axis=1) > 1e-6
+        extra = np.flatnonzero(new)
+        extra = extra[_sound_rows(A_n[extra], b[extra], rays_n, points_n)]
+        A_n, b = np.vstack([Aq, A_n[extra]]), np.concatenate([bq, b[extra]])
         method = "cdd+qhull"
-    elif not np.all(sound):
-        raise CWSError(
-            f"double description returned {int(np.sum(~sound))} invalid facets for a wrench "
-            "set that contains a line"
-        )
+    else:
+        sound = _sound_rows(A_n, b, rays_n, points_n)
+        if not np.all(sound):
+            raise CWSError(
+                f"double description returned {int(np.sum(~sound))} invalid facets for a "
+                "wrench set that contains a line"
+            )
+        method = "cdd"
     A_n, b = _dedupe(A_n, b)
     A = A_n @ K
     norms = np.linalg.norm(A, axis=1)

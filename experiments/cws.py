@@ -154,7 +154,7 @@ class TableConfig:
 
 @dataclass
 class CwsConfig:
-    """Chapter-3 pipeline configuration (``conf/cws.yaml``)."""
+    """Chapter-3 pipeline configuration (``conf/cws/config.yaml``)."""
 
     out_dir: str = "results/cws"
     seed: int = 0
@@ -429,7 +429,7 @@ def _resolve_out_dir(cfg: CwsConfig) -> Path:
     return Path(cfg.out_dir)
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="cws")
+@hydra.main(version_base="1.3", config_path="../conf/cws", config_name="config")
 def main(dcfg: DictConfig) -> None:
     """Hydra entry point."""
     cfg: CwsConfig = OmegaConf.to_object(dcfg)  # type: ignore[assignment]
