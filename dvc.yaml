@@ -24,12 +24,35 @@ stages:
       - results/cws/metrics.json:
           cache: false
           persist: true
+  walking:
+    cmd: python -m experiments.walking
+    deps:
+      - cwslib
+      - experiments/walking.py
+      - experiments/config.py
+      - experiments/io.py
+      - experiments/plots/walking.py
+    params:
+      - conf/walking/config.yaml:
+      - conf/walking/profile/full.yaml:
+    outs:
+      - results/walking/tables:
+          cache: false
+          persist: true
+      - results/walking/figures:
+          cache: false
+          persist: true
+    metrics:
+      - results/walking/metrics.json:
+          cache: false
+          persist: true
   compare:
     cmd: python -m experiments.compare
     deps:
       - experiments/compare.py
       - conf/reference/thesis.yaml
       - results/cws/metrics.json
+      - results/walking/metrics.json
     outs:
       - results/summary.md:
           cache: false

@@ -43,7 +43,7 @@ from experiments.io import ResultWriter, run_guarded, stage
 
 __all__ = ["WalkingConfig", "run", "PLANNERS", "GROUNDS"]
 
-PLANNERS = ("cws_polytope", "cws_ellipsoid", "zmp")
+PLANNERS = ("zmp", "cws_polytope", "cws_ellipsoid")  # zmp first: its worst knot is reused
 GROUNDS = ("flat", "terrain")
 
 
@@ -156,6 +156,7 @@ class PlannerConfig:
     margin_weight: float = 10.0
     acceleration_weight: float = 10.0
     min_margin: float = 5.0
+    height_smoothing_s: float = 1.0
     zmp_weight: float = 1.0
     zmp_acceleration_weight: float = 1e-3
     zmp_height_weight: float = 100.0
@@ -174,6 +175,8 @@ class PlannerConfig:
             ("ellipsoid_semi_axes", len(self.ellipsoid_semi_axes) == 3
              and min(self.ellipsoid_semi_axes) > 0, "must be three positive semi-axes"),
             ("min_margin", self.min_margin >= 0, f"must be >= 0, got {self.min_margin}"),
+            ("height_smoothing_s", self.height_smoothing_s >= 0,
+             f"must be >= 0, got {self.height_smoothing_s}"),
             ("Q_w", self.Q_w is None or (np.shape(self.Q_w) == (6, 6)
                                          and positive_definite(self.Q_w)),
              "must be a symmetric positive definite 6x6 matrix (or null)"),
@@ -237,12 +240,14 @@ def plan_case(ground: str, planner: str, schedule: ContactSchedule, cfg: Walking
     Q = None if p.Q_w is None else np.asarray(p.Q_w, dtype=float)
     if planner == "zmp":
         return plan_zmp(schedule, robot.mass, robot.com_height, p.zmp_weight,
-                        p.zmp_acceleration_weight, p.zmp_height_weight, solver=p.solver)
+                        p.zmp_acceleration_weight, p.zmp_height_weight, solver=p.solver,
+                        height_smoothing=p.height_smoothing_s)
     region = planner.removeprefix("cws_")
     size = p.polytope_half_size if region == "polytope" else p.ellipsoid_semi_axes
     weights = CWSPlannerWeights(p.cam_weight, p.margin_weight, p.acceleration_weight)
     return plan_cws(schedule, robot.mass, robot.com_height, region, size, weights, Q,
-                    solver=p.solver, min_margin=p.min_margin)
+                    solver=p.solver, min_margin=p.min_margin,
+                    height_smoothing=p.height_smoothing_s)
 
 
 # ----------------------------------------------------------------------------- tables
@@ -326,6 +331,11 @@ def run(cfg: WalkingConfig, writer: ResultWriter) -> dict:
             worst = int(np.argmin(ev.margin))
             writer.table(f"{ground}_{planner}_worst_forces",
                          worst_forces_table(schedule, ev, worst))
+            if planner == "zmp":
+                zmp_worst = worst
+            else:  # the thesis compares the plans at the same time sample (Fig. 4-12)
+                writer.table(f"{ground}_{planner}_forces_at_zmp_worst",
+                             worst_forces_table(schedule, ev, zmp_worst))
             summary = ev.summary()
             st = plan.stats
             row = {"ground": ground, "planner": planner, "knots": schedule.num_knots,
@@ -338,6 +348,10 @@ def run(cfg: WalkingConfig, writer: ResultWriter) -> dict:
             rows.append(row)
             prefix = f"{ground}.{planner}."
             metrics.update({prefix + k: v for k, v in summary.items()})
+            double = np.array([ph == "double" for ph in schedule.phase])
+            metrics[prefix + "margin_double_over_single"] = float(
+                np.median(ev.margin[double]) / np.median(ev.margin[~double])) if (
+                double.any() and (~double).any()) else 1.0
             metrics.update({
                 prefix + "solve_time_s": st["solve_time_s"],
                 prefix + "build_time_s": st["build_time_s"],
@@ -351,6 +365,9 @@ def run(cfg: WalkingConfig, writer: ResultWriter) -> dict:
                 "rms_com_distance_to_zmp_m"] = rms
             if planner != "zmp":
                 metrics[f"{ground}.{planner}.rms_com_to_zmp_m"] = rms
+        for planner in ("cws_polytope", "cws_ellipsoid"):
+            metrics[f"{ground}.{planner}.com_y_std_over_zmp"] = (
+                metrics[f"{ground}.{planner}.com_y_std_m"] / metrics[f"{ground}.zmp.com_y_std_m"])
         if ground == "flat":
             metrics["flat.cws_vs_zmp_rms_com_m"] = max(
                 metrics["flat.cws_polytope.rms_com_to_zmp_m"],

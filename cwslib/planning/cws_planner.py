@@ -118,6 +118,7 @@ def plan_cws(
     initial_com: ArrayLike | None = None,
     solver: str = "CLARABEL",
     min_margin: float = 0.0,
+    height_smoothing: float = 0.0,
 ) -> Plan:
     """Plan CoM and angular momentum maximizing the CWS margin (chapter 4).
 
@@ -139,6 +140,9 @@ def plan_cws(
         CoM at knot 0 (default: the region centre).
     min_margin : float
         Lower bound on the margin slack at every knot (Eq. 4.9 has 0), newtons.
+    height_smoothing : float
+        Window (s) smoothing the region centre's height, see
+        :meth:`ContactSchedule.region_centers`.
 
     Raises
     ------
@@ -151,7 +155,8 @@ def plan_cws(
         raise ValueError(f"region must be 'polytope' or 'ellipsoid', got {region!r}")
     size = np.asarray(region_size, dtype=float).reshape(3)
     t0 = time.perf_counter()
-    problem, var = _build(schedule, mass, com_height, region, size, weights, Q_w,
+    c = schedule.region_centers(com_height, height_smoothing)
+    problem, var = _build(schedule, mass, c, region, size, weights, Q_w,
                           initial_com, relax=False, min_margin=min_margin)
     with warnings.catch_warnings():  # cvxpy notes it canonicalizes with SciPy here
         warnings.filterwarnings("ignore", message="The problem includes expressions")
@@ -164,7 +169,7 @@ def plan_cws(
         raise SolverError(f"plan_cws[{region}]", "solver error", str(exc)) from exc
     solve = time.perf_counter() - t1
     if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
-        knot = _first_infeasible_knot(schedule, mass, com_height, region, size, weights,
+        knot = _first_infeasible_knot(schedule, mass, c, region, size, weights,
                                       Q_w, initial_com, solver, min_margin)
         where = (f"first knot that cannot be satisfied: {knot} (t = {schedule.t[knot]:.2f} s)"
                  if knot is not None else "could not locate the infeasible knot")
@@ -178,14 +183,13 @@ def plan_cws(
                 {"eps": var["eps"].value, "cam_bound": var["s"].value})
 
 
-def _build(schedule: ContactSchedule, mass: float, com_height: float, region: str,
+def _build(schedule: ContactSchedule, mass: float, c: NDArray, region: str,
            size: NDArray, weights: CWSPlannerWeights, Q_w: ArrayLike | None,
            initial_com: ArrayLike | None, relax: bool,
            min_margin: float = 0.0) -> tuple[cp.Problem, dict]:
     """The planner's cvxpy problem; ``relax`` adds a per-knot slack to the margin and region
     constraints and minimizes it instead (to locate infeasibility)."""
     N = schedule.num_knots
-    c = schedule.support_center() + np.array([0.0, 0.0, com_height])
     var = {n: cp.Variable((N, 3), name=n) for n in ("r", "rd", "rdd", "kO", "kOd")}
     var["eps"], var["s"] = cp.Variable(N, name="eps"), cp.Variable(N, name="s")
     r, rd, rdd, kO, kOd = (var[k] for k in ("r", "rd", "rdd", "kO", "kOd"))
@@ -200,7 +204,7 @@ def _build(schedule: ContactSchedule, mass: float, com_height: float, region: st
     cons += [
         Abar @ cp.vec(W, order="C") + bbar >= E @ eps,  # (4.9)
         eps >= min_margin - sigma * (mass * g),
-        r[0] == r0, rd[0] == 0, rd[N - 1] == 0, rdd[0] == 0,
+        r[0] == r0, r[N - 1] == c[N - 1], rd[0] == 0, rd[N - 1] == 0, rdd[0] == 0,
         kO[0] == 0, kO[N - 1] == 0, kOd[0] == 0,
     ]
     kO_v, rd_v = cp.vec(kO, order="C"), cp.vec(rd, order="C")
@@ -223,13 +227,13 @@ def _build(schedule: ContactSchedule, mass: float, com_height: float, region: st
     return cp.Problem(cp.Minimize(cost), cons), var
 
 
-def _first_infeasible_knot(schedule: ContactSchedule, mass: float, com_height: float,
+def _first_infeasible_knot(schedule: ContactSchedule, mass: float, c: NDArray,
                            region: str, size: NDArray, weights: CWSPlannerWeights,
                            Q_w: ArrayLike | None, initial_com: ArrayLike | None,
                            solver: str, min_margin: float = 0.0) -> int | None:
     """Relax every knot's margin and region constraints by a slack and minimize the slack
     sum; the first knot that needs a positive slack is the one reported."""
-    problem, var = _build(schedule, mass, com_height, region, size, weights, Q_w,
+    problem, var = _build(schedule, mass, c, region, size, weights, Q_w,
                           initial_com, relax=True, min_margin=min_margin)
     try:
         problem.solve(solver=solver)

@@ -101,14 +101,19 @@ def evaluate_plan(plan: Plan, schedule: ContactSchedule, com_height: float,
                   Q_w: ArrayLike | None = None) -> PlanEvaluation:
     """Score ``plan`` with the same tools for every planner.
 
-    ``com_height`` is the normalizing height H; V is the mean forward speed of the CoM over
-    the walk and M the plan's mass.
+    ``com_height`` is the normalizing height H, M the plan's mass and V the walking speed:
+    the CoM's horizontal travel divided by the time from the first lift-off to the last
+    touchdown (the standing phases at both ends excluded).
     """
     wrench = plan.wrench()
     margin = cws_margins(schedule, wrench, plan.pw, Q_w)
     viol, forces = friction_violation(schedule, wrench)
     kG = plan.centroidal_angular_momentum()
-    duration = plan.t[-1] - plan.t[0]
+    single = np.flatnonzero(np.array(schedule.phase) == "single")
+    if len(single):
+        duration = plan.t[single[-1]] - plan.t[single[0]] + schedule.dt[0]
+    else:
+        duration = plan.t[-1] - plan.t[0]
     speed = max(np.linalg.norm(plan.r[-1, :2] - plan.r[0, :2]) / duration, 1e-9)
     ncam = np.linalg.norm(kG, axis=1) / (plan.mass * speed * com_height)
     return PlanEvaluation(margin, viol, ncam, np.abs(kG).sum(axis=1), forces)

@@ -48,6 +48,19 @@ class ContactSchedule:
         """Mean of the active soles' centres per knot, shape (N, 3)."""
         return np.array([np.mean([f.position for f in feet], axis=0) for feet in self.stance])
 
+    def region_centers(self, com_height: float, smoothing: float = 0.0) -> NDArray[np.float64]:
+        """Nominal CoM per knot: the support centre raised by ``com_height``, its height
+        smoothed by a centred moving average over ``smoothing`` seconds (the mean sole
+        height jumps at every touchdown on uneven ground). Shared by both planners: the CWS
+        region is centred here and the ZMP plan tracks its height. Shape (N, 3)."""
+        c = self.support_center()
+        z = c[:, 2]
+        half = int(round(0.5 * smoothing / float(np.mean(self.dt)))) if smoothing > 0 else 0
+        if half > 0:
+            padded = np.pad(z, half, mode="edge")
+            z = np.convolve(padded, np.ones(2 * half + 1) / (2 * half + 1), mode="valid")
+        return np.column_stack([c[:, :2], z + com_height])
+
     def disturbance_points(self) -> NDArray[np.float64]:
         """Centre of the support region per knot (mean of the active contact points),
         where chapter 4 applies the disturbance wrench."""

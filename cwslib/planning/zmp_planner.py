@@ -40,17 +40,19 @@ def plan_zmp(
     height_weight: float = 100.0,
     initial_com: ArrayLike | None = None,
     solver: str = "CLARABEL",
+    height_smoothing: float = 0.0,
 ) -> Plan:
     """ZMP-tracking CoM plan (a QP), evaluated later like every other plan.
 
     Cost: ``sum dt (zmp_weight |zmp - zmp_ref|^2 + acceleration_weight |rdd|^2
-    + height_weight (z - z_nom)^2)``.
+    + height_weight (z - z_nom)^2)`` with ``z_nom`` the nominal height profile shared with
+    the CWS planner (:meth:`ContactSchedule.region_centers`, smoothed over
+    ``height_smoothing`` seconds).
     """
     t0 = time.perf_counter()
     N = schedule.num_knots
     g = float(-GRAVITY[2])
-    centre = schedule.support_center()
-    z_nom = centre[:, 2] + com_height
+    z_nom = schedule.region_centers(com_height, height_smoothing)[:, 2]
     ref = zmp_reference(schedule)
     r, rd, rdd = (cp.Variable((N, 3), name=n) for n in ("r", "rd", "rdd"))
     zmp = r[:, :2] - (com_height / g) * rdd[:, :2]
