@@ -1,0 +1,345 @@
+"""The exact Ferrari-Canny epsilon metric of a grasp (thesis Sec. 5.3.4, Eq. 5.37-5.41).
+
+The grasp wrench set with total contact force at most one is the convex hull of the wrenches
+of *all* cone edges of *all* contacts (Eq. 5.37),
+
+    W = ConvexHull({ v_ij = [e_ij; (p_i - r) x e_ij] }),
+
+the "L1" grasp wrench space (not the per-contact Minkowski sum), with torques about the
+reference point ``r``. The epsilon metric with disturbance metric ``Q_w`` is the largest
+``eps`` such that the ellipsoid ``{w : w^T Q_w w <= eps^2}`` lies inside ``W`` (Eq. 5.39:
+every halfspace ``a^T w + b >= 0`` containing ``W`` with ``a^T Q_w^-1 a = 1`` has
+``b >= eps``). It is the "true" metric that the SOS programs (5.41)/(5.42) bound from below
+(Fig. 5-16, 5-20).
+
+It is computed exactly with qhull: for a facet ``n^T w + b <= 0`` of ``W``, the support of
+the ellipsoid ``{Q_w^-1/2 u : |u| <= eps}`` along ``n`` is ``eps |Q_w^-1/2 n|``, so the
+ellipsoid is inside iff ``eps sqrt(n^T Q_w^-1 n) <= -b`` for every facet and
+
+    eps = min over facets of  -b / sqrt(n^T Q_w^-1 n).
+
+Scaling ``Q_w`` by ``k^2`` therefore scales ``eps`` by ``k`` (the ellipsoid for a given
+``eps`` shrinks by ``1/k``).
+
+Conventions
+-----------
+* Torque reference point: ``reference_point`` (a point, or a
+  :class:`~cwslib.grasp.geometry.ContactGeometry` whose ``centre`` is used); the world origin
+  when omitted, as in Sec. 5.3.4 ("the disturbance wrench is applied at the origin of the
+  world coordinate"), where the object's centre is at the origin.
+* Edges: unit length by default (:attr:`cwslib.contacts.Contact.edges`, as in the thesis
+  code); ``edge_normalization="unit_normal"`` scales each edge to unit normal component
+  (``c^T e = 1``, Sec. 5.3.2, Eq. 5.38).
+* No force closure (origin not strictly inside ``W``, or ``W`` flat, i.e. rank < 6, or
+  qhull failing on a degenerate input): a result with ``force_closure=False`` and
+  ``epsilon = 0``; never an exception.
+* Second-order cones (``num_edges=None``): :func:`soc_epsilon_bracket` brackets the metric of
+  Eq. (5.38) between inscribed and circumscribed linearizations.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import ConvexHull, QhullError
+
+from cwslib.contacts import Contact
+from cwslib.grasp.geometry import ContactGeometry
+from cwslib.margin import disturbance_metric
+
+__all__ = [
+    "EdgeNormalization",
+    "EpsilonResult",
+    "EpsilonBracket",
+    "reference_point_of",
+    "grasp_wrenches",
+    "epsilon_from_wrenches",
+    "epsilon_metric",
+    "soc_epsilon_bracket",
+]
+
+EdgeNormalization = Literal["unit_length", "unit_normal"]
+
+
+def reference_point_of(reference_point: ArrayLike | ContactGeometry | None) -> NDArray:
+    """The torque reference point: a geometry's ``centre``, a point, or the origin (None)."""
+    if reference_point is None:
+        return np.zeros(3)
+    if isinstance(reference_point, ContactGeometry):
+        return np.asarray(reference_point.centre, dtype=float).copy()
+    r = np.asarray(reference_point, dtype=float).reshape(3)
+    if not np.all(np.isfinite(r)):
+        raise ValueError(f"reference_point must be finite, got {r}")
+    return r
+
+
+def grasp_wrenches(
+    contacts: Sequence[Contact],
+    reference_point: ArrayLike | ContactGeometry | None = None,
+    edge_normalization: EdgeNormalization = "unit_length",
+) -> NDArray[np.float64]:
+    """Edge wrenches ``v_ij = [e_ij; (p_i - r) x e_ij]`` of Eq. (5.37), shape (M, 6).
+
+    Parameters
+    ----------
+    contacts : sequence of Contact
+        Linearized contacts (``num_edges`` not None).
+    reference_point : array_like or ContactGeometry, optional
+        Torque reference point ``r`` (world origin by default).
+    edge_normalization : {"unit_length", "unit_normal"}
+        ``|e| = 1`` (thesis code) or ``c^T e = 1`` (Sec. 5.3.2).
+    """
+    if edge_normalization not in ("unit_length", "unit_normal"):
+        raise ValueError(f"unknown edge_normalization {edge_normalization!r}")
+    r = reference_point_of(reference_point)
+    rows = []
+    for c in contacts:
+        if not c.is_linearized:
+            raise ValueError(
+                "second-order-cone contact: use soc_epsilon_bracket or Contact.linearized(n)"
+            )
+        E = c.edges
+        if edge_normalization == "unit_normal":
+            E = E / (E @ c.normal)[:, None]
+        rows.append(np.hstack([E, np.cross(c.position - r, E)]))
+    return np.vstack(rows) if rows else np.zeros((0, 6))
+
+
+@dataclass(frozen=True)
+class EpsilonResult:
+    """The epsilon metric of a grasp and how it was obtained.
+
+    Attributes
+    ----------
+    epsilon : float
+        The metric: the largest ``eps`` with ``{w^T Q_w w <= eps^2}`` inside the grasp wrench
+        set; ``0.0`` without force closure.
+    signed_epsilon : float
+        ``min_k -b_k / sqrt(n_k^T Q_w^-1 n_k)`` over the hull's facets: equal to ``epsilon``
+        with force closure, negative (minus the largest normalized facet violation) when the
+        origin is outside a full-dimensional hull, ``0.0`` for a flat hull.
+    force_closure : bool
+        The origin is strictly inside the hull (``signed_epsilon`` above the tolerance).
+    status : str
+        ``"force_closure"``, ``"origin_on_boundary"``, ``"origin_outside"``, ``"degenerate"``
+        (rank < 6 or qhull failed) or ``"empty"``.
+    rank : int
+        Affine dimension of the edge wrenches.
+    num_wrenches, num_facets : int
+    limiting_normal : ndarray or None
+        Unit outward normal ``n`` of the facet that attains the minimum.
+    limiting_offset : float or None
+        Its offset ``b`` (``n^T w + b <= 0`` inside).
+    worst_wrench : ndarray or None
+        The touching point ``eps Q_w^-1 n / sqrt(n^T Q_w^-1 n)`` of the ellipsoid, i.e. the
+        direction of the hardest disturbance (force closure only).
+    reference_point : ndarray
+        Torque reference point used.
+    detail : str
+        Qhull's message for a degenerate input, else empty.
+    """
+
+    epsilon: float
+    signed_epsilon: float
+    force_closure: bool
+    status: str
+    rank: int
+    num_wrenches: int
+    num_facets: int = 0
+    limiting_normal: NDArray[np.float64] | None = field(default=None, repr=False)
+    limiting_offset: float | None = None
+    worst_wrench: NDArray[np.float64] | None = field(default=None, repr=False)
+    reference_point: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3), repr=False)
+    detail: str = ""
+
+    def __float__(self) -> float:
+        return self.epsilon
+
+
+def _affine_rank(W: NDArray, rtol: float = 1e-9) -> int:
+    if len(W) < 2:
+        return 0
+    s = np.linalg.svd(W - W.mean(axis=0), compute_uv=False)
+    return int(np.sum(s > rtol * max(s[0], 1e-300))) if s[0] > 0 else 0
+
+
+def epsilon_from_wrenches(
+    wrenches: ArrayLike,
+    Q_w: ArrayLike | None = None,
+    *,
+    tol: float = 1e-9,
+    reference_point: ArrayLike | None = None,
+) -> EpsilonResult:
+    """Epsilon metric of ``ConvexHull(wrenches)`` about the origin (Eq. 5.37, 5.39).
+
+    Parameters
+    ----------
+    wrenches : array_like, shape (M, 6)
+        Points whose convex hull is the grasp wrench set.
+    Q_w : array_like, shape (6, 6), optional
+        Symmetric positive definite disturbance metric (identity by default).
+    tol : float
+        Relative tolerance: force closure needs ``signed_epsilon > tol * max_i |w_i|_Q``.
+    reference_point : array_like, optional
+        Recorded in the result only.
+
+    Returns
+    -------
+    EpsilonResult
+    """
+    W = np.atleast_2d(np.asarray(wrenches, dtype=float))
+    ref = np.zeros(3) if reference_point is None else np.asarray(reference_point, float)
+    if W.size == 0:
+        return EpsilonResult(0.0, 0.0, False, "empty", 0, 0, reference_point=ref)
+    if W.ndim != 2 or W.shape[1] != 6 or not np.all(np.isfinite(W)):
+        raise ValueError(f"wrenches must be a finite (M, 6) array, got shape {W.shape}")
+    Q = np.eye(6) if Q_w is None else np.asarray(Q_w, dtype=float)
+    Qinv = disturbance_metric(np.zeros(3), Q)  # validates Q_w; T(0, I) = I, so this is Q^-1
+    m = len(W)
+    rank = _affine_rank(W)
+    if rank < 6:
+        return EpsilonResult(0.0, 0.0, False, "degenerate", rank, m, reference_point=ref)
+    try:
+        hull = ConvexHull(W)
+    except QhullError as exc:
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else "QhullError"
+        return EpsilonResult(
+            0.0, 0.0, False, "degenerate", rank, m, reference_point=ref, detail=msg
+        )
+    N, b = hull.equations[:, :6], hull.equations[:, 6]
+    den = np.sqrt(np.einsum("ij,jk,ik->i", N, Qinv, N))
+    vals = -b / den
+    k = int(np.argmin(vals))
+    signed = float(vals[k])
+    thr = tol * float(np.sqrt(np.max(np.einsum("ij,jk,ik->i", W, Q, W))))
+    if signed > thr:
+        status, fc = "force_closure", True
+        worst = signed * (Qinv @ N[k]) / den[k]
+    else:
+        status = "origin_on_boundary" if signed >= -thr else "origin_outside"
+        fc, worst = False, None
+    return EpsilonResult(
+        epsilon=signed if fc else 0.0,
+        signed_epsilon=signed,
+        force_closure=fc,
+        status=status,
+        rank=rank,
+        num_wrenches=m,
+        num_facets=len(b),
+        limiting_normal=N[k].copy(),
+        limiting_offset=float(b[k]),
+        worst_wrench=worst,
+        reference_point=ref,
+    )
+
+
+def epsilon_metric(
+    contacts: Sequence[Contact],
+    Q_w: ArrayLike | None = None,
+    *,
+    reference_point: ArrayLike | ContactGeometry | None = None,
+    edge_normalization: EdgeNormalization = "unit_length",
+    tol: float = 1e-9,
+) -> EpsilonResult:
+    """Exact Ferrari-Canny epsilon metric of linearized contacts (Eq. 5.37, 5.39).
+
+    The largest ``eps`` such that ``{w : w^T Q_w w <= eps^2}`` lies in the convex hull of
+    all edge wrenches ``[e_ij; (p_i - r) x e_ij]``; see the module docstring.
+
+    Parameters
+    ----------
+    contacts : sequence of Contact
+        Linearized contacts; their ``normal`` must point into the object.
+    Q_w : array_like, shape (6, 6), optional
+        Disturbance metric (identity by default); the thesis code used
+        ``diag(10, 10, 10, 1000, 1000, 1000)`` for the sphere grasp.
+    reference_point : array_like or ContactGeometry, optional
+        Torque reference point (the object's centre; the world origin by default).
+    edge_normalization : {"unit_length", "unit_normal"}
+        Edge scaling (unit length as in the thesis code by default).
+    tol : float
+        Relative force-closure tolerance (see :func:`epsilon_from_wrenches`).
+
+    Returns
+    -------
+    EpsilonResult
+        ``float(result)`` is the metric, ``0.0`` without force closure.
+    """
+    r = reference_point_of(reference_point)
+    W = grasp_wrenches(contacts, r, edge_normalization)
+    return epsilon_from_wrenches(W, Q_w, tol=tol, reference_point=r)
+
+
+@dataclass(frozen=True)
+class EpsilonBracket:
+    """Bounds ``lower <= eps <= upper`` on the epsilon metric of second-order cones.
+
+    Attributes
+    ----------
+    lower, upper : float
+        Metrics (clipped at 0) of the inscribed and circumscribed linearizations.
+    num_edges : int
+        Edges per second-order cone in the last refinement.
+    force_closure : bool or None
+        True when the inscribed grasp has force closure, False when the circumscribed one
+        has none, None when undecided.
+    """
+
+    lower: float
+    upper: float
+    num_edges: int
+    force_closure: bool | None
+
+    @property
+    def width(self) -> float:
+        """``upper - lower``."""
+        return self.upper - self.lower
+
+    @property
+    def mid(self) -> float:
+        """Midpoint of the bracket."""
+        return 0.5 * (self.lower + self.upper)
+
+
+def soc_epsilon_bracket(
+    contacts: Sequence[Contact],
+    Q_w: ArrayLike | None = None,
+    *,
+    reference_point: ArrayLike | ContactGeometry | None = None,
+    rtol: float = 1e-3,
+    min_edges: int = 8,
+    max_edges: int = 32,
+) -> EpsilonBracket:
+    """Bracket the epsilon metric of Eq. (5.38) (nonlinear friction cones).
+
+    Eq. (5.38) takes contact forces with unit normal component, ``f^T c = 1``,
+    ``|f|^2 <= 1 + mu^2``: each cone contributes a disc of forces. The inscribed
+    ``N``-gon (edges ``c + mu (cos t_k t1 + sin t_k t2)``) lies in the disc and the
+    circumscribed one (friction ``mu / cos(pi / N)``) contains it, so their exact metrics
+    (:func:`epsilon_metric` with ``edge_normalization="unit_normal"``) bound the true one.
+    ``N`` doubles from ``min_edges`` until ``upper - lower <= rtol * upper`` or ``N`` would
+    exceed ``max_edges``. Linearized contacts are used as they are (unit normal edges).
+
+    Returns
+    -------
+    EpsilonBracket
+    """
+    contacts = list(contacts)
+    if min_edges < 3:
+        raise ValueError(f"min_edges must be >= 3, got {min_edges}")
+    r = reference_point_of(reference_point)
+    n = int(min_edges)
+    while True:
+        inner = [c if c.is_linearized else c.linearized(n) for c in contacts]
+        outer = [c if c.is_linearized else c.linearized(n, circumscribed=True) for c in contacts]
+        lo = epsilon_metric(inner, Q_w, reference_point=r, edge_normalization="unit_normal")
+        hi = epsilon_metric(outer, Q_w, reference_point=r, edge_normalization="unit_normal")
+        width = hi.epsilon - lo.epsilon
+        if width <= rtol * hi.epsilon or 2 * n > max_edges:
+            fc = True if lo.force_closure else (False if not hi.force_closure else None)
+            return EpsilonBracket(lo.epsilon, hi.epsilon, n, fc)
+        n *= 2
