@@ -204,9 +204,11 @@ def _build(schedule: ContactSchedule, mass: float, c: NDArray, region: str,
     cons += [
         Abar @ cp.vec(W, order="C") + bbar >= E @ eps,  # (4.9)
         eps >= min_margin - sigma * (mass * g),
-        r[0] == r0, r[N - 1] == c[N - 1], rd[0] == 0, rd[N - 1] == 0, rdd[0] == 0,
+        r[0] == r0, rd[0] == 0, rd[N - 1] == 0, rdd[0] == 0,
         kO[0] == 0, kO[N - 1] == 0, kOd[0] == 0,
     ]
+    if not relax:  # static end above the final feet (relaxed when locating infeasibility)
+        cons.append(r[N - 1] == c[N - 1])
     kO_v, rd_v = cp.vec(kO, order="C"), cp.vec(rd, order="C")
     if region == "polytope":
         grow = size[None, :] + (sigma[:, None] if relax else 0.0)
@@ -235,11 +237,15 @@ def _first_infeasible_knot(schedule: ContactSchedule, mass: float, c: NDArray,
     sum; the first knot that needs a positive slack is the one reported."""
     problem, var = _build(schedule, mass, c, region, size, weights, Q_w,
                           initial_com, relax=True, min_margin=min_margin)
-    try:
-        problem.solve(solver=solver)
-    except cp.error.SolverError:
-        return None
-    sigma = var["sigma"].value
+    sigma = None
+    for name in dict.fromkeys((solver, "CLARABEL", "SCS")):  # a second opinion on failure
+        try:
+            problem.solve(solver=name)
+        except cp.error.SolverError:
+            continue
+        if problem.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+            sigma = var["sigma"].value
+            break
     if sigma is None:
         return None
     bad = np.flatnonzero(sigma > 1e-6)
