@@ -115,7 +115,7 @@ claims:
   - id: walking.terrain_cws_polytope_margin_positive
     pipeline: walking
     metric: terrain.cws_polytope.min_margin
-    claim: "CWS plan (polytope CoM region) keeps a positive margin at every knot on the cinderblocks"
+    claim: "CWS plan (polytope CoM region) keeps a positive margin at every knot on the cinderblocks (planner.min_margin = 5 N; with Eq. 4.9's literal bound 0 the minimum is ~1e-9 N, on the boundary)"
     source: "Fig. 4-11"
     thesis: 0.0
     check: ge
@@ -124,7 +124,7 @@ claims:
   - id: walking.terrain_cws_ellipsoid_margin_positive
     pipeline: walking
     metric: terrain.cws_ellipsoid.min_margin
-    claim: "CWS plan (ellipsoidal CoM region) keeps a positive margin at every knot on the cinderblocks"
+    claim: "CWS plan (ellipsoidal CoM region) keeps a positive margin at every knot on the cinderblocks (planner.min_margin = 5 N; see the polytope row)"
     source: "Fig. 4-11"
     thesis: 0.0
     check: ge
