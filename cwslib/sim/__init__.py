@@ -1,0 +1,41 @@
+"""Physics checks in pybullet: hold a posture on a terrain and push it at the CoM until it fails.
+
+:func:`push_test` measures the robustness of a static posture (thesis Sec. 5.4) as the smallest
+horizontal CoM push, over a set of directions, at which a designated contact slips or lifts.
+"""
+
+from cwslib.sim.push import (
+    DirectionResult,
+    PushTestResult,
+    PybulletSession,
+    SimContact,
+    SimRobot,
+    StabilityResult,
+    TerrainBox,
+    TerrainPolyhedron,
+    add_free_box,
+    add_ground,
+    add_terrain,
+    check_static_stability,
+    push_directions,
+    push_test,
+    quaternion_from_rpy,
+)
+
+__all__ = [
+    "DirectionResult",
+    "PushTestResult",
+    "PybulletSession",
+    "SimContact",
+    "SimRobot",
+    "StabilityResult",
+    "TerrainBox",
+    "TerrainPolyhedron",
+    "add_free_box",
+    "add_ground",
+    "add_terrain",
+    "check_static_stability",
+    "push_directions",
+    "push_test",
+    "quaternion_from_rpy",
+]
