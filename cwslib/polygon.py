@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-import cdd
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import linprog
+from scipy.spatial import ConvexHull, HalfspaceIntersection
 
 from cwslib.errors import CWSError, UnboundedRegionError
 
@@ -29,8 +30,11 @@ def polygon_from_halfplanes(
 ) -> NDArray[np.float64]:
     """Vertices (counter-clockwise) of ``{x in R^2 : G x <= h}``.
 
-    Raises :class:`UnboundedRegionError` if the region is unbounded and
-    :class:`CWSError` if it is empty or has no interior.
+    Boundedness is decided from the normals (they must positively span the plane), the
+    interior point is the Chebyshev centre (an LP) and the vertices come from qhull's
+    half-space intersection; float double description was found to drop vertices of
+    nearly parallel half-plane sets. Raises :class:`UnboundedRegionError` if the region is
+    unbounded and :class:`CWSError` if it is empty or has no interior.
     """
     G = np.asarray(G, dtype=float).reshape(-1, 2)
     h = np.asarray(h, dtype=float).reshape(-1)
@@ -39,17 +43,24 @@ def polygon_from_halfplanes(
     if np.any(~keep & (h < -tol)):
         raise CWSError("the polygon is empty (a constant half-plane is violated)")
     G, h = G[keep] / scale[keep, None], h[keep] / scale[keep]
-    mat = cdd.matrix_from_array(np.hstack([h[:, None], -G]), rep_type=cdd.RepType.INEQUALITY)
-    gens = np.array(cdd.copy_generators(cdd.polyhedron_from_matrix(mat)).array, dtype=float)
-    if gens.size == 0:
-        raise CWSError("the polygon is empty")
-    gens = gens.reshape(-1, 3)
-    if np.any(np.abs(gens[:, 0]) < 0.5):
+    angles = np.sort(np.arctan2(G[:, 1], G[:, 0]))
+    gaps = np.diff(np.append(angles, angles[:1] + 2 * np.pi)) if len(angles) else [2 * np.pi]
+    if np.max(gaps) >= np.pi - 1e-12:
         raise UnboundedRegionError("the region is unbounded")
-    V = gens[:, 1:] / gens[:, :1]
-    if len(V) < 3 or polygon_area(order_ccw(V)) < tol:
-        raise CWSError("the polygon has no interior")
-    return order_ccw(V)
+    res = linprog([0.0, 0.0, -1.0], A_ub=np.hstack([G, np.ones((len(G), 1))]), b_ub=h,
+                  bounds=[(None, None), (None, None), (None, 1e6)], method="highs")
+    if res.status != 0:
+        raise CWSError(f"the polygon is empty (Chebyshev LP status {res.status})")
+    centre, radius = res.x[:2], res.x[2]
+    if radius <= tol:
+        raise CWSError("the polygon is empty or has no interior")
+    hs = HalfspaceIntersection(np.hstack([G, -h[:, None]]), centre)
+    pts = hs.intersections[np.all(np.isfinite(hs.intersections), axis=1)]
+    hull = ConvexHull(pts)
+    V = pts[hull.vertices]  # qhull orders 2-D hull vertices counter-clockwise
+    if polygon_area(V) < 0:
+        V = V[::-1]
+    return V
 
 
 def polygon_area(vertices: ArrayLike) -> float:

@@ -307,3 +307,19 @@ def test_squeezing_hands_support_region_is_unbounded(feet):
         support_region_lp(contacts, MASS)
     with pytest.raises(cwslib.UnboundedRegionError):
         cwslib.support_region(contacts, MASS)
+
+
+def test_support_region_keeps_every_vertex_of_nearly_parallel_halfplanes():
+    """Regression: float double description dropped three vertices of this stance's region
+    (9.61 cm instead of 24.05 cm); the LP projection is the oracle."""
+    from cwslib.checks import support_region_lp
+    from cwslib.polygon import polygon_signed_distance
+
+    P = [(0.2227, 0.2425, 0.0063), (0.2729, -0.2425, 0.0063), (-0.2122, 0.2425, 0.0063),
+         (-0.2729, -0.2425, 0.0063)]
+    N = [(0, 0.6402, 0.7682), (0, -0.6402, 0.7682), (0, 0.6402, 0.7682), (0, -0.6402, 0.7682)]
+    cs = [cwslib.Contact(p, n, 0.8, 4, tangent=[1, 0, 0]) for p, n in zip(P, N, strict=True)]
+    com = [0.00565, 0.0, 0.161]
+    oracle = polygon_signed_distance(support_region_lp(cs, 2.5), com)
+    assert cwslib.support_region_margin(cs, 2.5, com) == pytest.approx(oracle, abs=1e-6)
+    assert oracle > 0.2
