@@ -1,0 +1,4 @@
+# @package _global_
+push:
+  n_directions: 16
+  refine: true
