@@ -24,6 +24,12 @@ from cwslib.grasp.geometry import (
     Sphere,
     SupportingPlaneResiduals,
 )
+from cwslib.grasp.optimize import (
+    OptimizationResult,
+    bilinear_alternation,
+    binary_search,
+    diamond_polyhedron,
+)
 from cwslib.grasp.quality import (
     EdgeNormalization,
     EpsilonBracket,
@@ -34,6 +40,8 @@ from cwslib.grasp.quality import (
     reference_point_of,
     soc_epsilon_bracket,
 )
+from cwslib.grasp.sos_bound import GraspSOSCertificate, grasp_epsilon_sos
+from cwslib.grasp.synthesis import SynthesisResult, synthesize_force_closure, verify_grasp
 
 __all__ = [
     "ContactGeometry",
@@ -58,4 +66,13 @@ __all__ = [
     "is_force_closure",
     "reference_point_of",
     "soc_epsilon_bracket",
+    "GraspSOSCertificate",
+    "grasp_epsilon_sos",
+    "SynthesisResult",
+    "synthesize_force_closure",
+    "verify_grasp",
+    "OptimizationResult",
+    "bilinear_alternation",
+    "binary_search",
+    "diamond_polyhedron",
 ]

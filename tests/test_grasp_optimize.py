@@ -1,0 +1,154 @@
+"""SOS lower bound of the grasp epsilon (Eq. 5.41/5.42) and grasp optimization (Alg. 1, 2).
+
+The exact metric used for comparison is computed in this file from scratch: qhull on the
+hand-built wrenches [e; (p - c) x e] of the unit-length edges (the convention of Eq. 5.37 and
+of the thesis code), eps = min over facets of -b / sqrt(n^T Q_w^-1 n); the notes.md oracle
+0.345384 anchors it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial import ConvexHull
+
+from cwslib.contacts import Contact
+from cwslib.grasp import Sphere, soc_epsilon_bracket
+from cwslib.grasp.optimize import (
+    POLYHEDRON_Q_W,
+    SPHERE_Q_W,
+    TABLE_COLUMNS,
+    bilinear_alternation,
+    binary_search,
+    diamond_polyhedron,
+    pairwise_angles,
+)
+from cwslib.grasp.sos_bound import grasp_epsilon_sos
+from cwslib.grasp.synthesis import synthesize_force_closure
+
+SPHERE = Sphere([0.0, 0.0, 0.0], 0.04)
+
+
+def exact_eps(contacts, Q, centre=(0.0, 0.0, 0.0)) -> float:
+    centre = np.asarray(centre, dtype=float)
+    V = np.array([np.r_[e, np.cross(c.position - centre, e)] for c in contacts for e in c.edges])
+    hull = ConvexHull(V)
+    N, b = hull.equations[:, :6], hull.equations[:, 6]
+    vals = -b / np.sqrt(np.einsum("ij,jk,ik->i", N, np.linalg.inv(Q), N))
+    return float(vals.min())
+
+
+def sphere_point(az_deg: float, el_deg: float) -> np.ndarray:
+    a, e = math.radians(az_deg), math.radians(el_deg)
+    return SPHERE.surface_point([math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)])
+
+
+def poor_sphere_grasp(num_edges):
+    return [
+        SPHERE.contact(sphere_point(az, el), 1.0, num_edges)
+        for az, el in [(0, 10), (95, -15), (215, 20)]
+    ]
+
+
+def test_exact_oracle_of_the_notes():
+    out = []
+    for k in range(3):
+        t = 2 * np.pi * k / 3
+        u = np.array([math.cos(t), math.sin(t), 0.0])
+        out.append(Contact(u, -u, 1.0, 4, tangent=[0.0, 0.0, 1.0]))
+    assert exact_eps(out, np.eye(6)) == pytest.approx(0.345384, abs=1e-6)
+    # the symmetric grasp is the hardest case for l0 = 1 (many touching facets)
+    cert = grasp_epsilon_sos(out, np.eye(6))
+    assert 0.97 * 0.345384 <= cert.eps <= 0.345384 * (1 + 1e-6)
+
+
+def test_sos_bound_below_and_within_3_percent_on_random_sphere_grasps():
+    rng = np.random.default_rng(7)
+    checked = 0
+    while checked < 5:
+        contacts = SPHERE.contacts(SPHERE.sample_surface(3, rng), 1.0, 4)
+        V = np.array([np.r_[e, np.cross(c.position, e)] for c in contacts for e in c.edges])
+        if np.linalg.matrix_rank(V - V.mean(axis=0)) < 6:
+            continue
+        ex = exact_eps(contacts, SPHERE_Q_W)
+        if ex <= 1e-2:
+            continue
+        cert = grasp_epsilon_sos(contacts, SPHERE_Q_W, reference_point=SPHERE)
+        # below the exact metric up to the SDP's tolerance, and within 3 %
+        assert cert.eps <= ex * (1 + 1e-6) + 1e-8
+        assert cert.eps >= 0.97 * ex
+        checked += 1
+
+
+def test_sos_bound_is_not_positive_without_force_closure():
+    p = SPHERE.surface_point([1.0, 0.0, 0.0])
+    contacts = [SPHERE.contact(p, 1.0, 4), SPHERE.contact(sphere_point(20, 0), 1.0, 4)]
+    cert = grasp_epsilon_sos(contacts, SPHERE_Q_W, reference_point=SPHERE)
+    assert cert.eps <= 1e-6
+
+
+def test_second_order_sos_bound_within_the_bracket():
+    contacts = poor_sphere_grasp(None)
+    br = soc_epsilon_bracket(contacts, SPHERE_Q_W, reference_point=SPHERE)
+    cert = grasp_epsilon_sos(contacts, SPHERE_Q_W, reference_point=SPHERE)
+    assert cert.model == "second_order"
+    assert cert.eps <= br.upper * (1 + 1e-6)
+    assert cert.eps >= 0.97 * br.lower
+
+
+def _nondecreasing(xs, rtol=1e-9):
+    return all(b >= a * (1 - rtol) for a, b in zip(xs, xs[1:], strict=False))
+
+
+def spread(contacts) -> float:
+    return float(np.sum(np.abs(pairwise_angles(contacts, SPHERE.centre) - 120.0)))
+
+
+def test_bilinear_alternation_linearized_increases_and_spreads_contacts():
+    init = poor_sphere_grasp(4)
+    res = bilinear_alternation(SPHERE, init, SPHERE_Q_W, max_iterations=3)
+    assert len(res.history) >= 3
+    assert all(h.accepted for h in res.history)
+    eps_sos, eps_ex = res.eps_sos, res.eps_exact
+    assert _nondecreasing(eps_sos) and _nondecreasing(eps_ex)
+    assert eps_sos[-1] > 1.05 * eps_sos[0]
+    # the recorded exact values are the metric of the recorded contacts
+    for h in res.history:
+        assert h.eps_exact == pytest.approx(exact_eps(h.contacts, SPHERE_Q_W), rel=1e-9)
+        assert h.eps_sos <= h.eps_exact * (1 + 1e-6)
+        assert max(SPHERE.distance_to_surface(c.position) for c in h.contacts) <= 1e-6
+    # the contacts spread towards 120 degrees apart
+    assert spread(res.contacts) < spread(init) - 5.0
+    rows = res.table_rows()
+    assert len(rows) == 3 * len(res.history)
+    assert tuple(rows[0]) == TABLE_COLUMNS
+
+
+def test_bilinear_alternation_second_order_does_not_decrease():
+    init = poor_sphere_grasp(None)
+    res = bilinear_alternation(SPHERE, init, SPHERE_Q_W, max_iterations=1)
+    assert _nondecreasing(res.eps_sos) and _nondecreasing(res.eps_exact)
+    assert res.eps_sos[-1] > res.eps_sos[0]
+    for h in res.history:
+        br = soc_epsilon_bracket(h.contacts, SPHERE_Q_W, reference_point=SPHERE)
+        assert h.eps_sos <= br.upper * (1 + 1e-6)
+    assert res.table_rows()[0]["num_edges"] == 0
+
+
+def test_binary_search_increases_epsilon_on_the_diamond():
+    geom = diamond_polyhedron()
+    init = synthesize_force_closure(geom, 4, 1.0, 4, Q_w=POLYHEDRON_Q_W, seeds=[0]).contacts
+    assert len(init) == 4
+    res = binary_search(geom, init, POLYHEDRON_Q_W, max_steps=2, upper_factor=1.3)
+    ex0 = exact_eps(init, POLYHEDRON_Q_W)
+    assert res.history[0].eps_exact == pytest.approx(ex0, rel=1e-9)
+    assert _nondecreasing(res.eps_sos) and _nondecreasing(res.eps_exact)
+    assert exact_eps(res.contacts, POLYHEDRON_Q_W) > 1.02 * ex0
+    assert res.eps_sos[-1] > 1.02 * res.eps_sos[0]
+    for c in res.contacts:
+        assert geom.distance_to_surface(c.position) <= 1e-6
+    lo, hi = res.bracket
+    assert lo == pytest.approx(res.eps_sos[-1])
+    assert any(h.trial_eps is not None for h in res.history[1:])
