@@ -14,18 +14,14 @@
 
 from __future__ import annotations
 
-import sys
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import hydra
 import numpy as np
 import pandas as pd
 from hydra.core.config_store import ConfigStore
-from hydra.core.hydra_config import HydraConfig
-from hydra.types import RunMode
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from tqdm import tqdm
 
 from cwslib import (
@@ -52,8 +48,9 @@ from cwslib.contacts import Contact
 from cwslib.geometry import random_rotation
 from cwslib.margin import disturbance_metric
 from cwslib.polygon import polygon_signed_distance
-from experiments.config import Check, ConfigError, positive_definite, validate
-from experiments.io import ResultWriter, run_guarded, stage
+from experiments.app import run_app
+from experiments.config import Check, positive_definite
+from experiments.io import ResultWriter, stage
 
 __all__ = ["CwsConfig", "run"]
 
@@ -417,33 +414,10 @@ def run(cfg: CwsConfig, writer: ResultWriter) -> dict:
     return metrics
 
 
-def _resolve_out_dir(cfg: CwsConfig) -> Path:
-    """Under a multirun each job writes into its own Hydra output folder."""
-    try:
-        hc = HydraConfig.get()
-    except ValueError:
-        return Path(cfg.out_dir)
-    if hc.mode == RunMode.MULTIRUN and not any(o.startswith("out_dir=")
-                                               for o in hc.overrides.task):
-        return Path(hc.runtime.output_dir) / "results" / "cws"
-    return Path(cfg.out_dir)
-
-
 @hydra.main(version_base="1.3", config_path="../conf/cws", config_name="config")
 def main(dcfg: DictConfig) -> None:
     """Hydra entry point."""
-    cfg: CwsConfig = OmegaConf.to_object(dcfg)  # type: ignore[assignment]
-    try:
-        validate(cfg)
-    except ConfigError as exc:
-        print(f"config error: {exc}", file=sys.stderr)
-        sys.exit(2)
-    out = _resolve_out_dir(cfg)
-
-    def body(writer: ResultWriter) -> None:
-        writer.add_metrics(run(cfg, writer))
-
-    run_guarded(out, body)
+    run_app(dcfg, run, "cws")
 
 
 if __name__ == "__main__":

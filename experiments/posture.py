@@ -9,18 +9,14 @@ writes ``results/posture/``.
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import hydra
 import numpy as np
 import pandas as pd
 import pinocchio as pin
 from hydra.core.config_store import ConfigStore
-from hydra.core.hydra_config import HydraConfig
-from hydra.types import RunMode
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from scipy.optimize import linprog
 from tqdm import tqdm
 
@@ -44,8 +40,9 @@ from cwslib.sim import (
     add_terrain,
     push_test,
 )
-from experiments.config import Check, ConfigError, validate
-from experiments.io import ResultWriter, run_guarded, stage
+from experiments.app import run_app
+from experiments.config import Check, ConfigError
+from experiments.io import ResultWriter, stage
 
 __all__ = ["PostureConfig", "run"]
 
@@ -316,31 +313,10 @@ def run(cfg: PostureConfig, writer: ResultWriter) -> dict:
     return metrics
 
 
-def _resolve_out_dir(cfg: PostureConfig) -> Path:
-    try:
-        hc = HydraConfig.get()
-    except ValueError:
-        return Path(cfg.out_dir)
-    if hc.mode == RunMode.MULTIRUN and not any(o.startswith("out_dir=")
-                                               for o in hc.overrides.task):
-        return Path(hc.runtime.output_dir) / "results" / "posture"
-    return Path(cfg.out_dir)
-
-
 @hydra.main(version_base="1.3", config_path="../conf/posture", config_name="config")
 def main(dcfg: DictConfig) -> None:
     """Hydra entry point."""
-    cfg: PostureConfig = OmegaConf.to_object(dcfg)  # type: ignore[assignment]
-    try:
-        validate(cfg)
-    except ConfigError as exc:
-        print(f"config error: {exc}", file=sys.stderr)
-        sys.exit(2)
-
-    def body(writer: ResultWriter) -> None:
-        writer.add_metrics(run(cfg, writer))
-
-    run_guarded(_resolve_out_dir(cfg), body)
+    run_app(dcfg, run, "posture")
 
 
 if __name__ == "__main__":

@@ -9,17 +9,13 @@ knot's contact forces, ``cases.csv``, ``metrics.json`` and the chapter-4 figures
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import hydra
 import numpy as np
 import pandas as pd
 from hydra.core.config_store import ConfigStore
-from hydra.core.hydra_config import HydraConfig
-from hydra.types import RunMode
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from tqdm import tqdm
 
 from cwslib.planning import (
@@ -38,8 +34,9 @@ from cwslib.planning import (
 )
 from cwslib.planning.footsteps import Block, _surface_rotation
 from cwslib.robots.humanoid import HumanoidParameters, humanoid_parameters
-from experiments.config import Check, ConfigError, positive_definite, validate
-from experiments.io import ResultWriter, run_guarded, stage
+from experiments.app import run_app
+from experiments.config import Check, positive_definite
+from experiments.io import ResultWriter, stage
 
 __all__ = ["WalkingConfig", "run", "PLANNERS", "GROUNDS"]
 
@@ -380,31 +377,10 @@ def run(cfg: WalkingConfig, writer: ResultWriter) -> dict:
     return metrics
 
 
-def _resolve_out_dir(cfg: WalkingConfig) -> Path:
-    try:
-        hc = HydraConfig.get()
-    except ValueError:
-        return Path(cfg.out_dir)
-    if hc.mode == RunMode.MULTIRUN and not any(o.startswith("out_dir=")
-                                               for o in hc.overrides.task):
-        return Path(hc.runtime.output_dir) / "results" / "walking"
-    return Path(cfg.out_dir)
-
-
 @hydra.main(version_base="1.3", config_path="../conf/walking", config_name="config")
 def main(dcfg: DictConfig) -> None:
     """Hydra entry point."""
-    cfg: WalkingConfig = OmegaConf.to_object(dcfg)  # type: ignore[assignment]
-    try:
-        validate(cfg)
-    except ConfigError as exc:
-        print(f"config error: {exc}", file=sys.stderr)
-        sys.exit(2)
-
-    def body(writer: ResultWriter) -> None:
-        writer.add_metrics(run(cfg, writer))
-
-    run_guarded(_resolve_out_dir(cfg), body)
+    run_app(dcfg, run, "walking")
 
 
 if __name__ == "__main__":
