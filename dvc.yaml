@@ -32,6 +32,7 @@ stages:
       - experiments/config.py
       - experiments/io.py
       - experiments/plots/walking.py
+      - experiments/plots/common.py
     params:
       - conf/walking/config.yaml:
       - conf/walking/profile/full.yaml:

@@ -13,6 +13,8 @@ single sparse matrix times a coefficient vector (no per-monomial cvxpy expressio
 from __future__ import annotations
 
 import itertools
+import time
+import warnings
 from collections.abc import Iterable, Sequence
 from functools import lru_cache
 
@@ -21,7 +23,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Monomial", "monomial_basis", "Polynomial", "SOSProgram"]
+__all__ = ["Monomial", "monomial_basis", "Polynomial", "SOSProgram", "solve_sdp"]
 
 Monomial = tuple[int, ...]
 
@@ -262,3 +264,16 @@ class SOSProgram:
     def add_constraints(self, constraints: Iterable[cp.Constraint]) -> None:
         """Append extra cvxpy constraints (e.g. bounds on decision variables)."""
         self.constraints.extend(constraints)
+
+
+def solve_sdp(problem: cp.Problem, solver: str = "CLARABEL") -> tuple[str, float]:
+    """Solve ``problem``, returning ``(status, wall time)``; solver failures and inaccurate
+    solutions are reported through the status string, never raised or warned about."""
+    t0 = time.perf_counter()
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+            problem.solve(solver=solver)
+    except cp.error.SolverError as exc:
+        return f"solver error: {exc}", time.perf_counter() - t0
+    return str(problem.status), time.perf_counter() - t0

@@ -23,8 +23,6 @@ conservative.
 
 from __future__ import annotations
 
-import time
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -36,7 +34,7 @@ from cwslib.contacts import Contact
 from cwslib.errors import EmptyContactSetError, SolverError
 from cwslib.geometry import force_to_wrench
 from cwslib.margin import disturbance_metric, margin_from_hrep
-from cwslib.sos import Polynomial, SOSProgram
+from cwslib.sos import Polynomial, SOSProgram, solve_sdp
 from cwslib.wrench_set import contact_wrench_set, normalizing_transform, wrench_vertices
 
 __all__ = ["SOSMarginCertificate", "sos_cws_margin_lower_bound"]
@@ -131,17 +129,6 @@ def _build(
     return prog, eps, l1, sigma
 
 
-def _solve(problem: cp.Problem, solver: str) -> tuple[str, float]:
-    """Solve, returning (status, wall time); inaccurate solutions are reported by status."""
-    t0 = time.perf_counter()
-    try:
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-            problem.solve(solver=solver)
-    except cp.error.SolverError as exc:
-        return f"solver error: {exc}", time.perf_counter() - t0
-    return str(problem.status), time.perf_counter() - t0
-
 
 def sos_cws_margin_lower_bound(
     contacts: Sequence[Contact],
@@ -191,7 +178,7 @@ def sos_cws_margin_lower_bound(
 
     prog, eps_var, l1, sigma = _build(contacts, w, S, free_l0=False)
     problem = cp.Problem(cp.Maximize(eps_var), prog.constraints)
-    status, t_solve = _solve(problem, solver)
+    status, t_solve = solve_sdp(problem, solver)
     if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
         raise SolverError("sos_cws_margin_lower_bound", status, "maximizing eps with l0 = 1")
     eps = float(eps_var.value)
@@ -210,7 +197,7 @@ def sos_cws_margin_lower_bound(
         lo = eps
         while hi - lo > refine_rtol * max(abs(hi), 1e-9) and n_sdp <= max_refine:
             eps_par.value = 0.5 * (lo + hi)
-            st, dt = _solve(feas, solver)
+            st, dt = solve_sdp(feas, solver)
             t_solve += dt
             n_sdp += 1
             if st == cp.OPTIMAL:

@@ -57,8 +57,6 @@ axes as BMI variables.
 
 from __future__ import annotations
 
-import time
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -80,7 +78,7 @@ from cwslib.grasp.quality import (
     soc_epsilon_bracket,
 )
 from cwslib.margin import disturbance_metric
-from cwslib.sos import Polynomial, SOSProgram, monomial_basis
+from cwslib.sos import Polynomial, SOSProgram, monomial_basis, solve_sdp
 
 __all__ = [
     "NVARS",
@@ -303,16 +301,6 @@ class GraspSOSCertificate:
     model: str = "linearized"
 
 
-def _solve(problem: cp.Problem, solver: str) -> tuple[str, float]:
-    t0 = time.perf_counter()
-    try:
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-            problem.solve(solver=solver)
-    except cp.error.SolverError as exc:
-        return f"solver error: {exc}", time.perf_counter() - t0
-    return str(problem.status), time.perf_counter() - t0
-
 
 def _numeric(polys: Sequence[Polynomial]) -> list[Polynomial]:
     return [p.value() for p in polys]
@@ -420,7 +408,7 @@ def grasp_epsilon_sos(
             prog0 = SOSProgram(NVARS)
             m0 = add_certificate(prog0, 0.0, None, lin, quad, l0_floor=l0_floor)
             prob0 = cp.Problem(cp.Minimize(0), prog0.constraints)
-            st, dt = _solve(prob0, solver)
+            st, dt = solve_sdp(prob0, solver)
             n_sdp, t_total = 1, dt
             if st not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
                 raise SolverError("grasp_epsilon_sos", st, "feasibility solve for l0 at eps = 0")
@@ -434,7 +422,7 @@ def grasp_epsilon_sos(
     eps = cp.Variable(name="eps")
     m = add_certificate(prog, eps, l0_fixed, lin, quad)
     prob = cp.Problem(cp.Maximize(eps), [*prog.constraints, eps <= 1e3])
-    st, dt = _solve(prob, solver)
+    st, dt = solve_sdp(prob, solver)
     n_sdp += 1
     t_total += dt
     if st not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
@@ -494,7 +482,7 @@ def _bisection(
 
     if cert is None:
         eps_par.value = lo
-        st, dt = _solve(feas, solver)
+        st, dt = solve_sdp(feas, solver)
         n_sdp, t_total = 1, dt
         if st != cp.OPTIMAL:
             return GraspSOSCertificate(
@@ -512,7 +500,7 @@ def _bisection(
     steps = 0
     while hi - lo > rtol * max(abs(hi), 1e-9) and steps < max_steps:
         eps_par.value = 0.5 * (lo + hi)
-        st, dt = _solve(feas, solver)
+        st, dt = solve_sdp(feas, solver)
         n_sdp += 1
         t_total += dt
         steps += 1

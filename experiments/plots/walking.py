@@ -12,7 +12,6 @@ Tables read (written by :mod:`experiments.walking`): ``<ground>_<planner>.csv`` 
 from __future__ import annotations
 
 import logging
-import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -24,6 +23,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
+
+from experiments.plots.common import draw_available, redraw_main, save_figure  # noqa: E402
 
 __all__ = [
     "PLANNERS",
@@ -233,10 +234,7 @@ def _cone_ratio(forces: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 # ----------------------------------------------------------------------------- drawing
 def _save(fig: plt.Figure, figures: Path, name: str) -> Path:
-    out = figures / f"{name}.png"
-    fig.savefig(out, dpi=_DPI)
-    plt.close(fig)
-    return out
+    return save_figure(fig, figures, name, _DPI)
 
 
 def _legend_below(fig: plt.Figure, ax: plt.Axes, ncol: int = 4) -> None:
@@ -622,21 +620,8 @@ def plot_all(tables: Path, figures: Path) -> list[Path]:
     list of Path
         The PNGs written, in thesis order; figures with a missing table are skipped.
     """
-    tables, figures = Path(tables), Path(figures)
-    figures.mkdir(parents=True, exist_ok=True)
-    out = []
-    for name, (draw, needs) in FIGURES.items():
-        missing = [n for n in needs if not (tables / f"{n}.csv").exists()]
-        if missing:
-            log.info("skipping %s: no %s", name, ", ".join(f"{n}.csv" for n in missing))
-            continue
-        out.append(draw(tables, figures))
-    return out
+    return draw_available(FIGURES, tables, figures)
 
 
 if __name__ == "__main__":
-    root = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("results/walking")
-    if not (root / "tables").is_dir():
-        sys.exit(f"no tables in {root / 'tables'}: run `python -m experiments.walking` first")
-    for p in plot_all(root / "tables", root / "figures"):
-        print(p)
+    redraw_main(plot_all, "walking")

@@ -1,0 +1,51 @@
+"""Helpers shared by the per-pipeline plotting modules."""
+
+from __future__ import annotations
+
+import logging
+import sys
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+__all__ = ["save_figure", "draw_available", "redraw_main"]
+
+log = logging.getLogger(__name__)
+
+Figures = Mapping[str, tuple[Callable[[Path, Path], Path], Sequence[str]]]
+
+
+def save_figure(fig: plt.Figure, figures: Path, name: str, dpi: int = 120) -> Path:
+    """Write ``figures/<name>.png`` and close the figure."""
+    out = figures / f"{name}.png"
+    fig.savefig(out, dpi=dpi)
+    plt.close(fig)
+    return out
+
+
+def draw_available(figures_spec: Figures, tables: Path, figures: Path) -> list[Path]:
+    """Draw every figure whose required tables exist (``name -> (draw, tables needed)``),
+    skipping and logging the others."""
+    tables, figures = Path(tables), Path(figures)
+    figures.mkdir(parents=True, exist_ok=True)
+    out = []
+    for name, (draw, needs) in figures_spec.items():
+        missing = [n for n in needs if not (tables / f"{n}.csv").exists()]
+        if missing:
+            log.info("skipping %s: no %s", name, ", ".join(f"{n}.csv" for n in missing))
+            continue
+        out.append(draw(tables, figures))
+    return out
+
+
+def redraw_main(plot_all: Callable[[Path, Path], list[Path]], pipeline: str) -> None:
+    """``python -m experiments.plots.<pipeline> [results/<pipeline>]``: redraw from tables."""
+    root = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(f"results/{pipeline}")
+    if not (root / "tables").is_dir():
+        sys.exit(f"no tables in {root / 'tables'}: run `python -m experiments.{pipeline}` first")
+    for p in plot_all(root / "tables", root / "figures"):
+        print(p)
