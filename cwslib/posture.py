@@ -85,9 +85,14 @@ __all__ = [
     "solve_stance",
     "shortest_arc_rotation",
     "stepping_stone",
-    "solo12_flat_problem",
-    "solo12_stepping_stones_problem",
-    "talos_hand_problem",
+    "RobotContactSpec",
+    "RobotSpec",
+    "StonesSpec",
+    "PatchSpec",
+    "TerrainSpec",
+    "data_path",
+    "nominal_posture",
+    "build_posture_problem",
 ]
 
 _IDX_FZ, _IDX_TX, _IDX_TY = 2, 3, 4  # a_3, a_4, a_5 of Eq. (5.46) (0-based wrench indices)
@@ -705,6 +710,26 @@ class PostureContact:
     min_normal_z : float
         Facet search: lower bound on the z component of the contact normal (rules out the
         stone's bottom facet and the singularity of :func:`shortest_arc_rotation`).
+    radius : float
+        Radius of a round foot: ``points`` are then the centres of its collision sphere and
+        the contact point is ``centre - radius n`` (``n`` the surface or searched facet
+        normal), the point where the collision geometry touches the surface.
+    side_axis : array_like, shape (3,), optional
+        For a foot that is round only about one axis (Solo-12's wheel-shaped foot, a sphere
+        cut by two planes normal to this frame axis): keep ``|n . R side_axis| <=
+        max_side_cos`` so that the surface touches the round rim, where the contact point
+        is ``centre - radius n`` (outside that cone of normals the flat side would touch).
+    max_side_cos : float
+        See ``side_axis``.
+    label : str
+        Name in reports (default: ``frame``).
+    role : str
+        What the contact is (``"foot"``, ``"hand"``; free text, for reports and scenes).
+    keep_out : array_like, shape (k, 4)
+        Rows ``(x, y, z, h)``: points of the frame (e.g. along a shank) that stay at least
+        ``h`` on the robot's side of the contact plane (the surface's plane, or the searched
+        supporting plane Eq. 5.34-5.35, outside of which the whole polyhedron lies), so that
+        the limb does not dig into the surface next to its foot.
     """
 
     frame: str
@@ -715,12 +740,38 @@ class PostureContact:
     points: NDArray[np.float64] = field(default_factory=lambda: np.zeros((1, 3)))
     align: bool = False
     min_normal_z: float = 0.3
+    radius: float = 0.0
+    side_axis: NDArray[np.float64] | None = None
+    max_side_cos: float = 1.0
+    label: str = ""
+    role: str = "foot"
+    keep_out: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 4)))
 
     def __post_init__(self) -> None:
         pts = np.asarray(self.points, dtype=float).reshape(-1, 3)
         object.__setattr__(self, "points", pts)
+        object.__setattr__(self, "keep_out", np.asarray(self.keep_out, float).reshape(-1, 4))
         if self.is_facet_search and (len(pts) != 1 or self.align):
             raise ValueError("facet-search contacts are single points without alignment")
+        if self.radius < 0:
+            raise ValueError(f"radius must be >= 0, got {self.radius}")
+        if self.side_axis is not None:
+            a = np.asarray(self.side_axis, dtype=float).reshape(3)
+            object.__setattr__(self, "side_axis", a / np.linalg.norm(a))
+        if not self.label:
+            object.__setattr__(self, "label", self.frame)
+
+    def facet_of(self, centre: ArrayLike) -> int:
+        """Facet of a facet-search contact whose sphere centre (or contact point, radius 0)
+        is ``centre``: the admissible facet (normal z >= :attr:`min_normal_z`) of largest
+        signed distance. For a sphere resting inside facet ``k``'s region this is ``k``
+        (distance ``radius`` there, less to every other plane)."""
+        poly = self.surface
+        if not isinstance(poly, ConvexPolyhedron):
+            raise TypeError("facet_of needs a facet-search contact")
+        d = poly.facet_normals @ np.asarray(centre, dtype=float).reshape(3) - poly.facet_offsets
+        d[poly.facet_normals[:, 2] < self.min_normal_z] = -np.inf
+        return int(np.argmax(d))
 
     @property
     def is_facet_search(self) -> bool:
@@ -797,16 +848,54 @@ class PostureProblem:
             hi = np.minimum(hi, np.asarray(self.upper, dtype=float))
         return lo, hi
 
-    def contact_points(self, q: ArrayLike) -> list[NDArray[np.float64]]:
-        """World positions of each contact's points at ``q`` (pinocchio), one (k, 3) each."""
+    def frame_points(self, q: ArrayLike) -> list[NDArray[np.float64]]:
+        """World positions of each contact's ``points`` (sphere centres for round feet) at
+        ``q`` (pinocchio), one (k, 3) array per contact."""
+        return [P for P, _ in self._frame_points(q)]
+
+    def _frame_points(self, q: ArrayLike) -> list[tuple[NDArray, NDArray]]:
         m = self.model
         d = m.createData()
         pin.framesForwardKinematics(m, d, np.asarray(q, dtype=float))
         out = []
         for c in self.contacts:
             M = d.oMf[m.getFrameId(c.frame)]
-            out.append(c.points @ np.asarray(M.rotation).T + np.asarray(M.translation))
+            R = np.asarray(M.rotation)
+            out.append((c.points @ R.T + np.asarray(M.translation), R))
         return out
+
+    def contact_normals(
+        self, q: ArrayLike, normals: Sequence[NDArray] | None = None
+    ) -> list[NDArray[np.float64]]:
+        """Unit friction-cone axis per contact at ``q``: the plane's normal, or for
+        facet-search contacts ``normals[k]`` (one per facet-search contact, in order) or,
+        when not given, the normal of :meth:`PostureContact.facet_of` its sphere centre."""
+        out = []
+        k = 0
+        for spec, P in zip(self.contacts, self.frame_points(q), strict=True):
+            if spec.is_facet_search:
+                if normals is None:
+                    n = spec.surface.facet_normals[spec.facet_of(P[0])]
+                else:
+                    n = np.asarray(normals[k], dtype=float)
+                k += 1
+                out.append(n / np.linalg.norm(n))
+            else:
+                out.append(spec.surface.normal.copy())
+        return out
+
+    def contact_points(
+        self, q: ArrayLike, normals: Sequence[NDArray] | None = None
+    ) -> list[NDArray[np.float64]]:
+        """World contact points of each contact at ``q`` (pinocchio), one (k, 3) each: the
+        frame points moved by ``-radius n`` (see :class:`PostureContact`), where the
+        robot's collision geometry touches the surface. ``normals`` as in
+        :meth:`contact_normals`."""
+        ns = self.contact_normals(q, normals)
+        return [
+            P - spec.radius * n
+            for spec, P, n in zip(self.contacts, self.frame_points(q), ns, strict=True)
+        ]
 
     def com(self, q: ArrayLike) -> NDArray[np.float64]:
         """CoM at ``q`` (pinocchio)."""
@@ -818,26 +907,17 @@ class PostureProblem:
         """:class:`cwslib.contacts.Contact` objects at ``q`` (one per point).
 
         Facet-search contacts take their normal from ``normals`` (one per facet-search
-        contact, in order) or, when not given, from the polyhedron facet nearest to the point;
-        their tangent is the first column of :func:`shortest_arc_rotation`.
+        contact, in order) or, when not given, from :meth:`PostureContact.facet_of`; their
+        tangent is the first column of :func:`shortest_arc_rotation`.
         """
-        pts = self.contact_points(q)
-        normals = list(normals) if normals is not None else None
+        ns = self.contact_normals(q, normals)
+        pts = self.contact_points(q, normals)
         out: list[Contact] = []
-        k = 0
-        for spec, P in zip(self.contacts, pts, strict=True):
+        for spec, P, n in zip(self.contacts, pts, ns, strict=True):
             if spec.is_facet_search:
-                if normals is None:
-                    poly = spec.surface
-                    n = poly.facet_normals[poly.facet_index(P[0])]
-                else:
-                    n = np.asarray(normals[k], dtype=float)
-                    n = n / np.linalg.norm(n)
-                k += 1
                 t = shortest_arc_rotation(n)[:, 0]
                 out.append(Contact(P[0], n, spec.mu, spec.num_edges, spec.max_force, t))
             else:
-                n = spec.surface.normal
                 out.extend(Contact(p, n, spec.mu, spec.num_edges, spec.max_force) for p in P)
         return out
 
@@ -883,14 +963,29 @@ def _formulate(problem: PostureProblem, elastic: bool = False) -> _Formulation:
     model = problem.model
     if _free_flyer(model):
         form.g_eq.append(ca.sumsqr(q[3:7]) - 1.0)  # unit quaternion
-    P0 = problem.contact_points(problem.q0)
+    P0 = problem.frame_points(problem.q0)  # sphere centres: their facet starts the search
     cd0 = []
     k_fs = 0
     for spec, p0 in zip(problem.contacts, P0, strict=True):
         R, p = kin.frame_placement_expr(spec.frame)
-        pts = ca.horzcat(*[p + ca.mtimes(R, ca.DM(off)) for off in spec.points])
-        form.points.append(pts)
+        centres = ca.horzcat(*[p + ca.mtimes(R, ca.DM(off)) for off in spec.points])
         surf = spec.surface
+        if isinstance(surf, PlanarSurface):
+            normal: Any = ca.DM(surf.normal)
+        else:
+            normal = cd[4 * k_fs : 4 * k_fs + 3]
+        # round feet: the collision sphere touches the surface at centre - radius n
+        pts = centres - spec.radius * ca.repmat(normal, 1, centres.shape[1])
+        form.points.append(pts)
+        if spec.side_axis is not None:
+            side = ca.dot(ca.mtimes(R, ca.DM(spec.side_axis)), normal)
+            form.g_le.append(side * side - spec.max_side_cos**2)
+        for x, y, z, h in spec.keep_out:  # limb points outside the contact plane
+            w = p + ca.mtimes(R, ca.DM([x, y, z]))
+            if isinstance(surf, PlanarSurface):
+                form.g_le.append(h - ca.dot(normal, w - ca.DM(surf.point)))
+            else:
+                form.g_le.append(h - (ca.dot(normal, w) + cd[4 * k_fs + 3]))
         if isinstance(surf, PlanarSurface):
             n = surf.normal
             if spec.align:
@@ -924,7 +1019,7 @@ def _formulate(problem: PostureProblem, elastic: bool = False) -> _Formulation:
             form.g_le.append(shrunk)
             form.g_le.append(spec.min_normal_z - c[2])
             form.edges.append(_cone_edges_sx(c, spec.mu, spec.num_edges))
-            kf = surf.facet_index(p0[0])
+            kf = spec.facet_of(p0[0])
             cd0 += [*surf.facet_normals[kf], -surf.facet_offsets[kf]]
     for frame, h in problem.clearance:
         form.g_le.append(h - kin.frame_placement_expr(frame)[1][2])
@@ -1078,7 +1173,8 @@ def _snap_to_facets(
     facet's shrunk region nearest to its elastic position (:func:`solve_stance`), with the SDP
     certificate of that stance. ``None`` when the stance or the SDP fails."""
     q1, cd1 = elastic["q"], elastic["cd"]
-    pts = problem.contact_points(q1)
+    nfs = [cd1[4 * k : 4 * k + 3] for k in range(len(cd1) // 4)]
+    pts = problem.contact_points(q1, nfs)
     targets, planes = {}, []
     k = 0
     for spec, P in zip(problem.contacts, pts, strict=True):
@@ -1093,7 +1189,7 @@ def _snap_to_facets(
         targets[spec.frame] = poly.project_to_facet(P[0], j, admissible=True)
         planes += [*poly.facet_normals[j], -poly.facet_offsets[j]]
     try:
-        q = solve_stance(problem, targets, q_ref=q1, q_init=q1)
+        q = solve_stance(problem, targets, com_xy=problem.com(q1)[:2], q_ref=q1, q_init=q1)
         cert = support_region_sos_sdp(
             problem.contacts_at(q),
             problem.mass,
@@ -1285,7 +1381,11 @@ def optimize_posture(
                 if initial_normals is not None:
                     P0 = [
                         p[0]
-                        for p, c in zip(problem.contact_points(q0), problem.contacts, strict=True)
+                        for p, c in zip(
+                            problem.contact_points(q0, initial_normals),
+                            problem.contacts,
+                            strict=True,
+                        )
                         if c.is_facet_search
                     ]
                     for k, (n, p) in enumerate(zip(initial_normals, P0, strict=True)):
@@ -1369,7 +1469,7 @@ def optimize_posture(
         eps_sdp=eps_sdp,
         initial_eps=initial_eps,
         initial_margin=float(margin0),
-        contact_positions=problem.contact_points(q),
+        contact_positions=problem.contact_points(q, normals_fs),
         contact_normals=normals,
         com=com,
         contacts=contacts,
@@ -1416,7 +1516,8 @@ def solve_stance(
     problem : PostureProblem
         Its ``q0`` is the initial guess (and ``q_ref`` by default).
     targets : dict of str to array_like
-        Desired world positions of frames (3,).
+        Desired world positions (3,): of the contact point (the mean of its contact points,
+        radius offsets included) for a contact's frame, of the frame origin otherwise.
     com_xy : array_like, optional
         Desired horizontal CoM.
     q_ref : array_like, optional
@@ -1440,8 +1541,13 @@ def solve_stance(
     kin = problem.kinematics
     q_ref = np.asarray(problem.q0 if q_ref is None else q_ref, dtype=float)
     cost = ca.sumsqr(form.q - ca.DM(q_ref))
+    at_contact = {spec.frame: pts for spec, pts in zip(problem.contacts, form.points, strict=True)}
     for frame, t in targets.items():
-        p = kin.frame_placement_expr(frame)[1]
+        if frame in at_contact:
+            pts = at_contact[frame]
+            p = ca.sum2(pts) / pts.shape[1]
+        else:
+            p = kin.frame_placement_expr(frame)[1]
         cost = cost + target_weight * ca.sumsqr(p - ca.DM(np.asarray(t, dtype=float)))
     if com_xy is not None:
         cost = cost + target_weight * ca.sumsqr(form.com[:2] - ca.DM(np.asarray(com_xy)[:2]))
@@ -1467,7 +1573,7 @@ def solve_stance(
             if spec.is_facet_search:
                 if spec.frame in targets:
                     poly = spec.surface
-                    kf = poly.facet_index(targets[spec.frame])
+                    kf = poly.facet_index(np.asarray(targets[spec.frame], dtype=float))
                     cd0[4 * k : 4 * k + 4] = [*poly.facet_normals[kf], -poly.facet_offsets[kf]]
                 k += 1
         opti.set_initial(cdv, cd0)
@@ -1486,156 +1592,355 @@ def solve_stance(
 
 
 # ============================================================================ scenarios
-_SOLO_FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
-_SOLO_KNEES = ("FL_LOWER_LEG", "FR_LOWER_LEG", "HL_LOWER_LEG", "HR_LOWER_LEG")
+@dataclass(frozen=True)
+class RobotContactSpec:
+    """A contact of a robot description (:class:`RobotSpec`); see :class:`PostureContact`.
+
+    Parameters
+    ----------
+    frame : str
+        Pinocchio frame carrying the contact points.
+    role : {"foot", "hand"}
+        Feet go on the ground or on stepping stones, hands on a table or wall
+        (:class:`TerrainSpec`).
+    points : array_like, shape (k, 3)
+        Contact points in the frame (sphere centres for round feet, sole corners).
+    radius : float
+        Radius of a round foot's collision sphere (contact point ``centre - radius n``).
+    align : bool
+        Frame z axis along the surface normal (flat soles; a hand touching with its tip).
+    side_axis, max_side_cos
+        Rim constraint of a foot round only about one axis (see :class:`PostureContact`).
+    max_force : float or None
+        Bounded force polytope (Eq. 3.3), e.g. a hand's 200 N.
+    nominal_xy : array_like, shape (2,), optional
+        Where this foot stands in the nominal stance (stone centres, initial stance); by
+        default its contact point in the nominal posture.
+    keep_out : array_like, shape (k, 4)
+        Limb points kept off the contact plane (see :class:`PostureContact`).
+    """
+
+    frame: str
+    role: str = "foot"
+    points: tuple[tuple[float, float, float], ...] = ((0.0, 0.0, 0.0),)
+    radius: float = 0.0
+    align: bool = False
+    side_axis: tuple[float, float, float] | None = None
+    max_side_cos: float = 1.0
+    max_force: float | None = None
+    nominal_xy: tuple[float, float] | None = None
+    keep_out: tuple[tuple[float, float, float, float], ...] = ()
 
 
-def _solo12() -> tuple[pin.Model, NDArray, NDArray, NDArray]:
-    """Solo-12 model, its standing posture and joint bounds tighter than the URDF's +-10 rad
-    (hip abduction +-0.8, hip flexion +-2, knees bent as in the SRDF ``standing`` posture)."""
-    model = load_robot("solo12", floating_base=True)
+@dataclass(frozen=True)
+class RobotSpec:
+    """A robot for the posture problem, as data (Sec. 5.4.2 uses Atlas and Little Dog).
+
+    Parameters
+    ----------
+    name : str
+        Label (problem names start with it).
+    urdf : str
+        :func:`cwslib.robots.robot_urdf_path` name, a path, or a path relative to
+        :func:`cwslib.robots.robot_data_dir` (e.g. ``go1_description/urdf/go1.urdf``).
+    contacts : dict of str to RobotContactSpec
+        Contacts by label, in order.
+    free_flyer : bool
+        Free-flyer root (required: the posture problem moves the base).
+    srdf, reference : str, optional
+        Nominal posture from an SRDF reference configuration (path as ``urdf``).
+    joints : dict of str to float
+        Nominal joint values; keys are regular expressions matched (``re.fullmatch``)
+        against joint names, applied in order after the SRDF posture.
+    base_height : float, optional
+        Nominal base height; by default the base is lowered until the lowest foot contact
+        point touches ``z = 0``.
+    joint_limits : dict of str to (float, float)
+        Extra joint bounds, keys as ``joints`` (intersected with the URDF's limits).
+    clearance : dict of str to float
+        Frames kept above a height (no penetration of the ground).
+    upright : dict of str to float
+        Frames whose z axis stays within an angle (degrees) of the vertical.
+    min_distance : sequence of (str, str, float)
+        Frame pairs with a minimum horizontal distance.
+    mass_range : (float, float), optional
+        Expected total mass (kg): a wrong or broken URDF is reported before any solve.
+    """
+
+    name: str
+    urdf: str
+    contacts: dict[str, RobotContactSpec]
+    free_flyer: bool = True
+    srdf: str | None = None
+    reference: str | None = None
+    joints: dict[str, float] = field(default_factory=dict)
+    base_height: float | None = None
+    joint_limits: dict[str, tuple[float, float]] = field(default_factory=dict)
+    clearance: dict[str, float] = field(default_factory=dict)
+    upright: dict[str, float] = field(default_factory=dict)
+    min_distance: tuple[tuple[str, str, float], ...] = ()
+    mass_range: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
+class StonesSpec:
+    """Stepping stones, one per foot (:func:`stepping_stone` frusta).
+
+    ``centres`` (one (x, y) per foot, in contact order) default to the feet's nominal
+    positions (:attr:`RobotContactSpec.nominal_xy`)."""
+
+    top_half: float = 0.03
+    bottom_half: float = 0.09
+    height: float = 0.05
+    shrink: float = 0.3
+    centres: tuple[tuple[float, float], ...] | None = None
+
+
+@dataclass(frozen=True)
+class PatchSpec:
+    """A bounded flat support for the hands: a table top or a wall.
+
+    The physical support is the axis-aligned slab ``[lower, upper]`` (flat along the axis of
+    ``normal``, a signed coordinate axis pointing towards the robot), ``thickness`` deep
+    behind its surface. The admissible contact region is the surface inset by
+    ``edge_margin`` from its edges, so that the whole hand (TALOS's fingertips spread +-5 cm
+    about its contact point) stays on the support. ``target`` is the hand's contact point in
+    the initial stance.
+    """
+
+    lower: tuple[float, float, float]
+    upper: tuple[float, float, float]
+    normal: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    target: tuple[float, float, float] | None = None
+    mu: float = 0.5
+    thickness: float = 0.04
+    edge_margin: float = 0.05
+
+    @property
+    def axis(self) -> int:
+        """Coordinate axis of the normal."""
+        return int(np.argmax(np.abs(self.normal)))
+
+    def surface(self) -> PlanarSurface:
+        """The :class:`PlanarSurface` of the admissible region."""
+        lo, hi = np.asarray(self.lower, float), np.asarray(self.upper, float)
+        k = self.axis
+        rows, rhs = [], []
+        for j in range(3):
+            if j != k:
+                e = np.eye(3)[j]
+                rows += [e, -e]
+                rhs += [hi[j] - self.edge_margin, -(lo[j] + self.edge_margin)]
+        point = 0.5 * (lo + hi)
+        return PlanarSurface(point, np.asarray(self.normal, float), np.array(rows), np.array(rhs))
+
+    def slab(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(lower, upper)`` corners of the physical slab."""
+        lo, hi = np.array(self.lower, float), np.array(self.upper, float)
+        k = self.axis
+        top = float(self.lower[k])
+        if self.normal[k] > 0:
+            lo[k], hi[k] = top - self.thickness, top
+        else:
+            lo[k], hi[k] = top, top + self.thickness
+        return lo, hi
+
+
+@dataclass(frozen=True)
+class TerrainSpec:
+    """Where the contacts go (Sec. 5.4.2): feet on the ground or on stepping stones, hands on
+    a table or wall; plus the initial stance.
+
+    Parameters
+    ----------
+    name : str
+        Label.
+    ground_mu : float
+        Friction of the ground (and of the stones).
+    stones : StonesSpec, optional
+        Feet on stepping stones with facet search (Eq. 5.34-5.36); else on the ground.
+    foot_region : float, optional
+        Feet on the ground: each foot stays in its nominal quadrant, at least this far from
+        the body's axes (and within ``reach``).
+    reach : float
+        Half extent of the quadrant regions.
+    hand : PatchSpec, optional
+        The hands' support (required iff the robot has hand contacts).
+    stance_scale : float
+        Initial stance: feet at this multiple of their nominal positions (on the ground).
+    com_offset : (float, float), optional
+        Initial stance: horizontal CoM target (a deliberately poor stance).
+    """
+
+    name: str
+    ground_mu: float = 1.0
+    stones: StonesSpec | None = None
+    foot_region: float | None = None
+    reach: float = 0.6
+    hand: PatchSpec | None = None
+    stance_scale: float = 1.0
+    com_offset: tuple[float, float] | None = None
+
+
+def data_path(path: str) -> str:
+    """A registry name or path, else relative to the example-robot-data directory."""
+    from pathlib import Path
+
+    from cwslib.robots import ROBOT_REGISTRY, robot_urdf_path
+
+    if path in ROBOT_REGISTRY:
+        return str(robot_urdf_path(path))
+    p = Path(path).expanduser()
+    if p.is_file():
+        return str(p)
+    q = robot_data_dir() / path
+    if q.is_file():
+        return str(q)
+    raise FileNotFoundError(f"no file {path!r} (nor {q})")
+
+
+def _match_joints(model: pin.Model, pattern: str) -> list[int]:
+    """``idx_q`` of the one-dof joints whose name fully matches ``pattern``."""
+    import re
+
+    rx = re.compile(pattern)
+    out = [
+        int(model.joints[j].idx_q)
+        for j in range(1, model.njoints)
+        if model.joints[j].nq == 1 and rx.fullmatch(model.names[j])
+    ]
+    if not out:
+        raise ValueError(f"no joint matches {pattern!r}")
+    return out
+
+
+def nominal_posture(spec: RobotSpec) -> tuple[pin.Model, NDArray[np.float64]]:
+    """The robot's pinocchio model (free-flyer) and nominal posture: SRDF reference, joint
+    overrides, then the base height (given, or the lowest foot contact at ``z = 0``)."""
+    if not spec.free_flyer:
+        raise ValueError("the posture problem needs a free-flyer robot")
+    model = load_robot(data_path(spec.urdf), floating_base=True)
     q = np.array(pin.neutral(model), dtype=float)
-    q[2] = 0.22
-    legs = np.array([0.1, 0.8, -1.6, -0.1, 0.8, -1.6, 0.1, -0.8, 1.6, -0.1, -0.8, 1.6])
-    q[7:] = legs
+    if spec.srdf is not None:
+        pin.loadReferenceConfigurations(model, data_path(spec.srdf), False)
+        if spec.reference not in model.referenceConfigurations:
+            raise ValueError(f"no reference configuration {spec.reference!r} in {spec.srdf}")
+        q = np.array(model.referenceConfigurations[spec.reference], dtype=float)
+    for pattern, value in spec.joints.items():
+        q[_match_joints(model, pattern)] = value
+    names = {f.name for f in model.frames}
+    for label, c in spec.contacts.items():
+        if c.frame not in names:
+            raise ValueError(f"contact {label}: no frame {c.frame!r} in {spec.urdf}")
+    if spec.base_height is not None:
+        q[2] = spec.base_height
+    else:
+        d = model.createData()
+        pin.framesForwardKinematics(model, d, q)
+        zs = [
+            (np.asarray(c.points) @ d.oMf[model.getFrameId(c.frame)].rotation.T
+             + d.oMf[model.getFrameId(c.frame)].translation)[:, 2] - c.radius
+            for c in spec.contacts.values()
+            if c.role == "foot"
+        ]
+        q[2] -= float(np.min(np.concatenate(zs)))
+    return model, q
+
+
+def build_posture_problem(
+    robot: RobotSpec, terrain: TerrainSpec, *, num_edges: int = 4, name: str | None = None
+) -> PostureProblem:
+    """The posture problem of a robot on a terrain, with its initial stance (Sec. 5.4.2).
+
+    Feet stand on the ground (fixed normal ``+z``; flat soles aligned) or each on its own
+    stepping stone (facet search, Eq. 5.34-5.36); hands touch ``terrain.hand``. The initial
+    posture (:func:`solve_stance`, regularized towards the nominal posture) puts every foot
+    at its nominal position times ``stance_scale`` (or at the centre of its stone's top),
+    every hand at the patch's target, and the CoM at ``com_offset`` when given.
+
+    Raises
+    ------
+    ValueError
+        When the robot and the terrain do not fit (unknown frames, hands without a support,
+        a mass outside ``mass_range``).
+    """
+    model, q_nom = nominal_posture(robot)
+    mass = float(sum(model.inertias[i].mass for i in range(1, model.njoints)))
+    if robot.mass_range is not None and not (robot.mass_range[0] <= mass <= robot.mass_range[1]):
+        raise ValueError(f"{robot.name}: mass {mass:.2f} kg outside {robot.mass_range}")
     lo = np.full(model.nq, -np.inf)
     hi = np.full(model.nq, np.inf)
-    for leg in range(4):
-        j = 7 + 3 * leg
-        lo[j], hi[j] = -0.8, 0.8
-        lo[j + 1], hi[j + 1] = -2.0, 2.0
-        if leg < 2:  # front knees bend backwards (negative), hind knees forwards
-            lo[j + 2], hi[j + 2] = -2.9, -0.2
-        else:
-            lo[j + 2], hi[j + 2] = 0.2, 2.9
-    return model, q, lo, hi
+    for pattern, (a, b) in robot.joint_limits.items():
+        idx = _match_joints(model, pattern)
+        lo[idx], hi[idx] = a, b
+    d = model.createData()
+    pin.framesForwardKinematics(model, d, q_nom)
+    feet = [(k, c) for k, c in robot.contacts.items() if c.role == "foot"]
+    hands = [(k, c) for k, c in robot.contacts.items() if c.role == "hand"]
+    if hands and terrain.hand is None:
+        raise ValueError(f"{robot.name} has hand contacts but terrain {terrain.name} no support")
+    if not feet:
+        raise ValueError(f"{robot.name} has no foot contacts")
 
+    def nominal_xy(c: RobotContactSpec) -> NDArray[np.float64]:
+        if c.nominal_xy is not None:
+            return np.asarray(c.nominal_xy, dtype=float)
+        M = d.oMf[model.getFrameId(c.frame)]
+        return (np.asarray(c.points) @ M.rotation.T + M.translation).mean(axis=0)[:2]
 
-def solo12_flat_problem(mu: float = 0.8, num_edges: int = 4, poor: bool = True) -> PostureProblem:
-    """Solo-12 with its four feet on flat ground (fixed normals), Sec. 5.4.2.
-
-    The contact points are the ``*_FOOT`` frame origins (the ~2 cm foot sphere is ignored).
-    Each foot stays in its own quadrant (at least 5 cm from the body's axes), the base above
-    10 cm and the knees above 2 cm. With ``poor=True`` the initial stance has the feet close
-    together (+-12 cm by +-7 cm) and the CoM 4.5 cm off centre towards the left feet; otherwise
-    it is the SRDF-like standing posture.
-    """
-    model, q_stand, lo, hi = _solo12()
-    sx = (1, 1, -1, -1)
-    sy = (1, -1, 1, -1)
-    contacts = []
-    for f, a, b in zip(_SOLO_FEET, sx, sy, strict=True):
-        xlim = (0.05, 0.6) if a > 0 else (-0.6, -0.05)
-        ylim = (0.05, 0.6) if b > 0 else (-0.6, -0.05)
-        surf = PlanarSurface.horizontal(0.0, xlim, ylim)
-        contacts.append(PostureContact(f, surf, mu, num_edges))
-    clearance = [("base_link", 0.10)] + [(k, 0.02) for k in _SOLO_KNEES]
-    prob = PostureProblem(
-        model, contacts, q_stand, clearance, lower=lo, upper=hi, name="solo12_flat"
-    )
-    if poor:
-        targets = {f: (0.12 * a, 0.07 * b, 0.0) for f, a, b in zip(_SOLO_FEET, sx, sy, strict=True)}
-        q0 = solve_stance(prob, targets, com_xy=(0.0, 0.045))
-    else:
-        targets = {f: (0.19 * a, 0.15 * b, 0.0) for f, a, b in zip(_SOLO_FEET, sx, sy, strict=True)}
-        q0 = solve_stance(prob, targets, com_xy=(0.0, 0.0))
-    prob.q0 = q0
-    return prob
-
-
-def solo12_stepping_stones_problem(
-    mu: float = 0.8,
-    num_edges: int = 4,
-    stone_xy: tuple[float, float] = (0.21, 0.16),
-    com_offset: tuple[float, float] = (0.03, 0.11),
-    **stone_kwargs: Any,
-) -> PostureProblem:
-    """Solo-12 on four stepping stones (Little Dog's experiment of Sec. 5.4.2).
-
-    Each stone is a :func:`stepping_stone` frustum (flat top, four slanted sides) centred at
-    ``(+-stone_xy[0], +-stone_xy[1])``; every foot's facet is a decision, found by the
-    supporting-hyperplane constraints Eq. (5.34)-(5.36). The initial stance has every foot at
-    the centre of its stone's top with the CoM shifted by ``com_offset`` (a poor stance).
-    """
-    model, q_stand, lo, hi = _solo12()
-    sx = (1, 1, -1, -1)
-    sy = (1, -1, 1, -1)
-    stones = [
-        stepping_stone((a * stone_xy[0], b * stone_xy[1]), **stone_kwargs)
-        for a, b in zip(sx, sy, strict=True)
-    ]
-    contacts = [
-        PostureContact(f, s, mu, num_edges) for f, s in zip(_SOLO_FEET, stones, strict=True)
-    ]
-    clearance = [("base_link", 0.12)] + [(k, 0.02) for k in _SOLO_KNEES]
-    prob = PostureProblem(
-        model, contacts, q_stand, clearance, lower=lo, upper=hi, name="solo12_stones"
-    )
-    tops = {
-        f: (s.vertices[:, :2].mean(axis=0).tolist() + [float(s.vertices[:, 2].max())])
-        for f, s in zip(_SOLO_FEET, stones, strict=True)
-    }
-    prob.q0 = solve_stance(prob, tops, com_xy=com_offset)
-    return prob
-
-
-def talos_hand_problem(
-    support: str = "table",
-    mu_ground: float = 1.0,
-    mu_hand: float = 0.5,
-    max_force: float = 200.0,
-    num_edges: int = 4,
-) -> PostureProblem:
-    """TALOS with both feet flat on the ground and the left hand on a table or a wall
-    (Atlas's experiment of Sec. 5.4.2), the hand force bounded by ``max_force`` (Eq. 3.3).
-
-    Feet: the four corners of the sole box (21 x 13 cm) of ``left_sole_link`` /
-    ``right_sole_link``, sole z axis along the ground normal, soles at least 20 cm apart. Hand:
-    the origin of ``gripper_left_base_link`` on the table top ``z = 0.7`` (``x`` in
-    [0.2, 0.8], ``y`` in [0.25, 1.0], normal ``+z``) or on the wall ``y = 0.6`` (normal
-    ``-y``, ``z`` in [0.6, 1.4]). Other frames (right gripper, knees) stay above the ground;
-    the pelvis stays within 20 degrees and the torso within 30 degrees of upright.
-    The initial posture is ``half_sitting`` with the hand moved onto the support.
-    """
-    model = load_robot("talos", floating_base=True)
-    srdf = robot_data_dir() / "talos_data" / "srdf" / "talos.srdf"
-    pin.loadReferenceConfigurations(model, str(srdf), False)
-    q_ref = np.array(model.referenceConfigurations["half_sitting"], dtype=float)
     ground = PlanarSurface.horizontal(0.0)
-    corners = np.array([[a * 0.105, b * 0.065, 0.0] for a in (1, -1) for b in (1, -1)])
-    contacts = [
-        PostureContact("left_sole_link", ground, mu_ground, num_edges, points=corners, align=True),
-        PostureContact("right_sole_link", ground, mu_ground, num_edges, points=corners, align=True),
-    ]
-    if support == "table":
-        surf = PlanarSurface.horizontal(0.7, (0.2, 0.8), (0.25, 1.0))
-        target = (0.3, 0.45, 0.7)
-    elif support == "wall":
-        A = np.array([[0, 0, 1.0], [0, 0, -1.0], [1.0, 0, 0], [-1.0, 0, 0]])
-        b = np.array([1.4, -0.6, 0.6, 0.3])
-        surf = PlanarSurface(np.array([0.0, 0.6, 0.0]), np.array([0.0, -1.0, 0.0]), A, b)
-        target = (0.1, 0.6, 0.85)
-    else:
-        raise ValueError(f"support must be 'table' or 'wall', got {support!r}")
-    contacts.append(PostureContact("gripper_left_base_link", surf, mu_hand, num_edges, max_force))
-    clearance = [
-        ("gripper_right_base_link", 0.2),
-        ("leg_left_4_link", 0.2),
-        ("leg_right_4_link", 0.2),
-    ]
+    contacts, targets = [], {}
+    stones = terrain.stones
+    if stones is not None and stones.centres is not None and len(stones.centres) != len(feet):
+        raise ValueError(f"{len(stones.centres)} stone centres for {len(feet)} feet")
+    for i, (label, c) in enumerate(feet):
+        xy = nominal_xy(c)
+        common = {"mu": terrain.ground_mu, "num_edges": num_edges, "max_force": c.max_force,
+                  "points": np.asarray(c.points, dtype=float), "radius": c.radius,
+                  "side_axis": None if c.side_axis is None else np.asarray(c.side_axis),
+                  "max_side_cos": c.max_side_cos, "label": label,
+                  "keep_out": np.asarray(c.keep_out, dtype=float).reshape(-1, 4)}
+        if stones is not None:
+            centre = xy if stones.centres is None else np.asarray(stones.centres[i], float)
+            surf: Surface = stepping_stone(centre, stones.top_half, stones.bottom_half,
+                                           stones.height, stones.shrink)
+            contacts.append(PostureContact(c.frame, surf, **common))
+            targets[c.frame] = (*centre, stones.height)
+        else:
+            surf = ground
+            if terrain.foot_region is not None:
+                m, r = terrain.foot_region, terrain.reach
+                sx, sy = np.sign(xy)
+                xlim = (m, r) if sx >= 0 else (-r, -m)
+                ylim = (m, r) if sy >= 0 else (-r, -m)
+                surf = PlanarSurface.horizontal(0.0, xlim, ylim)
+            contacts.append(PostureContact(c.frame, surf, align=c.align, **common))
+            targets[c.frame] = (*(terrain.stance_scale * xy), 0.0)
+    if hands:
+        patch = terrain.hand
+        assert patch is not None
+        surf = patch.surface()
+        for label, c in hands:
+            contacts.append(
+                PostureContact(
+                    c.frame, surf, patch.mu, num_edges, c.max_force,
+                    np.asarray(c.points, dtype=float), align=c.align, radius=c.radius,
+                    label=label, role="hand",
+                    keep_out=np.asarray(c.keep_out, dtype=float).reshape(-1, 4),
+                )
+            )
+            if patch.target is not None:
+                targets[c.frame] = tuple(patch.target)
     prob = PostureProblem(
         model,
         contacts,
-        q_ref,
-        clearance,
-        min_distance=[("left_sole_link", "right_sole_link", 0.2)],
-        upright=[("base_link", np.deg2rad(20.0)), ("torso_2_link", np.deg2rad(30.0))],
-        name=f"talos_{support}",
+        q_nom,
+        list(robot.clearance.items()),
+        min_distance=[tuple(x) for x in robot.min_distance],  # type: ignore[misc]
+        upright=[(f, np.deg2rad(a)) for f, a in robot.upright.items()],
+        lower=lo,
+        upper=hi,
+        name=name or f"{robot.name}_{terrain.name}",
     )
-    feet = {
-        "left_sole_link": (-0.0088, 0.1, 0.0),
-        "right_sole_link": (-0.0088, -0.1, 0.0),
-        "gripper_left_base_link": target,
-    }
-    prob.q0 = solve_stance(prob, feet, q_ref=q_ref)
+    prob.q0 = solve_stance(prob, targets, com_xy=terrain.com_offset, q_ref=q_nom)
     return prob

@@ -22,13 +22,25 @@ from cwslib.posture import (
     gram_factor,
     optimize_posture,
     shortest_arc_rotation,
-    solo12_flat_problem,
-    solo12_stepping_stones_problem,
     support_region_sos_sdp,
-    talos_hand_problem,
 )
 
 MASS = 60.0
+
+
+def _problem(case: str, *overrides: str):
+    """A posture problem built from the pipeline's config groups (conf/posture)."""
+    from pathlib import Path
+
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from experiments.posture import build_problem
+
+    conf = Path(__file__).resolve().parents[1] / "conf" / "posture"
+    with initialize_config_dir(config_dir=str(conf), version_base="1.3"):
+        cfg = OmegaConf.to_object(compose("config", overrides=list(overrides)))
+    return build_problem(case, cfg)
 TOL = 1e-6  # solver tolerance on a certified bound (metres)
 
 
@@ -191,7 +203,7 @@ def _check_kinematics(problem, res):
 
 @pytest.fixture(scope="module")
 def solo_flat():
-    problem = solo12_flat_problem()
+    problem = _problem("quadruped", "terrain@quadruped.terrain=flat")
     return problem, optimize_posture(problem)
 
 
@@ -226,8 +238,8 @@ def test_solo_solution_satisfies_contact_constraints(solo_flat):
 
 @pytest.fixture(scope="module")
 def solo_stones():
-    problem = solo12_stepping_stones_problem()
-    return problem, optimize_posture(problem)
+    problem = _problem("quadruped")
+    return problem, optimize_posture(problem, facet_relaxation=3.0)
 
 
 def test_facet_search_on_stepping_stones(solo_stones):
@@ -251,11 +263,26 @@ def test_facet_search_on_stepping_stones(solo_stones):
         assert poly.facet_normals[k] @ c == pytest.approx(1.0, abs=1e-6)  # a facet normal
         leaves_top += poly.facet_normals[k][2] < 0.99
     assert leaves_top >= 1  # the search switched facets (Sec. 5.4.2)
+    # round feet: the sphere centre (the foot frame) is one radius off the contact along the
+    # facet normal, and the shank stays off the supporting plane (keep_out)
+    centres = problem.frame_points(res.q)
+    model, data = problem.model, problem.model.createData()
+    pin.framesForwardKinematics(model, data, res.q)
+    for spec, p, ctr, c in zip(
+        problem.contacts, res.contact_positions, centres, res.contact_normals, strict=True
+    ):
+        assert spec.radius > 0
+        np.testing.assert_allclose(ctr[0] - p[0], spec.radius * c, atol=1e-6)
+        M = data.oMf[model.getFrameId(spec.frame)]
+        for x, y, z, h in spec.keep_out:
+            w = M.rotation @ [x, y, z] + M.translation
+            assert c @ (w - p[0]) >= h - 1e-6
+        assert abs(c @ M.rotation[:, 1]) <= spec.max_side_cos + 1e-6
 
 
 @pytest.fixture(scope="module")
 def talos_table():
-    problem = talos_hand_problem("table")
+    problem = _problem("humanoid")
     return problem, optimize_posture(problem)
 
 
@@ -278,6 +305,9 @@ def test_humanoid_with_bounded_hand_contact(talos_table):
     hand = res.contact_positions[2][0]
     table = problem.contacts[2].surface
     assert hand[2] == pytest.approx(0.7, abs=1e-6)
+    # fingertips pressing down: the gripper frame's z axis along the table normal
+    assert data.oMf[model.getFrameId("gripper_left_base_link")].rotation[2, 2] == pytest.approx(
+        1.0, abs=1e-6)
     assert np.all(table.A @ hand <= table.b + 1e-6)
     # dropping the hand's force bound would change the certificate: it is bounded (Eq. 5.46)
     assert any(c.is_bounded and c.max_force == 200.0 for c in res.contacts)

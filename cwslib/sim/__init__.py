@@ -17,12 +17,26 @@ from cwslib.sim.push import (
     add_ground,
     add_terrain,
     check_static_stability,
+    penetrations,
     push_directions,
     push_test,
     quaternion_from_rpy,
+    restrict_collisions,
+)
+from cwslib.sim.scene import (
+    PostureScene,
+    Slab,
+    box_collision_urdf,
+    contact_report,
+    posture_scene,
 )
 
 __all__ = [
+    "PostureScene",
+    "Slab",
+    "box_collision_urdf",
+    "contact_report",
+    "posture_scene",
     "DirectionResult",
     "PushTestResult",
     "PybulletSession",
@@ -36,6 +50,8 @@ __all__ = [
     "add_terrain",
     "check_static_stability",
     "push_directions",
+    "penetrations",
     "push_test",
     "quaternion_from_rpy",
+    "restrict_collisions",
 ]

@@ -66,7 +66,9 @@ __all__ = [
     "check_static_stability",
     "push_directions",
     "push_test",
+    "penetrations",
     "quaternion_from_rpy",
+    "restrict_collisions",
 ]
 
 GRAVITY_ACCELERATION = 9.81
@@ -545,6 +547,7 @@ class SimRobot:
         if link_friction is not None:
             for j in range(-1, n):
                 _set_surface(sim, self.body_id, j, link_friction)
+        self._groups: dict[int, frozenset[int]] = {}
         self._kp = 1.0
         self._kd = 1.0
         self._max_force = 20.0 * max(self.mass, 1e-3) * GRAVITY_ACCELERATION
@@ -819,6 +822,30 @@ class SimRobot:
             out.append((np.asarray(pos, dtype=float), _rotation(quat)))
         return out
 
+    def rigid_group(self, link: str | int) -> frozenset[int]:
+        """The links rigidly attached to ``link`` through fixed joints (itself included).
+
+        A pinocchio contact frame is often a collision-less link welded to the body that
+        touches (TALOS's ``left_sole_link`` under the ankle ``leg_left_6_link``, the gripper
+        frame whose fingertips touch): contacts are monitored on the whole group."""
+        idx = self.resolve_link(link)
+        if idx not in self._groups:
+            c = self.sim.client
+            adj: dict[int, set[int]] = {}
+            for j in self._links:
+                info = pb.getJointInfo(self.body_id, j, physicsClientId=c)
+                if info[2] == pb.JOINT_FIXED:
+                    adj.setdefault(j, set()).add(int(info[16]))
+                    adj.setdefault(int(info[16]), set()).add(j)
+            seen, todo = {idx}, [idx]
+            while todo:
+                for k in adj.get(todo.pop(), ()):
+                    if k not in seen:
+                        seen.add(k)
+                        todo.append(k)
+            self._groups[idx] = frozenset(seen)
+        return self._groups[idx]
+
     def resolve_link(self, link: str | int) -> int:
         """pybullet link index of a link name (or pass an index through)."""
         if isinstance(link, int | np.integer):
@@ -871,6 +898,60 @@ def add_free_box(
     return SimRobot(sim, body, floating_base=True, joint_names=[], link_friction=friction)
 
 
+def restrict_collisions(robot: SimRobot, body: int, links: Sequence[str | int]) -> list[str]:
+    """Let terrain ``body`` collide only with the rigid groups of ``links``.
+
+    For a support only a hand is meant to touch (a table top without legs): the posture
+    problem keeps the contacts on their surfaces and the listed frames above the ground but
+    models no other collision with the terrain. Returns the names of the other links that
+    overlap ``body`` at the current state (an unintended collision the filter hides; report
+    it).
+
+    Parameters
+    ----------
+    robot
+        The robot.
+    body
+        Terrain body id.
+    links
+        Links (names or indices) whose rigid groups keep colliding with ``body``.
+    """
+    c = robot.sim.client
+    keep: set[int] = set()
+    for link in links:
+        keep |= robot.rigid_group(link)
+    pb.performCollisionDetection(physicsClientId=c)
+    names = {v: k for k, v in robot.link_index.items() if k != "base"}
+    hidden = sorted(
+        {
+            names.get(p[3], str(p[3]))
+            for p in pb.getClosestPoints(robot.body_id, body, 0.0, physicsClientId=c)
+            if p[3] not in keep and p[8] < 0.0
+        }
+    )
+    for li in [-1, *robot._links]:
+        if li not in keep:
+            pb.setCollisionFilterPair(robot.body_id, body, li, -1, 0, physicsClientId=c)
+    return hidden
+
+
+def penetrations(
+    robot: SimRobot, bodies: Sequence[int] | None = None, depth: float = 1e-3
+) -> dict[str, float]:
+    """Links overlapping terrain by more than ``depth`` at the current state: name -> the
+    deepest penetration (m, positive). A diagnostic of postures before simulating them."""
+    c = robot.sim.client
+    pb.performCollisionDetection(physicsClientId=c)
+    names = {v: k for k, v in robot.link_index.items() if k != "base"}
+    out: dict[str, float] = {}
+    for b in robot.sim.terrain_ids if bodies is None else bodies:
+        for p in pb.getClosestPoints(robot.body_id, b, 0.0, physicsClientId=c):
+            if p[8] < -depth:
+                nm = names.get(p[3], str(p[3]))
+                out[nm] = max(out.get(nm, 0.0), -float(p[8]))
+    return out
+
+
 # --------------------------------------------------------------------------------------------
 # contacts and failure detection
 # --------------------------------------------------------------------------------------------
@@ -913,10 +994,20 @@ class _Anchor:
 
 
 def _contact_points(robot: SimRobot, link: int, bodies: Sequence[int]) -> list[tuple]:
+    """Contact points between the terrain ``bodies`` and the rigid group of ``link`` (the
+    links welded to it by fixed joints, :meth:`SimRobot.rigid_group`)."""
     c = robot.sim.client
+    group = robot.rigid_group(link)
     pts: list[tuple] = []
     for b in bodies:
-        pts += pb.getContactPoints(robot.body_id, b, linkIndexA=link, physicsClientId=c)
+        if len(group) == 1:
+            pts += pb.getContactPoints(robot.body_id, b, linkIndexA=link, physicsClientId=c)
+        else:
+            pts += [
+                p
+                for p in pb.getContactPoints(robot.body_id, b, physicsClientId=c)
+                if p[3] in group
+            ]
     return pts
 
 
@@ -1290,11 +1381,13 @@ def _snap_offset(robot: SimRobot, contacts: Sequence[SimContact], search: float 
     best = math.inf
     c = robot.sim.client
     for ct in contacts:
-        link = robot.resolve_link(ct.link)
-        for b in _terrain_bodies(robot.sim, ct):
-            pts = pb.getClosestPoints(robot.body_id, b, search, linkIndexA=link, physicsClientId=c)
-            for p in pts:
-                best = min(best, p[8])
+        for link in robot.rigid_group(ct.link):
+            for b in _terrain_bodies(robot.sim, ct):
+                pts = pb.getClosestPoints(
+                    robot.body_id, b, search, linkIndexA=link, physicsClientId=c
+                )
+                for p in pts:
+                    best = min(best, p[8])
     return best if math.isfinite(best) else math.nan
 
 
