@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 from scipy.sparse.csgraph import connected_components
 
 from cwslib.errors import SolverError
+from cwslib.solvers import solver_options as default_solver_options
 
 __all__ = [
     "CONVERGED",
@@ -153,6 +154,9 @@ class BMIResult:
         The user objective at that point, if one was set.
     message : str
         Human-readable detail (why it stopped, solver trouble).
+    psd_sizes : list of int
+        Side of every PSD constraint of the SDP (lifted blocks and the user's LMIs), the
+        size measure of Fig. 5-9 to 5-11.
     """
 
     status: str
@@ -169,6 +173,7 @@ class BMIResult:
     residual: float = float("nan")
     objective: float | None = None
     message: str = ""
+    psd_sizes: list[int] = field(default_factory=list)
 
     @property
     def converged(self) -> bool:
@@ -615,7 +620,7 @@ class BMIProblem:
             raise ValueError("stop_on must be 'gap' or 't'")
         start = time.perf_counter()
         solver = solver.upper()
-        opts = dict(solver_options or {})
+        opts = default_solver_options(solver, **(solver_options or {}))
         prob = self.sdp
         compile_time = 0.0
         if self._canonicalized_for != solver:
@@ -635,7 +640,9 @@ class BMIProblem:
                 c.direction.value = w
             t0 = time.perf_counter()
             try:
-                prob.solve(solver=solver, **opts)
+                with warnings.catch_warnings():  # inaccuracy is judged from the status
+                    warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+                    prob.solve(solver=solver, **opts)
                 status = prob.status
             except cp.error.SolverError as err:
                 status = f"solver_error: {err}"
@@ -664,6 +671,8 @@ class BMIProblem:
                 sdp_times_s=sdp_times,
                 compile_time_s=compile_time,
                 message=message,
+                psd_sizes=[int(c.args[0].shape[0]) for c in prob.constraints
+                           if isinstance(c, cp.constraints.PSD)],
             )
             if best is not None:
                 self._restore(best.snapshot)

@@ -23,6 +23,8 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
+from cwslib.solvers import solver_options
+
 __all__ = ["Monomial", "monomial_basis", "Polynomial", "SOSProgram", "solve_sdp"]
 
 Monomial = tuple[int, ...]
@@ -273,7 +275,7 @@ def solve_sdp(problem: cp.Problem, solver: str = "CLARABEL") -> tuple[str, float
     try:
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-            problem.solve(solver=solver)
+            problem.solve(solver=solver, **solver_options(solver))
     except cp.error.SolverError as exc:
         return f"solver error: {exc}", time.perf_counter() - t0
     return str(problem.status), time.perf_counter() - t0

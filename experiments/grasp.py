@@ -4,14 +4,18 @@
 (sphere, ellipsoid, cylinder band, polyhedron x linearized / second-order cones, Fig. 5-8),
 the 3-contact sphere alternation (Algorithm 1, Fig. 5-14 to 5-16) and the diamond binary
 search (Algorithm 2, Fig. 5-18 to 5-20), each with the per-iteration contact tables
-``<case>_contacts.csv`` (``iteration,contact,px..,nx..,tx..,mu,num_edges,sos_eps,exact_eps``).
-Experimental: the scalability sweep (Fig. 5-9 to 5-11) is not written yet and the stage is
-not in ``dvc.yaml``.
+``<case>_contacts.csv`` (``iteration,contact,px..,nx..,tx..,mu,num_edges,sos_eps,exact_eps``;
+``num_edges`` empty for second-order cones), ``iterations.csv`` (one row per iteration of
+each optimization), ``meshes.csv`` (the objects' surfaces, for drawing) and the
+scalability points of the Hydra multirun sweeps of :mod:`experiments.grasp_scaling`
+collected into ``scaling.csv`` (Fig. 5-9 to 5-11). Figures: :mod:`experiments.plots.grasp`.
 """
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import hydra
 import numpy as np
@@ -21,19 +25,22 @@ from omegaconf import DictConfig
 from tqdm import tqdm
 
 from cwslib.contacts import Contact
-from cwslib.grasp.geometry import Cylinder, Ellipsoid, Sphere
+from cwslib.grasp.geometry import Cylinder, Ellipsoid, Sphere, surface_mesh
 from cwslib.grasp.optimize import (
     POLYHEDRON_Q_W,
     SPHERE_Q_W,
     TABLE_COLUMNS,
+    OptimizationResult,
     bilinear_alternation,
     binary_search,
     diamond_polyhedron,
+    facets_of,
     pairwise_angles,
 )
 from cwslib.grasp.synthesis import synthesize_force_closure
 from experiments.app import run_app
-from experiments.config import Check
+from experiments.config import Check, ConfigError
+from experiments.grasp_scaling import point_path, sweep_grid
 from experiments.io import ResultWriter, stage
 
 __all__ = ["GraspConfig", "run"]
@@ -54,14 +61,32 @@ class SynthesisConfig:
 
 @dataclass
 class OptimizationConfig:
-    """Iteration limits of Algorithm 1 (sphere) and Algorithm 2 (diamond)."""
+    """Iteration limits of Algorithm 1 (sphere, both cone models) and Algorithm 2 (diamond)."""
 
     alternation_iterations: int = 10
+    soc_alternation_iterations: int = 4
+    soc_time_limit_s: float = 120.0
     binary_search_steps: int = 8
 
     def checks(self) -> list[Check]:
         return [("alternation_iterations", self.alternation_iterations >= 1, "must be >= 1"),
+                ("soc_alternation_iterations", self.soc_alternation_iterations >= 0,
+                 "must be >= 0 (0 skips Fig. 5-17)"),
+                ("soc_time_limit_s", self.soc_time_limit_s > 0, "must be > 0"),
                 ("binary_search_steps", self.binary_search_steps >= 1, "must be >= 1")]
+
+
+@dataclass
+class ScalingCollectConfig:
+    """Where the scalability points of ``experiments.grasp_scaling`` are read from."""
+
+    enabled: bool = True
+    points_dir: str = "results/grasp_scaling"
+    sweeps: list[str] = field(default_factory=lambda: ["contacts", "facets"])
+
+    def checks(self) -> list[Check]:
+        bad = [w for w in self.sweeps if w not in ("contacts", "facets")]
+        return [("sweeps", not bad, f"contacts and/or facets, got {bad}")]
 
 
 @dataclass
@@ -71,6 +96,7 @@ class GraspConfig:
     out_dir: str = "results/grasp"
     synthesis: SynthesisConfig = field(default_factory=SynthesisConfig)
     optimization: OptimizationConfig = field(default_factory=OptimizationConfig)
+    scaling: ScalingCollectConfig = field(default_factory=ScalingCollectConfig)
 
 
 ConfigStore.instance().store(name="grasp_schema", node=GraspConfig)
@@ -96,12 +122,109 @@ def contact_rows(contacts: list[Contact], iteration: int, sos_eps: float,
             for i, c in enumerate(contacts)]
 
 
+ITERATION_COLUMNS = ("case", "iteration", "accepted", "sos_eps", "exact_eps",
+                     "exact_eps_upper", "trial_eps", "bmi_status", "num_sdp", "time_s", "note")
+"""Columns of ``iterations.csv``."""
+
+
+def iteration_rows(case: str, res: OptimizationResult) -> list[dict]:
+    """One row per iteration of Algorithm 1 or 2 (rejected iterations included)."""
+    return [{"case": case, "iteration": h.iteration, "accepted": h.accepted,
+             "sos_eps": h.eps_sos, "exact_eps": h.eps_exact,
+             "exact_eps_upper": h.eps_exact_upper, "trial_eps": h.trial_eps,
+             "bmi_status": h.bmi_status, "num_sdp": h.num_sdp, "time_s": h.time_s,
+             "note": h.note} for h in res.history]
+
+
+def mesh_rows(name: str, geometry: object) -> list[dict]:
+    """Triangles of an object's surface (``meshes.csv``)."""
+    V, T = surface_mesh(geometry)
+    return [{"object": name, "triangle": k, **{f"{a}{j}": V[t[j]][i] for j in range(3)
+                                               for i, a in enumerate("xyz")}}
+            for k, t in enumerate(T)]
+
+
+def _alternation_metrics(prefix: str, res: OptimizationResult, centre: np.ndarray) -> dict:
+    hist = [h for h in res.history if h.accepted]
+    exact = np.array([h.eps_exact for h in hist])
+    sos = np.array([h.eps_sos for h in hist])
+    upper = np.array([h.eps_exact_upper for h in hist])
+    angles0 = pairwise_angles(hist[0].contacts, centre)
+    angles = pairwise_angles(hist[-1].contacts, centre)
+    return {
+        f"{prefix}.eps_initial": float(exact[0]), f"{prefix}.eps_final": float(exact[-1]),
+        f"{prefix}.sos_initial": float(sos[0]), f"{prefix}.sos_final": float(sos[-1]),
+        f"{prefix}.sos_gap_rel_max": float(np.max((exact - sos) / exact)),
+        f"{prefix}.sos_excess_rel_max": float(np.max((sos - upper) / upper)),
+        f"{prefix}.contact_angle_spread_initial_deg": float(np.max(np.abs(angles0 - 120.0))),
+        f"{prefix}.contact_angle_spread_deg": float(np.max(np.abs(angles - 120.0))),
+        f"{prefix}.eps_monotone": bool(np.all(np.diff(exact) >= -1e-9)
+                                       and np.all(np.diff(sos) >= -1e-9)),
+        f"{prefix}.iterations": len(res.history) - 1,
+        f"{prefix}.accepted_iterations": len(hist) - 1,
+        f"{prefix}.num_sdp": int(res.num_sdp),
+        f"{prefix}.wall_time_s": float(res.solve_time_s),
+    }
+
+
+def collect_scaling(cfg: ScalingCollectConfig) -> pd.DataFrame:
+    """The points of the configured sweeps, in grid order (a missing point is an error that
+    names the multirun command to run)."""
+    rows = []
+    for sweep in cfg.sweeps:
+        for c, f, s in sweep_grid(sweep):
+            path = point_path(cfg.points_dir, sweep, c, f, s)
+            if not path.exists():
+                raise ConfigError("scaling.points_dir", f"no point {path}: run `python -m "
+                                  f"experiments.grasp_scaling --multirun +sweep={sweep}` (or "
+                                  f"`dvc repro grasp_scaling`), or set scaling.enabled=false")
+            rows.append(json.loads(Path(path).read_text()))
+    return pd.DataFrame(rows)
+
+
+def scaling_metrics(df: pd.DataFrame) -> dict:
+    """Fig. 5-9 to 5-11 in numbers: linear fit of the time per SDP against the number of
+    contacts, the ratio of the time per SDP at the most and the fewest facets, SDP calls."""
+    out: dict = {}
+    ok = df[df["success"]]
+    out["scaling.points"] = len(df)
+    out["scaling.success_rate"] = float(df["success"].mean()) if len(df) else 0.0
+    c = ok[ok["sweep"] == "contacts"]
+    if len(c) >= 2:
+        g = c.groupby("num_contacts")
+        n, t = np.array(g.size().index, float), g["time_per_sdp_s"].mean().to_numpy()
+        slope, icpt = np.polyfit(n, t, 1)
+        resid = t - (slope * n + icpt)
+        out["scaling.contacts_time_slope_s"] = float(slope)
+        out["scaling.contacts_time_r2"] = float(1 - resid @ resid / np.sum((t - t.mean())**2))
+        calls = g["num_sdp"].median().to_numpy()
+        out["scaling.contacts_sdp_calls_median_min"] = float(calls.min())
+        out["scaling.contacts_sdp_calls_median_max"] = float(calls.max())
+        tot = g["sdp_time_total_s"].median().to_numpy()
+        out["scaling.contacts_total_time_ratio"] = float(tot[-1] / tot[0])
+        out["scaling.contacts_max_psd_size"] = int(c["max_psd_size"].max())
+        out["scaling.contacts_max_psd_size_min"] = int(c["max_psd_size"].min())
+    f = ok[ok["sweep"] == "facets"]
+    if len(f) >= 2:
+        g = f.groupby("num_facets")
+        t = g["time_per_sdp_s"].mean()
+        out["scaling.facets_time_ratio"] = float(t.iloc[-1] / t.iloc[0])
+        out["scaling.facets_time_ratio_max"] = float(t.max() / t.min())
+        tot = g["sdp_time_total_s"].median()
+        out["scaling.facets_total_time_ratio"] = float(tot.iloc[-1] / tot.iloc[0])
+        out["scaling.facets_psd_sizes_constant"] = bool(f["max_psd_size"].nunique() == 1
+                                                        and f["num_psd"].nunique() == 1)
+    return out
+
+
 def run(cfg: GraspConfig, writer: ResultWriter) -> dict:
-    """Synthesis grid, sphere alternation and diamond binary search."""
+    """Synthesis grid, sphere alternation (both cones), diamond binary search, scaling."""
     metrics: dict = {}
     s = cfg.synthesis
     found: dict[str, list[Contact]] = {}
+    meshes = []
     for name, (geom, mu) in tqdm(geometries().items(), desc="grasp synthesis", disable=None):
+        meshes += mesh_rows(name, geom)
         for cone, edges in (("lin", s.num_edges), ("soc", None)):
             with stage(f"synthesis/{name}/{cone}"):
                 res = synthesize_force_closure(geom, s.num_contacts if name != "polyhedron"
@@ -109,32 +232,38 @@ def run(cfg: GraspConfig, writer: ResultWriter) -> dict:
             ok = bool(res.success)
             metrics[f"force_closure.{name}.{cone}.found"] = ok
             metrics[f"force_closure.{name}.{cone}.num_sdp"] = res.num_sdp
+            metrics[f"force_closure.{name}.{cone}.time_s"] = float(res.solve_time_s)
             eps = res.verification.epsilon if res.verification is not None else 0.0
             metrics[f"force_closure.{name}.{cone}.epsilon"] = float(eps)
+            if res.verification is not None:
+                metrics[f"force_closure.{name}.{cone}.surface_error_m"] = float(
+                    res.verification.max_distance)
             if ok:
                 found[f"{name}_{cone}"] = res.contacts
                 writer.table(f"force_closure_{name}_{cone}_contacts",
                              pd.DataFrame(contact_rows(res.contacts, 0, np.nan, eps),
                                           columns=TABLE_COLUMNS))
+    writer.table("meshes", pd.DataFrame(meshes))
     o = cfg.optimization
     sphere, _ = geometries()["sphere"]
+    iterations = []
     if "sphere_lin" in found:
         with stage("sphere_lin/alternation"):
             alt = bilinear_alternation(sphere, found["sphere_lin"], SPHERE_Q_W,
                                        max_iterations=o.alternation_iterations)
         writer.table("sphere_lin_contacts", pd.DataFrame(alt.table_rows(accepted_only=True),
                                                          columns=TABLE_COLUMNS))
-        hist = [h for h in alt.history if h.accepted]
-        exact = np.array([h.eps_exact for h in hist])
-        sos = np.array([h.eps_sos for h in hist])
-        angles = pairwise_angles(hist[-1].contacts, sphere.centre)
-        metrics.update({
-            "sphere_lin.eps_initial": float(exact[0]), "sphere_lin.eps_final": float(exact[-1]),
-            "sphere_lin.sos_gap_rel_max": float(np.max((exact - sos) / exact)),
-            "sphere_lin.contact_angle_spread_deg": float(np.max(np.abs(angles - 120.0))),
-            "sphere_lin.eps_monotone": bool(np.all(np.diff(exact) >= -1e-9)),
-            "sphere_lin.wall_time_s": float(alt.solve_time_s),
-        })
+        iterations += iteration_rows("sphere_lin", alt)
+        metrics.update(_alternation_metrics("sphere_lin", alt, sphere.centre))
+    if "sphere_soc" in found and o.soc_alternation_iterations > 0:
+        with stage("sphere_soc/alternation"):
+            alt = bilinear_alternation(sphere, found["sphere_soc"], SPHERE_Q_W,
+                                       max_iterations=o.soc_alternation_iterations,
+                                       time_limit_s=o.soc_time_limit_s)
+        writer.table("sphere_soc_contacts", pd.DataFrame(alt.table_rows(accepted_only=True),
+                                                         columns=TABLE_COLUMNS))
+        iterations += iteration_rows("sphere_soc", alt)
+        metrics.update(_alternation_metrics("sphere_soc", alt, sphere.centre))
     if "polyhedron_lin" in found:
         diamond, _ = geometries()["polyhedron"]
         with stage("polyhedron/binary_search"):
@@ -142,15 +271,33 @@ def run(cfg: GraspConfig, writer: ResultWriter) -> dict:
                                max_steps=o.binary_search_steps)
         writer.table("polyhedron_contacts", pd.DataFrame(bs.table_rows(accepted_only=True),
                                                          columns=TABLE_COLUMNS))
+        iterations += iteration_rows("polyhedron", bs)
         hist = [h for h in bs.history if h.accepted]
-        f0 = [diamond.facet_index(c.position) for c in hist[0].contacts]
-        f1 = [diamond.facet_index(c.position) for c in hist[-1].contacts]
+        f0, f1 = facets_of(diamond, hist[0].contacts), facets_of(diamond, hist[-1].contacts)
+        exact = np.array([h.eps_exact for h in hist])
+        sos = np.array([h.eps_sos for h in hist])
         metrics.update({
-            "polyhedron.eps_initial": float(hist[0].eps_exact),
-            "polyhedron.eps_final": float(hist[-1].eps_exact),
+            "polyhedron.eps_initial": float(exact[0]),
+            "polyhedron.eps_final": float(exact[-1]),
+            "polyhedron.sos_initial": float(sos[0]), "polyhedron.sos_final": float(sos[-1]),
+            "polyhedron.sos_gap_rel_max": float(np.max((exact - sos) / exact)),
             "polyhedron.facets_changed": int(sum(a != b for a, b in zip(f0, f1, strict=True))),
+            "polyhedron.eps_monotone": bool(np.all(np.diff(exact) >= -1e-9)),
+            "polyhedron.steps": len(bs.history) - 1,
+            "polyhedron.accepted_steps": len(hist) - 1,
+            "polyhedron.num_sdp": int(bs.num_sdp),
             "polyhedron.wall_time_s": float(bs.solve_time_s),
         })
+    writer.table("iterations", pd.DataFrame(iterations, columns=ITERATION_COLUMNS))
+    if cfg.scaling.enabled:
+        with stage("scaling/collect"):
+            points = collect_scaling(cfg.scaling)
+        writer.table("scaling", points)
+        metrics.update(scaling_metrics(points))
+    with stage("figures"):
+        from experiments.plots.grasp import plot_all
+
+        plot_all(writer.tables_dir, writer.figures_dir)
     return metrics
 
 

@@ -134,7 +134,7 @@ def test_bilinear_alternation_second_order_does_not_decrease():
     for h in res.history:
         br = soc_epsilon_bracket(h.contacts, SPHERE_Q_W, reference_point=SPHERE)
         assert h.eps_sos <= br.upper * (1 + 1e-6)
-    assert res.table_rows()[0]["num_edges"] == 0
+    assert res.table_rows()[0]["num_edges"] is None
 
 
 def test_binary_search_increases_epsilon_on_the_diamond():

@@ -1,10 +1,24 @@
-# Section 5.3: force-closure grasp synthesis and optimization (experimental pipeline).
+# Section 5.3: force-closure grasp synthesis and optimization.
+# Schema and range checks: experiments/grasp.py (GraspConfig).
 defaults:
   - grasp_schema
-  - profile: full
   - _self_
+  - profile: full      # after _self_: a profile overrides the defaults below
 
 out_dir: results/grasp
+synthesis:
+  num_contacts: 3       # sphere, ellipsoid, cylinder (the diamond takes 4)
+  num_edges: 4          # linearized cones, unit-length edges (thesis code), mu = 1 (cylinder 2)
+  seeds: [0, 1, 2]      # randomizations of the sequential SDP tried in turn
+optimization:
+  alternation_iterations: 10      # Algorithm 1, linearized cones (Fig. 5-14 to 5-16)
+  soc_alternation_iterations: 4   # Algorithm 1, second-order cones (Fig. 5-17)
+  soc_time_limit_s: 120.0
+  binary_search_steps: 8          # Algorithm 2 on the diamond (Fig. 5-18 to 5-20)
+scaling:
+  enabled: true
+  points_dir: results/grasp_scaling   # written by python -m experiments.grasp_scaling -m +sweep=...
+  sweeps: [contacts, facets]
 
 hydra:
   run:

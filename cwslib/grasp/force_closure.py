@@ -37,6 +37,7 @@ from cwslib.errors import SolverError
 from cwslib.geometry import force_to_wrench
 from cwslib.grasp.geometry import ContactGeometry
 from cwslib.grasp.quality import EdgeNormalization, grasp_wrenches, reference_point_of
+from cwslib.solvers import solver_options
 
 __all__ = [
     "ForceClosureResult",
@@ -230,7 +231,7 @@ def force_closure_conic(
     cons += [wrench == 0, total_normal == 1, s <= 1]
     prob = cp.Problem(cp.Maximize(s), cons)
     try:
-        prob.solve(solver=solver)
+        prob.solve(solver=solver, **solver_options(solver))
     except cp.SolverError as exc:
         raise SolverError("force_closure_conic", "error", str(exc)) from None
     rank = _rank(np.hstack(gens))

@@ -51,6 +51,8 @@ __all__ = [
     "Cylinder",
     "ConvexPolyhedron",
     "SupportingPlaneResiduals",
+    "random_polyhedron",
+    "surface_mesh",
 ]
 
 
@@ -813,3 +815,103 @@ class ConvexPolyhedron(ContactGeometry):
             f"ConvexPolyhedron({len(self.vertices)} vertices, {self.num_facets} facets, "
             f"shrink={self.shrink})"
         )
+
+
+def random_polyhedron(
+    num_facets: int,
+    seed: int | np.random.Generator | None = 0,
+    radius: float = 0.05,
+    shrink: float = 0.2,
+    max_tries: int = 50,
+) -> ConvexPolyhedron:
+    """A random convex polyhedron with exactly ``num_facets`` triangular facets (Fig. 5-9 to 5-11).
+
+    The convex hull of ``num_facets / 2 + 2`` points drawn uniformly on the sphere of
+    ``radius`` about the origin is simplicial with ``2 V - 4`` facets (Euler's formula), so
+    the facet count is exact; a draw whose hull merges nearly coplanar facets is redrawn.
+
+    Parameters
+    ----------
+    num_facets : int
+        Even, at least 4.
+    seed : int, Generator or None
+        Random draw.
+    radius : float
+        Circumscribed radius (metres).
+    shrink : float
+        Admissible-region shrink of every facet (:class:`ConvexPolyhedron`).
+    max_tries : int
+        Draws before giving up.
+
+    Returns
+    -------
+    ConvexPolyhedron
+        Centred (``centre``) at its volume centroid.
+    """
+    if num_facets < 4 or num_facets % 2:
+        raise ValueError(f"num_facets must be even and >= 4, got {num_facets}")
+    rng = np.random.default_rng(seed)
+    nv = num_facets // 2 + 2
+    for _ in range(max_tries):
+        V = rng.normal(size=(nv, 3))
+        V *= radius / np.linalg.norm(V, axis=1, keepdims=True)
+        try:
+            poly = ConvexPolyhedron(V, shrink=shrink)
+        except ValueError:
+            continue
+        if poly.num_facets == num_facets and len(poly.vertices) == nv:
+            return poly
+    raise RuntimeError(f"no simplicial polyhedron with {num_facets} facets in {max_tries} draws")
+
+
+def _grid_triangles(nu: int, nv: int) -> NDArray[np.int64]:
+    """Triangles of an ``nu x nv`` vertex grid (row-major), two per cell."""
+    idx = np.arange(nu * nv).reshape(nu, nv)
+    a, b = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel()
+    c, d = idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+    return np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+
+
+def surface_mesh(
+    geometry: ContactGeometry, resolution: int = 24
+) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+    """A triangle mesh of the object's surface, for drawing (Fig. 5-8, 5-14 to 5-19).
+
+    Sphere and ellipsoid: a latitude-longitude grid; cylinder: the whole side surface
+    (``|z| <= height / 2``); polyhedron: a fan per facet polygon.
+
+    Parameters
+    ----------
+    geometry : Sphere, Ellipsoid, Cylinder or ConvexPolyhedron
+    resolution : int
+        Grid lines per angle (quadrics).
+
+    Returns
+    -------
+    (vertices (N, 3), triangles (M, 3) of vertex indices)
+    """
+    n = max(int(resolution), 4)
+    if isinstance(geometry, ConvexPolyhedron):
+        V, T = [], []
+        for P in geometry.facet_vertices:
+            base = sum(len(v) for v in V)
+            V.append(np.asarray(P, float))
+            T += [[base, base + k, base + k + 1] for k in range(1, len(P) - 1)]
+        return np.vstack(V), np.asarray(T, dtype=np.int64)
+    if isinstance(geometry, Sphere | Ellipsoid):
+        th, ph = np.meshgrid(np.linspace(0, np.pi, n), np.linspace(0, 2 * np.pi, 2 * n),
+                             indexing="ij")
+        U = np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)], -1)
+        U = U.reshape(-1, 3)
+        if isinstance(geometry, Sphere):
+            V = geometry.centre + geometry.radius * U
+        else:
+            V = geometry.centre + (U * geometry.semi_axes) @ geometry.rotation.T
+        return V, _grid_triangles(n, 2 * n)
+    if isinstance(geometry, Cylinder):
+        z, ph = np.meshgrid(np.linspace(-geometry.height / 2, geometry.height / 2, n // 2),
+                            np.linspace(0, 2 * np.pi, 2 * n), indexing="ij")
+        L = np.stack([geometry.radius * np.cos(ph), geometry.radius * np.sin(ph), z], -1)
+        V = geometry.centre + L.reshape(-1, 3) @ geometry.rotation.T
+        return V, _grid_triangles(n // 2, 2 * n)
+    raise TypeError(f"no mesh for {type(geometry).__name__}")

@@ -222,7 +222,8 @@ class OptimizationResult:
     def table_rows(self, accepted_only: bool = False) -> list[dict[str, Any]]:
         """One row per iteration and contact, keys :data:`TABLE_COLUMNS`.
 
-        ``num_edges`` is 0 for a second-order cone; ``exact_eps`` is the bracket's lower end.
+        ``num_edges`` is None (an empty CSV cell) for a second-order cone; ``exact_eps`` is the
+        bracket's lower end.
         """
         rows = []
         for h in self.history:
@@ -243,7 +244,7 @@ class OptimizationResult:
                         "ty": float(c.tangent[1]),
                         "tz": float(c.tangent[2]),
                         "mu": float(c.mu),
-                        "num_edges": 0 if c.num_edges is None else int(c.num_edges),
+                        "num_edges": None if c.num_edges is None else int(c.num_edges),
                         "sos_eps": h.eps_sos,
                         "exact_eps": h.eps_exact,
                     }

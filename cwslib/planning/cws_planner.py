@@ -24,6 +24,7 @@ from cwslib.margin import disturbance_metric
 from cwslib.planning.integration import integration_constraints
 from cwslib.planning.plan import Plan
 from cwslib.planning.schedule import ContactSchedule
+from cwslib.solvers import solver_options
 from cwslib.wrench_set import contact_wrench_set
 
 __all__ = ["CWSPlannerWeights", "plan_cws", "margin_rows", "SIGNS"]
@@ -164,7 +165,7 @@ def plan_cws(
     build = time.perf_counter() - t0
     t1 = time.perf_counter()
     try:
-        problem.solve(solver=solver)
+        problem.solve(solver=solver, **solver_options(solver))
     except cp.error.SolverError as exc:
         raise SolverError(f"plan_cws[{region}]", "solver error", str(exc)) from exc
     solve = time.perf_counter() - t1
@@ -240,7 +241,7 @@ def _first_infeasible_knot(schedule: ContactSchedule, mass: float, c: NDArray,
     sigma = None
     for name in dict.fromkeys((solver, "CLARABEL", "SCS")):  # a second opinion on failure
         try:
-            problem.solve(solver=name)
+            problem.solve(solver=name, **solver_options(name))
         except cp.error.SolverError:
             continue
         if problem.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):

@@ -20,6 +20,7 @@ from cwslib.geometry import force_to_wrench
 from cwslib.margin import disturbance_metric, margin_from_hrep
 from cwslib.planning.plan import Plan
 from cwslib.planning.schedule import ContactSchedule
+from cwslib.solvers import solver_options
 from cwslib.wrench_set import contact_wrench_set
 
 __all__ = ["PlanEvaluation", "evaluate_plan", "friction_violation", "cws_margins"]
@@ -86,7 +87,7 @@ def friction_violation(schedule: ContactSchedule, wrench: NDArray,
     ]
     prob = cp.Problem(cp.Minimize(cp.sum(t)), cons)
     try:
-        prob.solve(solver=solver)
+        prob.solve(solver=solver, **solver_options(solver))
     except cp.error.SolverError as exc:
         raise SolverError("friction_violation", "solver error", str(exc)) from exc
     if prob.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):

@@ -21,6 +21,7 @@ from cwslib.geometry import GRAVITY
 from cwslib.planning.integration import integration_constraints
 from cwslib.planning.plan import Plan
 from cwslib.planning.schedule import ContactSchedule
+from cwslib.solvers import solver_options
 
 __all__ = ["plan_zmp", "zmp_reference"]
 
@@ -71,7 +72,7 @@ def plan_zmp(
     build = time.perf_counter() - t0
     t1 = time.perf_counter()
     try:
-        problem.solve(solver=solver)
+        problem.solve(solver=solver, **solver_options(solver))
     except cp.error.SolverError as exc:
         raise SolverError("plan_zmp", "solver error", str(exc)) from exc
     solve = time.perf_counter() - t1

@@ -12,7 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-__all__ = ["save_figure", "draw_available", "redraw_main"]
+__all__ = ["save_figure", "draw_available", "redraw_main", "equal_axes_3d"]
 
 log = logging.getLogger(__name__)
 
@@ -25,6 +25,18 @@ def save_figure(fig: plt.Figure, figures: Path, name: str, dpi: int = 120) -> Pa
     fig.savefig(out, dpi=dpi)
     plt.close(fig)
     return out
+
+
+def equal_axes_3d(ax, points, pad: float = 0.0) -> None:  # noqa: ANN001 - Axes3D
+    """Limits around ``points`` (n, 3) with one scale on all three axes."""
+    import numpy as np
+
+    P = np.asarray(points, float).reshape(-1, 3)
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    pad = max(pad, 0.05 * float(np.max(hi - lo)))
+    lo, hi = lo - pad, hi + pad
+    ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]))
+    ax.set_box_aspect(hi - lo)
 
 
 def draw_available(figures_spec: Figures, tables: Path, figures: Path) -> list[Path]:

@@ -1,0 +1,133 @@
+"""Scalability of force-closure synthesis (thesis Fig. 5-9 to 5-11), one Hydra job per point.
+
+A job synthesizes a force-closure grasp (Eq. 5.27, linearized cones, facet search of
+Eq. 5.34-5.36) with ``num_contacts`` contacts on a random polyhedron with ``num_facets``
+facets (:func:`cwslib.grasp.geometry.random_polyhedron`, drawn from ``seed``; the same seed
+randomizes the sequential SDP) and records the number of SDP calls, the time per SDP and
+the size of the SDP in ``<out_dir>/<sweep>/c<contacts>_f<facets>_s<seed>.json`` (written
+atomically; a synthesis that does not converge is a data point too). The sweeps are Hydra
+multiruns, defined once in ``conf/grasp_scaling/sweep/{contacts,facets}.yaml``::
+
+    python -m experiments.grasp_scaling --multirun +sweep=contacts   # Fig. 5-9, 5-10
+    python -m experiments.grasp_scaling --multirun +sweep=facets     # Fig. 5-11
+
+They run on the joblib launcher here (``conf/grasp_scaling/config.yaml``) and on a SLURM
+cluster with ``hydra/launcher=submitit_slurm``. ``python -m experiments.grasp`` collects the
+points of both grids into ``results/grasp/tables/scaling.csv``, Fig. 5-9 to 5-11 and the
+``scaling.*`` metrics.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import hydra
+import numpy as np
+from hydra.core.config_store import ConfigStore
+from omegaconf import DictConfig, OmegaConf
+
+from cwslib.grasp.geometry import random_polyhedron
+from cwslib.grasp.synthesis import synthesize_force_closure
+from experiments.config import Check, ConfigError, validate
+from experiments.io import atomic_write_text
+
+__all__ = ["ScalingConfig", "point_path", "scaling_point", "sweep_grid"]
+
+SWEEP_DIR = Path(__file__).resolve().parent.parent / "conf" / "grasp_scaling" / "sweep"
+
+
+@dataclass
+class ScalingConfig:
+    """One point of the scalability sweep (``conf/grasp_scaling/config.yaml``)."""
+
+    out_dir: str = "results/grasp_scaling"
+    sweep: str = "single"
+    num_contacts: int = 4
+    num_facets: int = 30
+    seed: int = 0
+    mu: float = 1.0
+    num_edges: int = 4
+    radius: float = 0.05
+    max_iterations: int = 100
+
+    def checks(self) -> list[Check]:
+        return [
+            ("num_contacts", self.num_contacts >= 2, f"must be >= 2, got {self.num_contacts}"),
+            ("num_facets", self.num_facets >= 4 and self.num_facets % 2 == 0,
+             f"must be even and >= 4, got {self.num_facets}"),
+            ("mu", self.mu > 0, f"must be > 0, got {self.mu}"),
+            ("num_edges", self.num_edges >= 3, f"must be >= 3, got {self.num_edges}"),
+            ("radius", self.radius > 0, f"must be > 0, got {self.radius}"),
+            ("max_iterations", self.max_iterations >= 1, "must be >= 1"),
+        ]
+
+
+ConfigStore.instance().store(name="grasp_scaling_schema", node=ScalingConfig)
+
+
+def point_path(out_dir: str | Path, sweep: str, num_contacts: int, num_facets: int,
+               seed: int) -> Path:
+    """Where the job of a sweep point writes its record."""
+    return Path(out_dir) / sweep / f"c{num_contacts}_f{num_facets}_s{seed}.json"
+
+
+def sweep_grid(sweep: str) -> list[tuple[int, int, int]]:
+    """The ``(num_contacts, num_facets, seed)`` points of ``conf/grasp_scaling/sweep/<sweep>``
+    (the Hydra sweeper's comma lists), so the sweep is defined in one place."""
+    path = SWEEP_DIR / f"{sweep}.yaml"
+    if not path.exists():
+        raise ConfigError("scaling.sweeps", f"no sweep file {path}")
+    params = OmegaConf.load(path).hydra.sweeper.params
+
+    def values(key: str) -> list[int]:
+        return [int(v) for v in str(params[key]).split(",")]
+
+    return [(c, f, s) for c in values("num_contacts") for f in values("num_facets")
+            for s in values("seed")]
+
+
+def scaling_point(cfg: ScalingConfig) -> dict:
+    """Synthesize one grasp and measure the sequential SDP (Fig. 5-9 to 5-11)."""
+    poly = random_polyhedron(cfg.num_facets, cfg.seed, radius=cfg.radius)
+    t0 = time.perf_counter()
+    res = synthesize_force_closure(poly, cfg.num_contacts, cfg.mu, cfg.num_edges,
+                                   seeds=(cfg.seed,), max_iterations=cfg.max_iterations,
+                                   restarts=0)
+    wall = time.perf_counter() - t0
+    bmi = res.bmi
+    sdp_times = np.asarray(bmi.sdp_times_s if bmi is not None else [], float)
+    psd = bmi.psd_sizes if bmi is not None else []
+    return {
+        "sweep": cfg.sweep, "num_contacts": cfg.num_contacts, "num_facets": cfg.num_facets,
+        "seed": cfg.seed, "success": bool(res.success), "status": res.status,
+        "num_sdp": int(res.num_sdp), "time_per_sdp_s": float(sdp_times.mean())
+        if sdp_times.size else float("nan"), "sdp_time_total_s": float(sdp_times.sum()),
+        "compile_time_s": float(bmi.compile_time_s) if bmi is not None else float("nan"),
+        "wall_time_s": wall, "num_psd": len(psd), "max_psd_size": max(psd, default=0),
+        "epsilon": float(res.verification.epsilon) if res.verification is not None else 0.0,
+    }
+
+
+@hydra.main(version_base="1.3", config_path="../conf/grasp_scaling", config_name="config")
+def main(dcfg: DictConfig) -> None:
+    """Hydra entry point: one sweep point."""
+    cfg = OmegaConf.to_object(dcfg)
+    try:
+        validate(cfg)
+    except ConfigError as exc:
+        print(f"config error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    record = scaling_point(cfg)
+    path = point_path(hydra.utils.to_absolute_path(cfg.out_dir), cfg.sweep, cfg.num_contacts,
+                      cfg.num_facets, cfg.seed)
+    atomic_write_text(path, json.dumps(record, indent=2, sort_keys=True) + "\n")
+    print(f"wrote {path}: {record['status']}, {record['num_sdp']} SDPs, "
+          f"{record['time_per_sdp_s']:.3f} s per SDP")
+
+
+if __name__ == "__main__":
+    main()
