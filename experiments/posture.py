@@ -389,13 +389,23 @@ def push_forces(problem: PostureProblem, q: np.ndarray, cfg: PushConfig,
 
 
 # ----------------------------------------------------------------------------- tables
-def skeleton_rows(model: pin.Model, q: np.ndarray, posture: str) -> list[dict]:
-    """Joint positions with their parents (a stick figure)."""
+def skeleton_rows(model: pin.Model, q: np.ndarray, posture: str,
+                  frames: tuple[str, ...] = ()) -> list[dict]:
+    """Joint positions with their parents (a stick figure), plus the given frames (the
+    contact frames: feet, soles, the gripper) as leaves on their parent joints."""
     data = model.createData()
-    pin.forwardKinematics(model, data, q)
-    return [{"posture": posture, "joint": j, "parent": int(model.parents[j]) if j > 1 else -1,
+    pin.framesForwardKinematics(model, data, q)
+    rows = [{"posture": posture, "index": j, "joint": model.names[j],
+             "parent": int(model.parents[j]) if j > 1 else -1,
              "x": p[0], "y": p[1], "z": p[2]}
             for j in range(1, model.njoints) for p in [data.oMi[j].translation]]
+    for k, name in enumerate(dict.fromkeys(frames)):
+        fid = model.getFrameId(name)
+        p = data.oMf[fid].translation
+        rows.append({"posture": posture, "index": model.njoints + k, "joint": name,
+                     "parent": int(model.frames[fid].parentJoint), "x": p[0], "y": p[1],
+                     "z": p[2]})
+    return rows
 
 
 def case_tables(case: str, problem: PostureProblem, res: PostureResult,
@@ -407,7 +417,7 @@ def case_tables(case: str, problem: PostureProblem, res: PostureResult,
         ("initial", q0, problem.contacts_at(q0), res.initial_eps, res.initial_margin),
         ("optimized", res.q, res.contacts, res.eps, res.margin),
     ):
-        skel += skeleton_rows(problem.model, q, posture)
+        skel += skeleton_rows(problem.model, q, posture, tuple(c.frame for c in problem.contacts))
         contacts += [{"posture": posture, "contact": i, "px": c.position[0],
                       "py": c.position[1], "pz": c.position[2], "nx": c.normal[0],
                       "ny": c.normal[1], "nz": c.normal[2], "mu": c.mu,
