@@ -35,7 +35,7 @@ def main() -> None:
     conf = str(Path(__file__).resolve().parents[1] / "conf" / "posture")
     with initialize_config_dir(config_dir=conf, version_base="1.3"):
         cfg: PostureConfig = OmegaConf.to_object(compose("config", overrides=args.overrides))
-    head = (f"{'case':<22}{'nq':>4}{'setup s':>9}{'NLP s':>8}{'iters':>7}{'margin cm':>16}"
+    head = (f"{'case':<26}{'nq':>4}{'setup s':>9}{'NLP s':>8}{'iters':>7}{'margin cm':>16}"
             f"{'target s':>10}   thesis (SNOPT s, margin cm)")
     print(head)
     print("-" * len(head))
@@ -58,10 +58,10 @@ def main() -> None:
         ref = THESIS[case]
         label = f"{case}/{c.robot.name}+{c.terrain.name}"
         margins = f"{100 * res.initial_margin:.1f} -> {100 * res.margin:.1f}"
-        print(f"{label:<22}{problem.model.nq:>4}{np.median(setup):>9.2f}{np.median(solve):>8.2f}"
+        print(f"{label:<26}{problem.model.nq:>4}{np.median(setup):>9.2f}{np.median(solve):>8.2f}"
               f"{int(np.median(iters)):>7}{margins:>16}{TARGET[case]:>10.0f}   "
               f"{ref[0]:.0f} s, {ref[1]} -> {ref[2]}")
-        print(f"{'':<22}(problem and initial stance built in {build:.2f} s)")
+        print(f"{'':<26}(problem and initial stance built in {build:.2f} s)")
     print("\nNLP s: IPOPT wall time of all stages; setup: NLP construction and the warm-start "
           "SDP.")
 

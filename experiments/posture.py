@@ -483,7 +483,8 @@ def run(cfg: PostureConfig, writer: ResultWriter) -> dict:
                     df.insert(0, "case", case)
                     push_rows.append(df)
                     m[f"push_{posture}_n"] = float(df["force_n"].min())
-            m["push_ratio"] = m["push_optimized_n"] / max(m["push_initial_n"], 1e-9)
+            if m["push_initial_n"] > 0:  # 0: the initial posture fell during the hold
+                m["push_ratio"] = m["push_optimized_n"] / m["push_initial_n"]
         metrics.update({f"{case}.{k}": v for k, v in m.items()})
         case_rows.append({"case": case, "robot": ccfg.robot.name, "terrain": ccfg.terrain.name,
                           **m, "ipopt_status": res.status})
