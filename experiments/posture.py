@@ -468,7 +468,8 @@ def run(cfg: PostureConfig, writer: ResultWriter) -> dict:
         for name, table in case_tables(case, problem, res, terrain).items():
             writer.table(name, table)
         m = {"margin_initial_m": res.initial_margin, "margin_optimized_m": res.margin,
-             "certified_eps_m": res.eps, "margin_ratio": res.margin / res.initial_margin,
+             "certified_eps_m": res.eps, "certificate_excess_m": res.eps - res.margin,
+             "margin_ratio": res.margin / res.initial_margin,
              "solve_time_s": res.solve_time_s, "total_time_s": res.total_time_s,
              "ipopt_iterations": res.iterations}
         if any(c.is_facet_search for c in problem.contacts):
