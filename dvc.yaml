@@ -47,6 +47,81 @@ stages:
       - results/walking/metrics.json:
           cache: false
           persist: true
+  grasp_scaling:
+    # Fig. 5-9 to 5-11: two Hydra multiruns (joblib launcher; hydra/launcher=submitit_slurm on
+    # a cluster), one job per (contacts, facets, seed) point, grids in conf/grasp_scaling/sweep.
+    cmd:
+      - python -m experiments.grasp_scaling --multirun +sweep=contacts
+      - python -m experiments.grasp_scaling --multirun +sweep=facets
+    deps:
+      - cwslib/bmi.py
+      - cwslib/solvers.py
+      - cwslib/grasp
+      - experiments/grasp_scaling.py
+      - experiments/config.py
+      - experiments/io.py
+    params:
+      - conf/grasp_scaling/config.yaml:
+      - conf/grasp_scaling/sweep/contacts.yaml:
+      - conf/grasp_scaling/sweep/facets.yaml:
+    outs:
+      - results/grasp_scaling:
+          cache: false
+          persist: true
+  grasp:
+    cmd: python -m experiments.grasp
+    deps:
+      - cwslib
+      - experiments/grasp.py
+      - experiments/grasp_scaling.py
+      - experiments/app.py
+      - experiments/config.py
+      - experiments/io.py
+      - experiments/plots/grasp.py
+      - experiments/plots/common.py
+      - results/grasp_scaling
+    params:
+      - conf/grasp/config.yaml:
+      - conf/grasp/profile/full.yaml:
+    outs:
+      - results/grasp/tables:
+          cache: false
+          persist: true
+      - results/grasp/figures:
+          cache: false
+          persist: true
+    metrics:
+      - results/grasp/metrics.json:
+          cache: false
+          persist: true
+  posture:
+    cmd: python -m experiments.posture
+    deps:
+      - cwslib
+      - experiments/posture.py
+      - experiments/app.py
+      - experiments/config.py
+      - experiments/io.py
+      - experiments/plots/posture.py
+      - experiments/plots/common.py
+    params:
+      - conf/posture/config.yaml:
+      - conf/posture/profile/full.yaml:
+      - conf/posture/robot/talos.yaml:
+      - conf/posture/robot/solo12.yaml:
+      - conf/posture/terrain/table.yaml:
+      - conf/posture/terrain/stones.yaml:
+    outs:
+      - results/posture/tables:
+          cache: false
+          persist: true
+      - results/posture/figures:
+          cache: false
+          persist: true
+    metrics:
+      - results/posture/metrics.json:
+          cache: false
+          persist: true
   compare:
     cmd: python -m experiments.compare
     deps:
@@ -54,6 +129,8 @@ stages:
       - conf/reference/thesis.yaml
       - results/cws/metrics.json
       - results/walking/metrics.json
+      - results/grasp/metrics.json
+      - results/posture/metrics.json
     outs:
       - results/summary.md:
           cache: false

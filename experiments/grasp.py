@@ -153,8 +153,9 @@ def _alternation_metrics(prefix: str, res: OptimizationResult, centre: np.ndarra
     angles = pairwise_angles(hist[-1].contacts, centre)
     return {
         f"{prefix}.eps_initial": float(exact[0]), f"{prefix}.eps_final": float(exact[-1]),
+        f"{prefix}.eps_ratio": float(exact[-1] / exact[0]),
         f"{prefix}.sos_initial": float(sos[0]), f"{prefix}.sos_final": float(sos[-1]),
-        f"{prefix}.sos_gap_rel_max": float(np.max((exact - sos) / exact)),
+        f"{prefix}.sos_gap_rel_max": float(np.max((upper - sos) / upper)),
         f"{prefix}.sos_excess_rel_max": float(np.max((sos - upper) / upper)),
         f"{prefix}.contact_angle_spread_initial_deg": float(np.max(np.abs(angles0 - 120.0))),
         f"{prefix}.contact_angle_spread_deg": float(np.max(np.abs(angles - 120.0))),
@@ -183,35 +184,37 @@ def collect_scaling(cfg: ScalingCollectConfig) -> pd.DataFrame:
 
 
 def scaling_metrics(df: pd.DataFrame) -> dict:
-    """Fig. 5-9 to 5-11 in numbers: linear fit of the time per SDP against the number of
-    contacts, the ratio of the time per SDP at the most and the fewest facets, SDP calls."""
+    """Fig. 5-9 to 5-11 in numbers. The time per SDP (a property of the SDP's size) is
+    averaged over every point; SDP calls are counted over the points whose synthesis
+    converged (the success rate is reported beside them)."""
     out: dict = {}
-    ok = df[df["success"]]
     out["scaling.points"] = len(df)
     out["scaling.success_rate"] = float(df["success"].mean()) if len(df) else 0.0
-    c = ok[ok["sweep"] == "contacts"]
-    if len(c) >= 2:
+    c = df[df["sweep"] == "contacts"]
+    if c["num_contacts"].nunique() >= 2:
         g = c.groupby("num_contacts")
         n, t = np.array(g.size().index, float), g["time_per_sdp_s"].mean().to_numpy()
         slope, icpt = np.polyfit(n, t, 1)
         resid = t - (slope * n + icpt)
         out["scaling.contacts_time_slope_s"] = float(slope)
         out["scaling.contacts_time_r2"] = float(1 - resid @ resid / np.sum((t - t.mean())**2))
-        calls = g["num_sdp"].median().to_numpy()
-        out["scaling.contacts_sdp_calls_median_min"] = float(calls.min())
-        out["scaling.contacts_sdp_calls_median_max"] = float(calls.max())
-        tot = g["sdp_time_total_s"].median().to_numpy()
-        out["scaling.contacts_total_time_ratio"] = float(tot[-1] / tot[0])
+        out["scaling.contacts_success_rate"] = float(c["success"].mean())
+        calls = c[c["success"]].groupby("num_contacts")["num_sdp"].median().to_numpy()
+        if calls.size:
+            out["scaling.contacts_sdp_calls_median_min"] = float(calls.min())
+            out["scaling.contacts_sdp_calls_median_max"] = float(calls.max())
+            out["scaling.contacts_sdp_calls_ratio"] = float(calls.max() / calls.min())
         out["scaling.contacts_max_psd_size"] = int(c["max_psd_size"].max())
         out["scaling.contacts_max_psd_size_min"] = int(c["max_psd_size"].min())
-    f = ok[ok["sweep"] == "facets"]
-    if len(f) >= 2:
-        g = f.groupby("num_facets")
-        t = g["time_per_sdp_s"].mean()
+    f = df[df["sweep"] == "facets"]
+    if f["num_facets"].nunique() >= 2:
+        t = f.groupby("num_facets")["time_per_sdp_s"].mean()
         out["scaling.facets_time_ratio"] = float(t.iloc[-1] / t.iloc[0])
         out["scaling.facets_time_ratio_max"] = float(t.max() / t.min())
-        tot = g["sdp_time_total_s"].median()
-        out["scaling.facets_total_time_ratio"] = float(tot.iloc[-1] / tot.iloc[0])
+        out["scaling.facets_success_rate"] = float(f["success"].mean())
+        calls = f[f["success"]].groupby("num_facets")["num_sdp"].median()
+        if calls.size:
+            out["scaling.facets_sdp_calls_ratio"] = float(calls.max() / calls.min())
         out["scaling.facets_psd_sizes_constant"] = bool(f["max_psd_size"].nunique() == 1
                                                         and f["num_psd"].nunique() == 1)
     return out
@@ -244,6 +247,8 @@ def run(cfg: GraspConfig, writer: ResultWriter) -> dict:
                              pd.DataFrame(contact_rows(res.contacts, 0, np.nan, eps),
                                           columns=TABLE_COLUMNS))
     writer.table("meshes", pd.DataFrame(meshes))
+    metrics["force_closure.found_count"] = sum(
+        bool(v) for k, v in metrics.items() if k.endswith(".found"))
     o = cfg.optimization
     sphere, _ = geometries()["sphere"]
     iterations = []
@@ -279,6 +284,7 @@ def run(cfg: GraspConfig, writer: ResultWriter) -> dict:
         metrics.update({
             "polyhedron.eps_initial": float(exact[0]),
             "polyhedron.eps_final": float(exact[-1]),
+            "polyhedron.eps_ratio": float(exact[-1] / exact[0]),
             "polyhedron.sos_initial": float(sos[0]), "polyhedron.sos_final": float(sos[-1]),
             "polyhedron.sos_gap_rel_max": float(np.max((exact - sos) / exact)),
             "polyhedron.facets_changed": int(sum(a != b for a, b in zip(f0, f1, strict=True))),

@@ -53,6 +53,7 @@ class ScalingConfig:
     num_edges: int = 4
     radius: float = 0.05
     max_iterations: int = 100
+    restarts: int = 2
 
     def checks(self) -> list[Check]:
         return [
@@ -63,6 +64,7 @@ class ScalingConfig:
             ("num_edges", self.num_edges >= 3, f"must be >= 3, got {self.num_edges}"),
             ("radius", self.radius > 0, f"must be > 0, got {self.radius}"),
             ("max_iterations", self.max_iterations >= 1, "must be >= 1"),
+            ("restarts", self.restarts >= 0, "must be >= 0"),
         ]
 
 
@@ -96,7 +98,7 @@ def scaling_point(cfg: ScalingConfig) -> dict:
     t0 = time.perf_counter()
     res = synthesize_force_closure(poly, cfg.num_contacts, cfg.mu, cfg.num_edges,
                                    seeds=(cfg.seed,), max_iterations=cfg.max_iterations,
-                                   restarts=0)
+                                   restarts=cfg.restarts)
     wall = time.perf_counter() - t0
     bmi = res.bmi
     sdp_times = np.asarray(bmi.sdp_times_s if bmi is not None else [], float)

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 from scipy.optimize import minimize
+from scipy.spatial import ConvexHull
 
 from cwslib.contacts import Contact
 from cwslib.geometry import random_rotation
@@ -348,3 +349,36 @@ def test_supporting_plane_at_an_edge():
         box.supporting_plane_constraints(p, c, d)
     lin = box.supporting_plane_constraints(p, c, d, include_bilinear=False)
     assert len(lin) == 2 and all(con.is_dcp() for con in lin)
+
+
+@pytest.mark.parametrize("num_facets", [4, 10, 30, 100])
+def test_random_polyhedron_has_exact_facet_count(num_facets):
+    from cwslib.grasp.geometry import random_polyhedron
+
+    poly = random_polyhedron(num_facets, seed=num_facets, radius=0.05)
+    hull = ConvexHull(poly.vertices)  # independent count: qhull's simplices, all triangles
+    assert poly.num_facets == num_facets == len(hull.simplices)
+    assert np.allclose(np.linalg.norm(poly.vertices, axis=1), 0.05)
+    with pytest.raises(ValueError, match="even"):
+        random_polyhedron(11)
+
+
+def test_surface_mesh_lies_on_the_surface():
+    from cwslib.grasp.geometry import surface_mesh
+
+    shapes = [Sphere([0.01, 0, 0], 0.04), Ellipsoid(np.zeros(3), [0.1, 0.03, 0.02]),
+              Cylinder(np.zeros(3), 0.04, 0.1, band=(-0.03, 0.03)),
+              ConvexPolyhedron(np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0],
+                                         [0, 0, 1], [0, 0, -1]], float) * 0.05)]
+    for g in shapes:
+        V, T = surface_mesh(g, 12)
+        assert T.min() >= 0 and T.max() < len(V)
+        if isinstance(g, Sphere):
+            assert np.allclose(np.linalg.norm(V - g.centre, axis=1), 0.04)
+        elif isinstance(g, Ellipsoid):
+            assert np.allclose(np.sum((V / [0.1, 0.03, 0.02]) ** 2, axis=1), 1.0)
+        elif isinstance(g, Cylinder):
+            assert np.allclose(np.hypot(V[:, 0], V[:, 1]), 0.04)
+        else:  # every vertex on a facet plane, 8 facets -> 8 triangles
+            d = np.abs(V @ g.facet_normals.T - g.facet_offsets).min(axis=1)
+            assert np.all(d < 1e-12) and len(T) == 8

@@ -51,3 +51,74 @@ def test_published_linearized_grasps_recheck(run_dir: Path):
         eps = float(epsilon_metric(cs, reference_point=np.zeros(3)))
         assert eps > 0
         assert eps == pytest.approx(t["exact_eps"].iloc[0], rel=1e-6)
+
+
+def test_quick_run_writes_the_contract_tables_and_figures(run_dir: Path):
+    t = pd.read_csv(run_dir / "tables" / "force_closure_sphere_soc_contacts.csv")
+    assert list(t.columns) == ["iteration", "contact", "px", "py", "pz", "nx", "ny", "nz",
+                               "tx", "ty", "tz", "mu", "num_edges", "sos_eps", "exact_eps"]
+    assert t["num_edges"].isna().all()  # empty for second-order cones
+    it = pd.read_csv(run_dir / "tables" / "iterations.csv")
+    assert {"sphere_lin", "polyhedron"} <= set(it["case"])
+    figs = {p.name for p in (run_dir / "figures").glob("*.png")}
+    assert {"fig5_8_force_closure_grid.png", "fig5_16_sphere_epsilon.png",
+            "fig5_14_15_sphere_alternation.png", "fig5_20_polyhedron_epsilon.png"} <= figs
+
+
+def test_sphere_alternation_table_recheck(run_dir: Path):
+    """Every accepted iteration's grasp, rebuilt from its rows, has the exact epsilon the
+    table states (recomputed with Q_w and torques about the sphere's centre)."""
+    from cwslib.grasp.optimize import SPHERE_Q_W
+
+    t = pd.read_csv(run_dir / "tables" / "sphere_lin_contacts.csv")
+    for _, g in t.groupby("iteration"):
+        cs = [Contact(r[["px", "py", "pz"]].to_numpy(float),
+                      r[["nx", "ny", "nz"]].to_numpy(float), r["mu"], int(r["num_edges"]),
+                      tangent=r[["tx", "ty", "tz"]].to_numpy(float)) for _, r in g.iterrows()]
+        P = g[["px", "py", "pz"]].to_numpy(float)
+        np.testing.assert_allclose(np.linalg.norm(P, axis=1), 0.04, atol=1e-6)
+        eps = float(epsilon_metric(cs, SPHERE_Q_W, reference_point=np.zeros(3)))
+        assert eps == pytest.approx(g["exact_eps"].iloc[0], rel=1e-6)
+        assert g["sos_eps"].iloc[0] <= eps * (1 + 1e-6)
+
+
+def test_scaling_metrics_closed_form_and_missing_points(tmp_path: Path):
+    from experiments.config import ConfigError
+    from experiments.grasp import ScalingCollectConfig, collect_scaling, scaling_metrics
+    from experiments.grasp_scaling import sweep_grid
+
+    rows = [{"sweep": "contacts", "num_contacts": n, "num_facets": 30, "seed": s,
+             "success": True, "num_sdp": 10, "time_per_sdp_s": 0.05 * n + 0.01,
+             "sdp_time_total_s": 10 * (0.05 * n + 0.01), "max_psd_size": 20, "num_psd": n}
+            for n in range(3, 11) for s in range(2)]
+    rows += [{"sweep": "facets", "num_contacts": 4, "num_facets": f, "seed": 0,
+              "success": True, "num_sdp": 12, "time_per_sdp_s": 0.2 if f < 50 else 0.3,
+              "sdp_time_total_s": 2.4, "max_psd_size": 20, "num_psd": 8}
+             for f in range(10, 101, 10)]
+    m = scaling_metrics(pd.DataFrame(rows))
+    assert m["scaling.contacts_time_slope_s"] == pytest.approx(0.05)
+    assert m["scaling.contacts_time_r2"] == pytest.approx(1.0)
+    assert m["scaling.contacts_sdp_calls_ratio"] == pytest.approx(1.0)
+    assert m["scaling.facets_time_ratio"] == pytest.approx(1.5)
+    assert m["scaling.facets_psd_sizes_constant"] is True
+    grid = sweep_grid("contacts")
+    assert {c for c, _, _ in grid} == set(range(3, 11)) and {f for _, f, _ in grid} == {30}
+    assert {f for _, f, _ in sweep_grid("facets")} == set(range(10, 101, 10))
+    with pytest.raises(ConfigError, match="scaling.points_dir"):
+        collect_scaling(ScalingCollectConfig(points_dir=str(tmp_path)))
+
+
+def test_scaling_job_writes_a_point(tmp_path: Path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "experiments.grasp_scaling", "num_contacts=3", "num_facets=10",
+         f"out_dir={tmp_path}", f"hydra.run.dir={tmp_path / 'hydra'}"],
+        cwd=ROOT, capture_output=True, text=True, timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    rec = json.loads((tmp_path / "single" / "c3_f10_s0.json").read_text())
+    assert rec["success"] is True and rec["num_sdp"] >= 1 and rec["time_per_sdp_s"] > 0
+    assert rec["epsilon"] > 0 and rec["num_psd"] >= 3
+    bad = subprocess.run([sys.executable, "-m", "experiments.grasp_scaling", "num_facets=11",
+                          f"out_dir={tmp_path}", f"hydra.run.dir={tmp_path / 'hydra'}"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert bad.returncode == 2 and "num_facets" in bad.stderr

@@ -15,7 +15,8 @@ seed: 0
 mu: 1.0
 num_edges: 4
 radius: 0.05          # m, circumscribed radius of the random polyhedra
-max_iterations: 100   # linearized SDP iterations of the sequential SDP
+max_iterations: 100   # linearized SDP iterations of the sequential SDP (per restart)
+restarts: 2           # randomized restarts of Algorithm 4 (the thesis code used 3)
 
 hydra:
   launcher:

@@ -202,3 +202,221 @@ claims:
     check: le
     threshold: 5.6
     unit: s
+  # ---------------------------------------------------------------- Sec. 5.3: grasps
+  - id: grasp.force_closure_all_geometries
+    pipeline: grasp
+    metric: force_closure.found_count
+    claim: "Force-closure contacts are found on the sphere, ellipsoid, polyhedron (facets not prescribed) and cylinder with both cone models (8 cases)"
+    source: "Fig. 5-8"
+    thesis: 8
+    check: ge
+    threshold: 8
+    unit: grasps
+  - id: grasp.sphere_contacts_spread_evenly
+    pipeline: grasp
+    metric: sphere_lin.contact_angle_spread_deg
+    claim: "Bilinear alternation spreads the 3 sphere contacts evenly (largest deviation of a pairwise angle from 120 degrees)"
+    source: "Fig. 5-15"
+    thesis: 0
+    check: le
+    threshold: 10
+    unit: deg
+  - id: grasp.sphere_eps_never_decreases
+    pipeline: grasp
+    metric: sphere_lin.eps_monotone
+    claim: "The epsilon metric (SOS bound and exact) never decreases over alternation iterations (1 = holds)"
+    source: "Fig. 5-16"
+    thesis: 1
+    check: ge
+    threshold: 1
+    unit: bool
+  - id: grasp.sphere_eps_grows
+    pipeline: grasp
+    metric: sphere_lin.eps_ratio
+    claim: "Bilinear alternation improves the grasp: final over initial exact epsilon"
+    source: "Fig. 5-16"
+    thesis: 1
+    check: ge
+    threshold: 1.05
+    unit: ratio
+  - id: grasp.sos_below_exact
+    pipeline: grasp
+    metric: sphere_lin.sos_excess_rel_max
+    claim: "The SOS certificate (Eq. 5.41) is a lower bound of the exact epsilon (excess above it, relative, at solver tolerance)"
+    source: "Fig. 5-16"
+    thesis: 0
+    check: le
+    threshold: 1.0e-6
+    unit: relative
+  - id: grasp.sos_gap_small
+    pipeline: grasp
+    metric: sphere_lin.sos_gap_rel_max
+    claim: "The gap between the SOS lower bound and the exact epsilon is small (largest relative gap over the iterations)"
+    source: "Fig. 5-16"
+    thesis: 0.012
+    check: le
+    threshold: 0.03
+    unit: relative
+  - id: grasp.soc_sos_below_exact
+    pipeline: grasp
+    metric: sphere_soc.sos_excess_rel_max
+    claim: "Second-order cones: the SOS bound (Eq. 5.42) stays below the exact epsilon (upper end of its bracket)"
+    source: "Fig. 5-17"
+    thesis: 0
+    check: le
+    threshold: 1.0e-6
+    unit: relative
+  - id: grasp.soc_eps_grows
+    pipeline: grasp
+    metric: sphere_soc.eps_ratio
+    claim: "Second-order cones: bilinear alternation improves the sphere grasp (final over initial)"
+    source: "Fig. 5-17"
+    thesis: 1
+    check: ge
+    threshold: 1.0
+    unit: ratio
+  - id: grasp.polyhedron_facets_change
+    pipeline: grasp
+    metric: polyhedron.facets_changed
+    claim: "Binary search on the diamond moves contacts to other facets (contacts whose facet changed)"
+    source: "Fig. 5-18, 5-19"
+    thesis: 1
+    check: ge
+    threshold: 1
+    unit: contacts
+  - id: grasp.polyhedron_eps_grows
+    pipeline: grasp
+    metric: polyhedron.eps_ratio
+    claim: "Binary search on the diamond improves the grasp: final over initial exact epsilon"
+    source: "Fig. 5-20"
+    thesis: 1
+    check: ge
+    threshold: 1.05
+    unit: ratio
+  - id: grasp.scaling_time_linear_in_contacts
+    pipeline: grasp
+    metric: scaling.contacts_time_r2
+    claim: "Time per SDP grows linearly with the number of contacts (R^2 of a line through the mean time per SDP, 3 to 10 contacts)"
+    source: "Fig. 5-10"
+    thesis: 1
+    check: ge
+    threshold: 0.9
+    unit: R^2
+  - id: grasp.scaling_calls_flat_in_contacts
+    pipeline: grasp
+    metric: scaling.contacts_sdp_calls_ratio
+    claim: "The number of SDP calls stays almost constant with the number of contacts (largest over smallest median)"
+    source: "Fig. 5-9"
+    thesis: 1
+    check: le
+    threshold: 3
+    unit: ratio
+  - id: grasp.scaling_flat_in_facets
+    pipeline: grasp
+    metric: scaling.facets_time_ratio
+    claim: "Time per SDP stays almost constant with the number of facets (100 over 10 facets, 4 contacts)"
+    source: "Fig. 5-11"
+    thesis: 1
+    check: le
+    threshold: 1.5
+    unit: ratio
+  - id: grasp.sphere_alternation_time
+    pipeline: grasp
+    metric: sphere_lin.wall_time_s
+    claim: "Sphere bilinear alternation: wall time (thesis: MOSEK on an i7)"
+    source: "Sec. 5.3.5"
+    thesis: 172
+    check: le
+    threshold: 172
+    unit: s
+  - id: grasp.polyhedron_binary_search_time
+    pipeline: grasp
+    metric: polyhedron.wall_time_s
+    claim: "Diamond binary search: wall time (thesis: about an hour with MOSEK)"
+    source: "Sec. 5.3.5"
+    thesis: 3600
+    check: le
+    threshold: 3600
+    unit: s
+  # ---------------------------------------------------------------- Sec. 5.4: postures
+  - id: posture.humanoid_margin_grows
+    pipeline: posture
+    metric: humanoid.margin_ratio
+    claim: "Humanoid (TALOS for Atlas) with a hand on a table: posture optimization enlarges the support-region margin substantially (optimized over initial; thesis 8.29 -> 27.26 cm)"
+    source: "Sec. 5.4, Fig. 5-25"
+    thesis: 3.29
+    check: ge
+    threshold: 2.0
+    unit: ratio
+  - id: posture.quadruped_margin_grows
+    pipeline: posture
+    metric: quadruped.margin_ratio
+    claim: "Quadruped (Solo-12 for Little Dog) on stepping stones: the margin grows substantially (thesis 4.2 -> 8.07 cm)"
+    source: "Sec. 5.4, Fig. 5-26"
+    thesis: 1.92
+    check: ge
+    threshold: 1.5
+    unit: ratio
+  - id: posture.humanoid_certified_below_exact
+    pipeline: posture
+    metric: humanoid.certificate_excess_m
+    claim: "Humanoid: the certified eps (Eq. 5.46-5.50) never exceeds the exact support-region margin (certified minus exact)"
+    source: "Eq. (5.45)-(5.50)"
+    thesis: 0
+    check: le
+    threshold: 1.0e-6
+    unit: m
+  - id: posture.quadruped_certified_below_exact
+    pipeline: posture
+    metric: quadruped.certificate_excess_m
+    claim: "Quadruped: the certified eps never exceeds the exact support-region margin (certified minus exact)"
+    source: "Eq. (5.45)-(5.50)"
+    thesis: 0
+    check: le
+    threshold: 1.0e-6
+    unit: m
+  - id: posture.quadruped_switches_facets
+    pipeline: posture
+    metric: quadruped.facets_switched
+    claim: "Quadruped: feet switch stone facets during the optimization (facet searched, Eq. 5.34-5.36)"
+    source: "Sec. 5.4"
+    thesis: 1
+    check: ge
+    threshold: 1
+    unit: feet
+  - id: posture.humanoid_push_agrees
+    pipeline: posture
+    metric: humanoid.push_ratio
+    claim: "Humanoid, pybullet push test (16 directions): the optimized posture withstands a larger push than the initial one (optimized over initial)"
+    source: "Sec. 5.4 (physics check of this workspace)"
+    thesis: 1
+    check: ge
+    threshold: 1.0
+    unit: ratio
+  - id: posture.quadruped_push_agrees
+    pipeline: posture
+    metric: quadruped.push_ratio
+    claim: "Quadruped, pybullet push test: the optimized posture withstands a larger push (holds only barely: feet on 40 deg facets need squeezing forces stiff joint holding does not make)"
+    source: "Sec. 5.4 (physics check of this workspace)"
+    thesis: 1
+    check: ge
+    threshold: 1.0
+    unit: ratio
+  - id: posture.humanoid_nlp_time
+    pipeline: posture
+    metric: humanoid.solve_time_s
+    claim: "Humanoid posture NLP: solve time (thesis: SNOPT)"
+    source: "Sec. 5.4"
+    thesis: 35
+    check: le
+    threshold: 35
+    unit: s
+  - id: posture.quadruped_nlp_time
+    pipeline: posture
+    metric: quadruped.solve_time_s
+    claim: "Quadruped posture NLP: solve time (thesis: about 3 minutes)"
+    source: "Sec. 5.4"
+    thesis: 180
+    check: le
+    threshold: 180
+    unit: s

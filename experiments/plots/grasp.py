@@ -147,13 +147,18 @@ def plot_fig5_8(tables: Path, figures: Path) -> Path:
 
 
 def _by(df: pd.DataFrame, sweep: str, key: str) -> pd.DataFrame:
-    d = df[(df["sweep"] == sweep) & df["success"].astype(bool)]
-    return d.sort_values(key)
+    return df[df["sweep"] == sweep].sort_values(key)
 
 
-def _scatter_median(ax, d: pd.DataFrame, x: str, y: str, label: str) -> None:  # noqa: ANN001
-    ax.scatter(d[x], d[y], s=14, color="0.6", label="random starts")
-    med = d.groupby(x)[y].median()
+def _scatter_median(ax, d: pd.DataFrame, x: str, y: str, label: str,
+                    converged_only: bool = False) -> None:  # noqa: ANN001 - Axes
+    """Every random start (hollow: did not converge) and the median per x."""
+    ok = d["success"].astype(bool)
+    ax.scatter(d[x][ok], d[y][ok], s=14, color="0.55", label="random starts")
+    if (~ok).any():
+        ax.scatter(d[x][~ok], d[y][~ok], s=14, facecolors="none", edgecolors="tab:red",
+                   label="not converged")
+    med = (d[ok] if converged_only else d).groupby(x)[y].median()
     ax.plot(med.index, med.to_numpy(), "o-", color="tab:blue", label=label)
 
 
@@ -161,7 +166,7 @@ def plot_fig5_9(tables: Path, figures: Path) -> Path:
     """Fig. 5-9: SDP calls against the number of contacts (30-facet polyhedron)."""
     d = _by(_csv(tables, "scaling"), "contacts", "num_contacts")
     fig, ax = plt.subplots(figsize=(5.5, 4))
-    _scatter_median(ax, d, "num_contacts", "num_sdp", "median")
+    _scatter_median(ax, d, "num_contacts", "num_sdp", "median (converged)", True)
     ax.set(xlabel="number of contacts", ylabel="SDP calls",
            title="Fig. 5-9: SDP calls vs contacts (30 facets)")
     ax.legend()
@@ -192,7 +197,7 @@ def plot_fig5_11(tables: Path, figures: Path) -> Path:
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     _scatter_median(axes[0], d, "num_facets", "time_per_sdp_s", "median")
     axes[0].set(xlabel="number of facets", ylabel="time per SDP (s)", ylim=(0, None))
-    _scatter_median(axes[1], d, "num_facets", "num_sdp", "median")
+    _scatter_median(axes[1], d, "num_facets", "num_sdp", "median (converged)", True)
     axes[1].set(xlabel="number of facets", ylabel="SDP calls", ylim=(0, None))
     for ax in axes:
         ax.legend()

@@ -33,7 +33,12 @@ import pandas as pd  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 from scipy.spatial import ConvexHull, QhullError  # noqa: E402
 
-from experiments.plots.common import draw_available, redraw_main, save_figure  # noqa: E402
+from experiments.plots.common import (  # noqa: E402
+    draw_available,
+    equal_axes_3d,
+    redraw_main,
+    save_figure,
+)
 
 __all__ = [
     "CASES",
@@ -120,16 +125,6 @@ def skeleton_segments(skeleton: pd.DataFrame) -> np.ndarray:
     return np.array(segs).reshape(-1, 2, 3)
 
 
-def _equal_3d(ax, points: np.ndarray, pad: float = 0.05) -> None:
-    """Limits around ``points`` with one scale on all three axes."""
-    lo, hi = points.min(axis=0), points.max(axis=0)
-    pad = max(pad, 0.05 * float(np.max(hi - lo)))
-    lo, hi = lo - pad, hi + pad
-    ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]),
-           xlabel="x (m)", ylabel="y (m)", zlabel="z (m)")
-    ax.set_box_aspect(hi - lo)
-
-
 def _cm(value) -> str:
     v = pd.to_numeric(pd.Series([value]), errors="coerce").iloc[0]
     return "n/a" if pd.isna(v) else f"{100.0 * v:.1f} cm"
@@ -209,7 +204,8 @@ def _draw_posture(ax, skeleton: pd.DataFrame, contacts: pd.DataFrame, support: p
         ax.plot([c[0], c[0]], [c[1], c[1]], [c[2], 0.0], color="tab:red", ls=":", lw=1.0)
         ax.scatter(c[0], c[1], 0.0, color="tab:red", s=30, depthshade=False,
                    label="CoM ground projection")
-    _equal_3d(ax, P)
+    equal_axes_3d(ax, P, pad=0.05)
+    ax.set(xlabel="x (m)", ylabel="y (m)", zlabel="z (m)")
 
 
 def plot_postures(case: str, tables: Path, figures: Path) -> Path:

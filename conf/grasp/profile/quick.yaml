@@ -3,8 +3,7 @@ synthesis:
   seeds: [0, 1, 2]
 optimization:
   alternation_iterations: 2
-  soc_alternation_iterations: 1
-  soc_time_limit_s: 30.0
+  soc_alternation_iterations: 0   # Fig. 5-17 skipped (tests/test_grasp_optimize.py covers it)
   binary_search_steps: 1
 scaling:
   enabled: false

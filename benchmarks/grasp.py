@@ -1,0 +1,95 @@
+"""Wall time of the grasp optimizations (thesis Sec. 5.3.5) beside the thesis times.
+
+``python benchmarks/grasp.py [--alternation-iterations 20] [--binary-search-steps 8]
+[--repeats 1] [--skip-binary-search]`` times, from the same force-closure starting grasps as
+``python -m experiments.grasp``:
+
+* the 3-contact sphere bilinear alternation (Algorithm 1, linearized cones; thesis 172 s with
+  MOSEK on an Intel i7; target here 20 s);
+* the 4-contact diamond binary search (Algorithm 2; thesis about an hour; target 5 min);
+* one SOS certificate SDP (Eq. 5.41) and one force-closure synthesis per geometry.
+
+Clarabel with ``qdldl`` (:mod:`cwslib.solvers`) on this machine. Timings are printed, never
+asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+
+import numpy as np
+
+from cwslib.grasp.optimize import (
+    POLYHEDRON_Q_W,
+    SPHERE_Q_W,
+    bilinear_alternation,
+    binary_search,
+)
+from cwslib.grasp.sos_bound import grasp_epsilon_sos
+from cwslib.grasp.synthesis import synthesize_force_closure
+from experiments.grasp import geometries
+
+THESIS = {"sphere alternation": "172 s (MOSEK, i7)", "diamond binary search": "~1 h (MOSEK, i7)"}
+TARGET = {"sphere alternation": "20 s", "diamond binary search": "300 s"}
+
+
+def _row(name: str, times: list[float], detail: str) -> None:
+    print(f"{name:<28}{np.median(times):>10.2f}{TARGET.get(name, '-'):>9}   "
+          f"{THESIS.get(name, '-'):<20}{detail}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--alternation-iterations", type=int, default=20)
+    ap.add_argument("--binary-search-steps", type=int, default=8)
+    ap.add_argument("--repeats", type=int, default=1)
+    ap.add_argument("--skip-binary-search", action="store_true")
+    args = ap.parse_args()
+    warnings.filterwarnings("ignore")
+    geo = geometries()
+    head = f"{'case':<28}{'wall s':>10}{'target':>9}   {'thesis':<20}detail"
+    print(head)
+    print("-" * (len(head) + 30))
+    starts = {}
+    for name, (g, mu) in geo.items():
+        times = []
+        for _ in range(args.repeats):
+            t0 = time.perf_counter()
+            res = synthesize_force_closure(g, 4 if name == "polyhedron" else 3, mu, 4)
+            times.append(time.perf_counter() - t0)
+        starts[name] = res.contacts
+        _row(f"synthesis {name}", times, f"{res.num_sdp} SDPs, found {res.success}")
+    sphere = geo["sphere"][0]
+    times = []
+    for _ in range(args.repeats):
+        cert = grasp_epsilon_sos(starts["sphere"], SPHERE_Q_W, reference_point=sphere, l0="one")
+        times.append(cert.solve_time_s)
+    _row("SOS certificate (5.41)", times, f"one SDP, eps {cert.eps:.4f}")
+    times = []
+    for _ in range(args.repeats):
+        alt = bilinear_alternation(sphere, starts["sphere"], SPHERE_Q_W,
+                                   max_iterations=args.alternation_iterations)
+        times.append(alt.solve_time_s)
+    _row("sphere alternation", times,
+         f"{len(alt.history) - 1} iterations, {alt.num_sdp} SDPs, eps "
+         f"{alt.eps_exact[0]:.4f} -> {alt.eps_exact[-1]:.4f}")
+    if not args.skip_binary_search:
+        diamond = geo["polyhedron"][0]
+        times = []
+        for _ in range(args.repeats):
+            bs = binary_search(diamond, starts["polyhedron"], POLYHEDRON_Q_W,
+                               max_steps=args.binary_search_steps)
+            times.append(bs.solve_time_s)
+        _row("diamond binary search", times,
+             f"{len(bs.history) - 1} steps, {bs.num_sdp} SDPs, eps "
+             f"{bs.eps_exact[0]:.4f} -> {bs.eps_exact[-1]:.4f}")
+    print("\nwall s: median over repeats; the optimizations start from the synthesized grasps "
+          "(seeds 0, 1, 2), as the pipeline does.")
+
+
+if __name__ == "__main__":
+    t = time.perf_counter()
+    main()
+    print(f"benchmark wall time {time.perf_counter() - t:.0f} s")
