@@ -11,7 +11,7 @@ synthesis:
   num_edges: 4          # linearized cones, unit-length edges (thesis code), mu = 1 (cylinder 2)
   seeds: [0, 1, 2]      # randomizations of the sequential SDP tried in turn
 optimization:
-  alternation_iterations: 10      # Algorithm 1, linearized cones (Fig. 5-14 to 5-16)
+  alternation_iterations: 40      # Algorithm 1, linearized cones (Fig. 5-14 to 5-16)
   soc_alternation_iterations: 4   # Algorithm 1, second-order cones (Fig. 5-17)
   soc_time_limit_s: 120.0
   binary_search_steps: 8          # Algorithm 2 on the diamond (Fig. 5-18 to 5-20)
