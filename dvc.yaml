@@ -58,6 +58,7 @@ stages:
       - cwslib/solvers.py
       - cwslib/grasp
       - experiments/grasp_scaling.py
+      - experiments/app.py
       - experiments/config.py
       - experiments/io.py
     params:

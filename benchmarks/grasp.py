@@ -53,7 +53,7 @@ def main() -> None:
     print(head)
     print("-" * (len(head) + 30))
     starts = {}
-    for name, (g, mu) in geo.items():
+    for name, (g, mu, _) in geo.items():
         times = []
         for _ in range(args.repeats):
             t0 = time.perf_counter()

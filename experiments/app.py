@@ -14,7 +14,7 @@ from omegaconf import DictConfig, OmegaConf
 from experiments.config import ConfigError, validate
 from experiments.io import ResultWriter, run_guarded
 
-__all__ = ["resolve_out_dir", "run_app"]
+__all__ = ["resolve_out_dir", "run_app", "validated_config"]
 
 
 def resolve_out_dir(pipeline: str, out_dir: str) -> Path:
@@ -30,15 +30,22 @@ def resolve_out_dir(pipeline: str, out_dir: str) -> Path:
     return Path(out_dir)
 
 
-def run_app(dcfg: DictConfig, run: Callable[[Any, ResultWriter], dict], pipeline: str) -> None:
-    """Turn the composed config into its dataclasses, validate it (exit 2 naming the key),
-    then run the pipeline and write its results atomically (exit 1 naming the stage)."""
+def validated_config(dcfg: DictConfig) -> Any:
+    """The composed config as its dataclasses, validated; a bad value exits with status 2
+    and a message naming the key, before any solve."""
     cfg = OmegaConf.to_object(dcfg)
     try:
         validate(cfg)
     except ConfigError as exc:
         print(f"config error: {exc}", file=sys.stderr)
         sys.exit(2)
+    return cfg
+
+
+def run_app(dcfg: DictConfig, run: Callable[[Any, ResultWriter], dict], pipeline: str) -> None:
+    """Validate the composed config (:func:`validated_config`), then run the pipeline and
+    write its results atomically (exit 1 naming the stage)."""
+    cfg = validated_config(dcfg)
 
     def body(writer: ResultWriter) -> None:
         writer.add_metrics(run(cfg, writer))

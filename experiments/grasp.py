@@ -27,6 +27,8 @@ from tqdm import tqdm
 from cwslib.contacts import Contact
 from cwslib.grasp.geometry import Cylinder, Ellipsoid, Sphere, surface_mesh
 from cwslib.grasp.optimize import (
+    CYLINDER_Q_W,
+    ELLIPSOID_Q_W,
     POLYHEDRON_Q_W,
     SPHERE_Q_W,
     TABLE_COLUMNS,
@@ -102,13 +104,15 @@ class GraspConfig:
 ConfigStore.instance().store(name="grasp_schema", node=GraspConfig)
 
 
-def geometries() -> dict[str, tuple[object, float]]:
-    """The four geometries of Sec. 5.3.3 with their friction (notes: cylinder mu = 2)."""
+def geometries() -> dict[str, tuple[object, float, np.ndarray]]:
+    """The four geometries of Sec. 5.3.3 with their friction and ``Q_w`` (thesis code:
+    cylinder mu = 2; every exact epsilon of the pipeline uses the geometry's ``Q_w`` and
+    torques about the object's centre, the origin)."""
     return {
-        "sphere": (Sphere(np.zeros(3), 0.04), 1.0),
-        "ellipsoid": (Ellipsoid(np.zeros(3), [0.1, 0.03, 0.02]), 1.0),
-        "cylinder": (Cylinder(np.zeros(3), 0.04, 0.1, band=(-0.03, 0.03)), 2.0),
-        "polyhedron": (diamond_polyhedron(), 1.0),
+        "sphere": (Sphere(np.zeros(3), 0.04), 1.0, SPHERE_Q_W),
+        "ellipsoid": (Ellipsoid(np.zeros(3), [0.1, 0.03, 0.02]), 1.0, ELLIPSOID_Q_W),
+        "cylinder": (Cylinder(np.zeros(3), 0.04, 0.1, band=(-0.03, 0.03)), 2.0, CYLINDER_Q_W),
+        "polyhedron": (diamond_polyhedron(), 1.0, POLYHEDRON_Q_W),
     }
 
 
@@ -226,12 +230,14 @@ def run(cfg: GraspConfig, writer: ResultWriter) -> dict:
     s = cfg.synthesis
     found: dict[str, list[Contact]] = {}
     meshes = []
-    for name, (geom, mu) in tqdm(geometries().items(), desc="grasp synthesis", disable=None):
+    for name, (geom, mu, Q_w) in tqdm(geometries().items(), desc="grasp synthesis",
+                                      disable=None):
         meshes += mesh_rows(name, geom)
         for cone, edges in (("lin", s.num_edges), ("soc", None)):
             with stage(f"synthesis/{name}/{cone}"):
                 res = synthesize_force_closure(geom, s.num_contacts if name != "polyhedron"
-                                               else 4, mu, edges, seeds=tuple(s.seeds))
+                                               else 4, mu, edges, Q_w=Q_w,
+                                               seeds=tuple(s.seeds))
             ok = bool(res.success)
             metrics[f"force_closure.{name}.{cone}.found"] = ok
             metrics[f"force_closure.{name}.{cone}.num_sdp"] = res.num_sdp
@@ -250,7 +256,7 @@ def run(cfg: GraspConfig, writer: ResultWriter) -> dict:
     metrics["force_closure.found_count"] = sum(
         bool(v) for k, v in metrics.items() if k.endswith(".found"))
     o = cfg.optimization
-    sphere, _ = geometries()["sphere"]
+    sphere = geometries()["sphere"][0]
     iterations = []
     if "sphere_lin" in found:
         with stage("sphere_lin/alternation"):
@@ -270,7 +276,7 @@ def run(cfg: GraspConfig, writer: ResultWriter) -> dict:
         iterations += iteration_rows("sphere_soc", alt)
         metrics.update(_alternation_metrics("sphere_soc", alt, sphere.centre))
     if "polyhedron_lin" in found:
-        diamond, _ = geometries()["polyhedron"]
+        diamond = geometries()["polyhedron"][0]
         with stage("polyhedron/binary_search"):
             bs = binary_search(diamond, found["polyhedron_lin"], POLYHEDRON_Q_W,
                                max_steps=o.binary_search_steps)

@@ -20,7 +20,6 @@ points of both grids into ``results/grasp/tables/scaling.csv``, Fig. 5-9 to 5-11
 from __future__ import annotations
 
 import json
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,7 +31,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from cwslib.grasp.geometry import random_polyhedron
 from cwslib.grasp.synthesis import synthesize_force_closure
-from experiments.config import Check, ConfigError, validate
+from experiments.app import validated_config
+from experiments.config import Check, ConfigError
 from experiments.io import atomic_write_text
 
 __all__ = ["ScalingConfig", "point_path", "scaling_point", "sweep_grid"]
@@ -117,12 +117,7 @@ def scaling_point(cfg: ScalingConfig) -> dict:
 @hydra.main(version_base="1.3", config_path="../conf/grasp_scaling", config_name="config")
 def main(dcfg: DictConfig) -> None:
     """Hydra entry point: one sweep point."""
-    cfg = OmegaConf.to_object(dcfg)
-    try:
-        validate(cfg)
-    except ConfigError as exc:
-        print(f"config error: {exc}", file=sys.stderr)
-        sys.exit(2)
+    cfg = validated_config(dcfg)
     record = scaling_point(cfg)
     path = point_path(hydra.utils.to_absolute_path(cfg.out_dir), cfg.sweep, cfg.num_contacts,
                       cfg.num_facets, cfg.seed)

@@ -43,12 +43,15 @@ def test_grid_found_and_alternation_monotone(run_dir: Path):
 
 def test_published_linearized_grasps_recheck(run_dir: Path):
     """Rebuild each linearized grasp from its table and recompute the exact epsilon."""
+    from experiments.grasp import geometries
+
     for path in sorted((run_dir / "tables").glob("force_closure_*_lin_contacts.csv")):
+        Q_w = geometries()[path.name.split("_")[2]][2]  # the thesis code's Q_w of the object
         t = pd.read_csv(path)
         cs = [Contact(r[["px", "py", "pz"]].to_numpy(float), r[["nx", "ny", "nz"]].to_numpy(float),
                       r["mu"], int(r["num_edges"]), tangent=r[["tx", "ty", "tz"]].to_numpy(float))
               for _, r in t.iterrows()]
-        eps = float(epsilon_metric(cs, reference_point=np.zeros(3)))
+        eps = float(epsilon_metric(cs, Q_w, reference_point=np.zeros(3)))
         assert eps > 0
         assert eps == pytest.approx(t["exact_eps"].iloc[0], rel=1e-6)
 

@@ -81,6 +81,8 @@ from cwslib.sos import Polynomial, SOSProgram
 __all__ = [
     "SPHERE_Q_W",
     "POLYHEDRON_Q_W",
+    "ELLIPSOID_Q_W",
+    "CYLINDER_Q_W",
     "IterationRecord",
     "OptimizationResult",
     "TABLE_COLUMNS",
@@ -96,6 +98,10 @@ SPHERE_Q_W = np.diag([10.0, 10.0, 10.0, 1000.0, 1000.0, 1000.0])
 """``Q_w`` of the thesis code's sphere grasp."""
 POLYHEDRON_Q_W = np.diag([10.0, 10.0, 10.0, 250.0, 250.0, 250.0])
 """``Q_w`` of the thesis code's polyhedron grasp."""
+ELLIPSOID_Q_W = np.diag([10.0, 10.0, 10.0, 200.0, 200.0, 200.0])
+"""``Q_w`` of the thesis code's ellipsoid grasp."""
+CYLINDER_Q_W = np.diag([10.0, 10.0, 10.0, 500.0, 500.0, 500.0])
+"""``Q_w`` of the thesis code's cylinder (arm) grasp."""
 
 TABLE_COLUMNS = (
     "iteration",

@@ -115,10 +115,10 @@ def _iteration(df: pd.DataFrame, which: str) -> pd.DataFrame:
 def _facet_triangles(tri: np.ndarray, contacts: pd.DataFrame) -> list[int]:
     """Mesh triangles whose plane holds a contact (the contact facets of a polyhedron)."""
     out = []
+    P = contacts[["px", "py", "pz"]].to_numpy(float)
     for k, t in enumerate(tri):
         n = np.cross(t[1] - t[0], t[2] - t[0])
         n /= np.linalg.norm(n)
-        P = contacts[["px", "py", "pz"]].to_numpy(float)
         if np.any(np.abs((P - t[0]) @ n) < 1e-6):
             out.append(k)
     return out
