@@ -245,13 +245,18 @@ class SOSProgram:
         mons = monomial_basis(self.nvars, degree)
         return Polynomial(self.nvars, mons, cp.Variable(len(mons)))
 
-    def add_sos(self, p: Polynomial, name: str | None = None) -> cp.Variable:
+    def add_sos(
+        self, p: Polynomial, name: str | None = None, exclude: Iterable[Monomial] = ()
+    ) -> cp.Variable:
         """Constrain ``p`` to be SOS: ``p = m^T M m``, ``M >= 0`` with ``m`` the monomials of
-        degree up to ``deg(p) / 2``. Returns the Gram matrix ``M``."""
+        degree up to ``deg(p) / 2``, less ``exclude`` (a facial reduction: leave out a
+        monomial ``m_k`` only when ``m_k^2`` cannot appear in ``p`` with a positive
+        coefficient, so ``M_kk = 0`` at every SOS decomposition). Returns the Gram matrix."""
         if p.nvars != self.nvars:
             raise ValueError(f"polynomial in {p.nvars} indeterminates, program has {self.nvars}")
         half = (p.degree + 1) // 2
-        basis = monomial_basis(self.nvars, half)
+        drop = set(exclude)
+        basis = tuple(m for m in monomial_basis(self.nvars, half) if m not in drop)
         mons = monomial_basis(self.nvars, 2 * half)
         index = {m: i for i, m in enumerate(mons)}
         missing = [m for m in p.monomials if m not in index]

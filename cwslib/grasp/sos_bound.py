@@ -264,7 +264,11 @@ def add_certificate(
         m = l3[k] if l3 is not None else prog.sos_polynomial(2, f"{name}l3_{k}")
         l3_out.append(m)
         main = main - m * q
-    gram = prog.add_sos(main, f"{name}main")
+    # b^4 enters (5.41a) / (5.42a) only through -l3_i (a~^T g_i + b)^2, with coefficient
+    # -sum_i l3_i[b, b] <= 0: any SOS decomposition has a zero b^2 row, so b^2 is left out of
+    # the Gram basis (exact; 35 instead of 36 monomials, and a strictly feasible SDP).
+    b2 = tuple(2 if k == NVARS - 1 else 0 for k in range(NVARS))
+    gram = prog.add_sos(main, f"{name}main", exclude=(b2,))
     return {"l0": l0p, "l1": l1, "l2": l2_out, "l3": l3_out, "main": gram}
 
 
