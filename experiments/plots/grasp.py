@@ -218,9 +218,19 @@ def plot_alternation(tables: Path, figures: Path, case: str, obj: str, name: str
         hl = _facet_triangles(tri, d) if obj == "polyhedron" else None
         draw_grasp(ax, tri, d, f"{titles[k]}\nexact eps = {d['exact_eps'].iloc[0]:.4g}, "
                    f"SOS bound = {d['sos_eps'].iloc[0]:.4g}", highlight=hl)
-        ax.view_init(elev=25 if obj == "polyhedron" else 60, azim=-60)
+        ax.view_init(*_view_of(d) if obj == "sphere" else (25, -60))
     fig.tight_layout()
     return save_figure(fig, figures, name, _DPI)
+
+
+def _view_of(contacts: pd.DataFrame) -> tuple[float, float]:
+    """(elevation, azimuth) looking along the normal of the contacts' best-fit plane, so no
+    contact hides behind the object."""
+    P = contacts[["px", "py", "pz"]].to_numpy(float)
+    n = np.linalg.svd(P - P.mean(axis=0))[2][-1]
+    n = n if n[2] >= 0 else -n
+    return float(np.degrees(np.arcsin(np.clip(n[2], -1, 1)))), float(
+        np.degrees(np.arctan2(n[1], n[0])))
 
 
 def plot_epsilon_history(tables: Path, figures: Path, case: str, name: str,
