@@ -4,6 +4,9 @@ Wrenches are ``[force; torque about the world origin]`` in SI units; gravity is
 ``(0, 0, -9.81)``.
 """
 
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from cwslib.contacts import Contact, friction_cone_edges
 from cwslib.errors import (
     CWSError,
@@ -13,15 +16,46 @@ from cwslib.errors import (
     UnboundedRegionError,
 )
 from cwslib.geometry import GRAVITY, force_to_wrench, gravity_wrench, skew, wrench_transform
-from cwslib.margin import (
-    MarginBracket,
-    cws_margin,
-    cws_slice,
-    support_region,
-    support_region_margin,
-)
-from cwslib.sos_margin import SOSMarginCertificate, sos_cws_margin_lower_bound
-from cwslib.wrench_set import ContactWrenchSet, contact_wrench_set
+
+if TYPE_CHECKING:
+    from cwslib.margin import (
+        MarginBracket,
+        cws_margin,
+        cws_slice,
+        support_region,
+        support_region_margin,
+    )
+    from cwslib.sos_margin import SOSMarginCertificate, sos_cws_margin_lower_bound
+    from cwslib.wrench_set import ContactWrenchSet, contact_wrench_set
+
+#: Names imported on first use (their modules load cdd, scipy and cvxpy): ``import cwslib``,
+#: and so ``import cwslib.sim``, stays light.
+_LAZY = {
+    "MarginBracket": "cwslib.margin",
+    "cws_margin": "cwslib.margin",
+    "cws_slice": "cwslib.margin",
+    "support_region": "cwslib.margin",
+    "support_region_margin": "cwslib.margin",
+    "SOSMarginCertificate": "cwslib.sos_margin",
+    "sos_cws_margin_lower_bound": "cwslib.sos_margin",
+    "ContactWrenchSet": "cwslib.wrench_set",
+    "contact_wrench_set": "cwslib.wrench_set",
+}
+
+
+def __getattr__(name: str) -> Any:
+    """Import a name of :data:`_LAZY` from its module on first access (PEP 562)."""
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
+
 
 __all__ = [
     "GRAVITY",

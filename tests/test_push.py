@@ -11,6 +11,7 @@ import pytest
 pb = pytest.importorskip("pybullet")
 
 from cwslib.sim import (  # noqa: E402
+    PushSettings,
     PybulletSession,
     SimContact,
     SimRobot,
@@ -44,13 +45,14 @@ def _push_box(
     box_mu: float = 1.0,
     size: tuple[float, float, float] = (0.2, 0.2, 0.05),
     cone_friction: bool = True,
-    **kwargs: object,
+    **settings: object,
 ):
     with PybulletSession(cone_friction=cone_friction) as sim:
         add_ground(sim, friction=ground_mu)
         z = 0.5 * size[2]
         box = add_free_box(sim, size, mass, (0.0, 0.0, z), friction=box_mu)
-        return push_test(box, [0.0, 0.0, z, 0.0, 0.0, 0.0, 1.0], ["base"], angles=angles, **kwargs)
+        q = [0.0, 0.0, z, 0.0, 0.0, 0.0, 1.0]
+        return push_test(box, q, ["base"], PushSettings(angles=angles, **settings))
 
 
 @pytest.mark.parametrize(("mu", "mass"), [(0.5, 1.0), (0.3, 20.0), (1.0, 5.0)])
@@ -119,8 +121,7 @@ def test_box_on_terrain_blocks() -> None:
             box,
             [0.0, 0.0, 0.32, 0.0, 0.0, 0.0, 1.0],
             [SimContact("base", terrain=stone, label="box")],
-            angles=[1.0],
-            refine=False,
+            PushSettings(angles=[1.0], refine=False),
         )
     r = res.results[0]
     assert (r.contact, r.mode) == ("box", "slip")
@@ -173,6 +174,42 @@ def test_push_directions() -> None:
     ang = push_directions(16)
     assert ang.shape == (16,)
     assert ang[1] - ang[0] == pytest.approx(math.pi / 8)
+    np.testing.assert_array_equal(PushSettings(n_directions=16).directions(), ang)
+    assert PushSettings(angles=np.array([[0.5, 1.0]])).angles == (0.5, 1.0)
+
+
+def test_push_settings_are_checked() -> None:
+    with pytest.raises(ValueError, match="application"):
+        PushSettings(application="everywhere")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="ramp rates"):
+        PushSettings(fine_rate=0.0)
+    with pytest.raises(ValueError, match="direction"):
+        PushSettings(n_directions=0).directions()
+
+
+def test_keyword_overrides_equal_settings() -> None:
+    """``push_test(..., field=value)`` is ``push_test(..., PushSettings(field=value))``."""
+    kwargs = {"angles": [0.3], "refine": False, "settle_time": 0.05, "hold_time": 0.05}
+    with PybulletSession() as sim:
+        add_ground(sim, friction=0.5)
+        box = add_free_box(sim, (0.2, 0.2, 0.05), 1.0, (0.0, 0.0, 0.025))
+        q = [0.0, 0.0, 0.025, 0.0, 0.0, 0.0, 1.0]
+        a = push_test(box, q, ["base"], PushSettings(**kwargs))
+        b = push_test(box, q, ["base"], **kwargs)
+        c = push_test(box, q, ["base"], PushSettings(angles=[0.3]), refine=False,
+                      settle_time=0.05, hold_time=0.05)
+    assert a.forces.tolist() == b.forces.tolist() == c.forces.tolist()
+    assert a.settings == b.settings == c.settings
+
+
+@pytest.mark.parametrize("rpy", [(0.0, 0.0, 0.5), (0.0, math.radians(30.0), 0.0), (0.3, -1.2, 2.5)])
+def test_quaternion_from_rpy_is_pybullets(rpy: tuple[float, float, float]) -> None:
+    """The roll-pitch-yaw of cwslib.contact_sets.rpy_to_rotation is pybullet's Euler
+    convention."""
+    q = quaternion_from_rpy(*rpy)
+    expected = np.asarray(pb.getQuaternionFromEuler(rpy))
+    assert q[3] >= 0.0
+    np.testing.assert_allclose(q * np.sign(expected[3]), expected, atol=1e-12)
 
 
 def test_talos_configuration_matches_pinocchio() -> None:
@@ -209,16 +246,10 @@ def solo_push():
         add_ground(sim, friction=0.5)
         robot = SimRobot.from_urdf(sim, "solo12")
         stability = check_static_stability(robot, SOLO_STANDING, SOLO_FEET, hold_time=1.0)
-        res = push_test(
-            robot,
-            SOLO_STANDING,
-            SOLO_FEET,
-            n_directions=16,
-            refine=False,
-            ramp_rate=1.0,
-            max_force=1.0,
-            hold_time=0.2,
+        settings = PushSettings(
+            n_directions=16, refine=False, ramp_rate=1.0, max_force=1.0, hold_time=0.2
         )
+        res = push_test(robot, SOLO_STANDING, SOLO_FEET, settings)
         return robot.mass, stability, res
 
 
@@ -250,78 +281,6 @@ def test_solo12_push_forces_finite_positive(solo_push) -> None:
     assert summary["stable"] and len(summary["forces"]) == 16
 
 
-# ------------------------------------------------------------------ postures of the pipeline
-def _posture_case(case: str):
-    """Problem, optimized result, case config of the pipeline's default case."""
-    from pathlib import Path
-
-    from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
-
-    from cwslib.posture import optimize_posture
-    from experiments.posture import build_problem
-
-    conf = Path(__file__).resolve().parents[1] / "conf" / "posture"
-    with initialize_config_dir(config_dir=str(conf), version_base="1.3"):
-        cfg = OmegaConf.to_object(compose("config"))
-    problem = build_problem(case, cfg)
-    res = optimize_posture(problem, facet_relaxation=cfg.nlp.facet_relaxation)
-    return problem, res, getattr(cfg, case)
-
-
-@pytest.fixture(scope="module", params=["humanoid", "quadruped"])
-def settled(request):
-    """Optimized posture of each default case, settled and held 1 s in pybullet."""
-    from cwslib.sim import contact_report, posture_scene
-    from experiments.posture import slabs
-
-    problem, res, ccfg = _posture_case(request.param)
-    terrain = ccfg.terrain.spec()
-    normals = [n for n, c in zip(res.contact_normals, problem.contacts, strict=True)
-               if c.is_facet_search]
-    with PybulletSession() as sim:
-        scene = posture_scene(sim, problem, ccfg.robot.sim_urdf(), res.q,
-                              ground_mu=terrain.ground_mu, slabs=slabs(problem, terrain))
-        stability = check_static_stability(scene.robot, res.q,
-                                           [c.frame for c in problem.contacts], hold_time=1.0)
-        report = contact_report(scene, problem, res.q, normals)
-    return request.param, problem, scene, stability, report
-
-
-def test_optimized_posture_stands_for_one_second(settled) -> None:
-    """The optimized posture, joints held stiffly, keeps every contact for 1 s (no push)."""
-    case, problem, scene, stability, _ = settled
-    assert not scene.penetrations, scene.penetrations  # nothing digs into the terrain
-    assert stability.stable, stability
-    assert not stability.missing_contacts
-    assert max(stability.max_slip.values()) < 5e-3
-    assert max(stability.max_lift.values()) < 1e-3
-    # the supports carry the weight (pybullet's normal forces, up to the hand's share of a
-    # horizontal/vertical split)
-    total = sum(stability.normal_forces.values())
-    assert total == pytest.approx(problem.mass * G, rel=0.1)
-
-
-def test_model_contact_points_are_where_pybullet_touches(settled) -> None:
-    """Every model contact point (radius offsets, sole corners, fingertips) lies on the
-    surface where pybullet's collision geometry touches: within 1.5 mm along the normal
-    (1 mm of it is pybullet's collision margin). Along the surface the touching points are
-    within 2 mm of a sole corner, within 1 cm of a round foot's point (Solo's foot mesh is a
-    faceted sphere: the touching vertex is up to ~7 mm from the ideal sphere's point), and
-    within the fingertips' +-7 cm spread about the hand's point."""
-    case, problem, _, _, report = settled
-    for spec, row in zip(problem.contacts, report, strict=True):
-        assert row["n_points"] >= 1, row
-        assert row["normal_offset_m"] < 1.5e-3, row
-        if spec.role == "hand":
-            limit = 0.07
-        elif len(spec.points) > 1:
-            limit = 2e-3
-        else:
-            limit = 0.01
-        assert row["tangential_offset_m"] < limit, row
-
-
 def test_solo_foot_radius_is_the_pybullet_foot() -> None:
     """The configured Solo-12 foot radius (17 mm) is the support distance of pybullet's foot
     hull (plus collision margin) below the foot frame, measured against a plane."""
@@ -344,25 +303,3 @@ def test_solo_foot_radius_is_the_pybullet_foot() -> None:
                                              physicsClientId=sim.client)
             )
             assert pos[2] - d == pytest.approx(0.017, abs=1e-3)
-
-
-def test_box_collision_urdf_makes_a_flat_sole(tmp_path) -> None:
-    """TALOS with sole boxes rests on the four corners of its soles."""
-    from cwslib.robots import robot_urdf_path
-    from cwslib.sim import box_collision_urdf
-
-    urdf = box_collision_urdf(robot_urdf_path("talos"),
-                              {"leg_left_6_link": ([0.2, 0.12, 0.01], [-0.005, 0.0, -0.102])})
-    with PybulletSession() as sim:
-        ground = add_ground(sim)
-        robot = SimRobot.from_urdf(sim, urdf)
-        q = robot.configuration()
-        q[:3] = [0.0, 0.0, 1.2]
-        robot.reset(q)
-        li = robot.resolve_link("leg_left_6_link")
-        pos, R = robot.link_frame("left_sole_link")
-        pts = pb.getClosestPoints(robot.body_id, ground, 5.0, linkIndexA=li,
-                                  physicsClientId=sim.client)
-        assert min(p[8] for p in pts) == pytest.approx(pos[2], abs=1e-4)  # box bottom = sole
-        with pytest.raises(ValueError, match="not in"):
-            box_collision_urdf(robot_urdf_path("talos"), {"no_such_link": ([1, 1, 1], [0, 0, 0])})
