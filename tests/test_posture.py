@@ -311,3 +311,65 @@ def test_humanoid_with_bounded_hand_contact(talos_table):
     assert np.all(table.A @ hand <= table.b + 1e-6)
     # dropping the hand's force bound would change the certificate: it is bounded (Eq. 5.46)
     assert any(c.is_bounded and c.max_force == 200.0 for c in res.contacts)
+
+
+# ------------------------------------------------------------------------------ NLP pieces
+def _numeric_rays(contacts, origin, scale, mg):
+    """Rays ``[e; (p - o)/L x e]`` and Minkowski vertices (forces / m g) of Eq. (5.11)-(5.12),
+    by hand, in the order of ``itertools.product`` over (0, edges) per bounded contact."""
+    import itertools
+
+    rays, per = [], []
+    for c in contacts:
+        p = (c.position - origin) / scale
+        rows = [np.r_[e, np.cross(p, e)] for e in c.edges]
+        if c.is_bounded:
+            per.append([np.zeros(6)] + [r * c.max_force / mg for r in rows])
+        else:
+            rays += rows
+    verts = [np.sum(v, axis=0) for v in itertools.product(*per)][1:] if per else []
+    return np.array(rays).reshape(-1, 6), np.array(verts).reshape(-1, 6)
+
+
+@pytest.mark.parametrize("case", ["talos_table", "solo_stones"])
+def test_wrench_data_are_the_contacts_rays(case, request):
+    """The symbolic rays and vertices of the NLP (:func:`wrench_data`) evaluated at ``q0``
+    are those of :meth:`PostureProblem.contacts_at` (facet-search cones included)."""
+    from cwslib.posture.formulation import formulate, wrench_data
+
+    problem = request.getfixturevalue(case)[0]
+    form = formulate(problem)
+    o, L = np.array([0.1, -0.05, 0.2]), 0.4
+    rays, verts, r = wrench_data(problem, form, o, L)
+    outs = [rays, r] + ([] if verts is None else [verts])
+    F = ca.Function("w", [form.q, form.cd], outs)
+    vals = F(problem.q0, form.cd0)
+    normals = [form.cd0[4 * k : 4 * k + 3] for k in range(len(form.cd0) // 4)]
+    R, V = _numeric_rays(problem.contacts_at(problem.q0, normals), o, L, problem.mass * 9.81)
+    np.testing.assert_allclose(np.asarray(vals[0]), R, atol=1e-12)
+    np.testing.assert_allclose(np.asarray(vals[1]).ravel(), (problem.com(problem.q0)[:2]
+                               - o[:2]) / L, atol=1e-12)
+    assert (verts is None) == (len(V) == 0)
+    if len(V):
+        np.testing.assert_allclose(np.asarray(vals[2]), V, atol=1e-12)
+
+
+@pytest.mark.parametrize(("case", "elastic"), [("talos_table", False), ("solo_stones", True)])
+def test_stage_starts_feasible_at_the_warm_start(case, elastic, request):
+    """One stage built alone (:func:`build_stage`): at the warm start (``q0`` from
+    ``solve_stance``, its facets, the SDP certificate's Gram factors) the kinematic and contact
+    constraints and the certificate's coefficient matching Eq. (5.48) hold."""
+    from cwslib.posture.nlp import NLPSettings, build_stage
+    from cwslib.posture.optimize import warm_start
+
+    problem = request.getfixturevalue(case)[0]
+    settings = NLPSettings()
+    warm = warm_start(problem, settings)
+    nlp = build_stage(problem, warm.origin, warm.scale, settings, elastic)
+    start = warm.start
+    assert nlp.num_cd == len(start.cd) and nlp.num_slack == (len(start.cd) // 4 if elastic else 0)
+    vals = [start.q, start.cd, np.zeros(nlp.num_slack), nlp.certificate.pack(start.cert)]
+    assert np.abs(np.asarray(nlp.residual(*vals))).max() < 1e-6
+    assert np.abs(np.asarray(nlp.g_eq(*vals))).max() < 1e-6
+    assert np.asarray(nlp.g_le(*vals)).max() < 1e-6
+    assert vals[3][0] * warm.scale == pytest.approx(start.cert.eps)

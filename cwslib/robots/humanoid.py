@@ -5,12 +5,11 @@ from __future__ import annotations
 import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from cwslib.robots.models import ROBOT_REGISTRY, load_robot, robot_data_dir
+from cwslib.robots.models import data_path, load_robot
 
 __all__ = ["HumanoidParameters", "humanoid_parameters", "sole_box"]
 
@@ -38,20 +37,9 @@ class HumanoidParameters:
     step_width: float
 
 
-def _resolve(path: str | os.PathLike[str]) -> Path:
-    """A registry name, an existing path, or a path relative to the robot data folder."""
-    if str(path) in ROBOT_REGISTRY:
-        return robot_data_dir() / ROBOT_REGISTRY[str(path)]
-    p = Path(path).expanduser()
-    resolved = p if p.exists() else robot_data_dir() / p
-    if not resolved.is_file():
-        raise FileNotFoundError(f"robot file not found: {path}")
-    return resolved
-
-
 def sole_box(urdf: str | os.PathLike[str], foot_link: str) -> tuple[float, float]:
     """Half length and half width of the collision box of ``foot_link`` in a URDF."""
-    root = ET.parse(_resolve(urdf)).getroot()
+    root = ET.parse(data_path(urdf)).getroot()
     for link in root.iter("link"):
         if link.get("name") != foot_link:
             continue
@@ -76,11 +64,11 @@ def humanoid_parameters(
     """Mass (pinocchio, free-flyer), CoM height above the soles and step width in the SRDF
     reference posture (neutral when no SRDF), and the sole rectangle from the foot link's
     collision box."""
-    model = load_robot(_resolve(urdf), floating_base=True)
+    model = load_robot(data_path(urdf), floating_base=True)
     data = model.createData()
     q = pin.neutral(model)
     if srdf is not None:
-        pin.loadReferenceConfigurations(model, str(_resolve(srdf)), False)
+        pin.loadReferenceConfigurations(model, data_path(srdf), False)
         if reference_posture not in model.referenceConfigurations:
             raise ValueError(f"posture {reference_posture!r} not in {srdf}")
         q = model.referenceConfigurations[reference_posture]

@@ -18,6 +18,8 @@ import pinocchio as pin
 
 __all__ = [
     "ROBOT_REGISTRY",
+    "data_path",
+    "has_free_flyer",
     "load_robot",
     "robot_data_dir",
     "robot_mass",
@@ -116,6 +118,26 @@ def robot_urdf_path(name_or_path: str | os.PathLike[str]) -> Path:
     return path
 
 
+def data_path(path: str | os.PathLike[str]) -> str:
+    """A registry name (its URDF), an existing file, or a path relative to
+    :func:`robot_data_dir` (e.g. ``solo_description/srdf/solo.srdf``).
+
+    Raises
+    ------
+    FileNotFoundError
+        If no such file exists.
+    """
+    if str(path) in ROBOT_REGISTRY:
+        return str(robot_urdf_path(str(path)))
+    p = Path(path).expanduser()
+    if p.is_file():
+        return str(p)
+    q = robot_data_dir() / path
+    if q.is_file():
+        return str(q)
+    raise FileNotFoundError(f"no file {str(path)!r} (nor {q})")
+
+
 def load_robot(name_or_path: str | os.PathLike[str], floating_base: bool = True) -> pin.Model:
     """Build a pinocchio model of a robot.
 
@@ -161,3 +183,8 @@ def robot_mass(model: pin.Model) -> float:
         Mass in kg.
     """
     return float(sum(model.inertias[i].mass for i in range(1, model.njoints)))
+
+
+def has_free_flyer(model: pin.Model) -> bool:
+    """Whether the model's root joint is a ``JointModelFreeFlyer`` (``q[:7]`` = base pose)."""
+    return model.njoints > 1 and model.joints[1].shortname() == "JointModelFreeFlyer"
