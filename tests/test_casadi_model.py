@@ -19,7 +19,10 @@ from cwslib.robots import (
     ROBOT_REGISTRY,
     SUPPORTED_JOINTS,
     CasadiKinematics,
+    data_path,
+    has_free_flyer,
     load_robot,
+    match_joints,
     robot_data_dir,
     robot_mass,
     robot_urdf_path,
@@ -123,6 +126,28 @@ def test_load_robot_by_path_and_errors(tmp_path: Path) -> None:
         load_robot("not_a_robot")
     with pytest.raises(FileNotFoundError):
         load_robot(tmp_path / "missing.urdf")
+
+
+def test_data_path_resolves_names_files_and_data_relative_paths(tmp_path: Path) -> None:
+    root = robot_data_dir()
+    assert data_path("solo12") == str(root / ROBOT_REGISTRY["solo12"])
+    srdf = "solo_description/srdf/solo.srdf"
+    assert data_path(srdf) == str(root / srdf)
+    f = tmp_path / "robot.urdf"
+    f.write_text("<robot/>")
+    assert data_path(str(f)) == str(f)
+    with pytest.raises(FileNotFoundError, match="no file"):
+        data_path("solo_description/no_such.srdf")
+
+
+def test_free_flyer_and_joint_patterns() -> None:
+    model = load_robot("solo12")
+    assert has_free_flyer(model) and not has_free_flyer(load_robot("solo12", False))
+    idx = match_joints(model, "F._KFE")  # front knees: q indices after the 7 base entries
+    assert idx == [int(model.joints[model.getJointId(n)].idx_q) for n in ("FL_KFE", "FR_KFE")]
+    assert min(idx) >= 7
+    with pytest.raises(ValueError, match="no joint matches"):
+        match_joints(model, "KFE")  # full match only
 
 
 @pytest.mark.parametrize(

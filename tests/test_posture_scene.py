@@ -107,3 +107,18 @@ def test_box_collision_urdf_makes_a_flat_sole(tmp_path) -> None:
         assert min(p[8] for p in pts) == pytest.approx(pos[2], abs=1e-4)  # box bottom = sole
         with pytest.raises(ValueError, match="not in"):
             box_collision_urdf(robot_urdf_path("talos"), {"no_such_link": ([1, 1, 1], [0, 0, 0])})
+
+
+def test_scene_names_load_pybullet_on_first_use() -> None:
+    """``import cwslib.posture`` leaves pybullet out; the scene names load it when used."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("import sys, cwslib.posture as P; assert 'pybullet' not in sys.modules; "
+            "assert P.posture_scene.__module__ == 'cwslib.posture.scene'; "
+            "assert 'pybullet' in sys.modules")
+    root = str(Path(__file__).resolve().parents[1])
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=root,
+                   env=dict(os.environ, PYTHONPATH=root))
