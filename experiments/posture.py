@@ -28,13 +28,16 @@ from cwslib.posture import (
     PostureResult,
     RobotContactSpec,
     RobotSpec,
+    Slab,
     StonesSpec,
     TerrainSpec,
+    box_collision_urdf,
     build_posture_problem,
     data_path,
     optimize_posture,
+    posture_scene,
 )
-from cwslib.sim import PybulletSession, Slab, box_collision_urdf, posture_scene, push_test
+from cwslib.sim import PybulletSession, push_test
 from experiments.app import run_app
 from experiments.config import Check, ConfigError
 from experiments.io import ResultWriter, stage

@@ -31,12 +31,11 @@ from cwslib.sim import (
     TerrainPolyhedron,
     add_ground,
     add_terrain,
+    contact_points,
+    package_search_path,
     penetrations,
     restrict_collisions,
 )
-
-# isort: split
-from cwslib.sim.push import _contact_points as contact_points, _package_search_path as package_search_path  # noqa: E501, I001  # TODO(merge): from cwslib.sim import contact_points, package_search_path
 
 __all__ = ["Slab", "PostureScene", "posture_scene", "contact_report", "box_collision_urdf"]
 
