@@ -35,6 +35,7 @@ __all__ = [
     "load_claims",
     "judge",
     "rule_text",
+    "our_value",
     "verdict",
     "load_metrics",
     "claims_table",
@@ -66,6 +67,8 @@ def load_claims(reference: Path) -> list[dict[str, Any]]:
         if row["kind"] not in KINDS:
             raise ValueError(f"claim {name}: unknown kind {row['kind']!r} (one of {KINDS})")
         lacking = [k for k in _RULE_KEYS[row["check"]] if k not in row]
+        if row["check"] in ("rel", "abs", "ge_rel", "le_rel") and row["thesis"] is None:
+            lacking.append("a thesis value")
         if lacking:
             raise ValueError(f"claim {name}: check {row['check']} needs {', '.join(lacking)}")
         if name in seen:
@@ -76,7 +79,7 @@ def load_claims(reference: Path) -> list[dict[str, Any]]:
 
 def judge(check: str, ours: float, claim: Mapping[str, Any]) -> bool:
     """Whether ``ours`` satisfies ``claim``'s rule ``check``."""
-    thesis = float(claim["thesis"]) if claim.get("thesis") is not None else math.nan
+    thesis = math.nan if claim.get("thesis") is None else float(claim["thesis"])
     if check == "le":
         return ours <= claim["threshold"]
     if check == "ge":
@@ -113,14 +116,29 @@ def _number(value: Any) -> float | None:
     return None if math.isnan(value) else value
 
 
+def our_value(claim: Mapping[str, Any], metrics: Mapping[str, Any]) -> float | None:
+    """The row's number: ``metric``, or ``metric / over`` or ``metric - minus`` when given;
+    ``None`` when any of them is missing or not a finite number (or ``over`` is 0)."""
+    ours = _number(metrics.get(claim["metric"])) if claim.get("metric") else None
+    if ours is None:
+        return None
+    if "over" in claim:
+        den = _number(metrics.get(claim["over"]))
+        return None if den is None or den == 0 else ours / den
+    if "minus" in claim:
+        sub = _number(metrics.get(claim["minus"]))
+        return None if sub is None else ours - sub
+    return ours
+
+
 def verdict(claim: Mapping[str, Any], metrics: Mapping[str, Any]) -> tuple[str, float | None]:
     """The row's verdict and our number.
 
     ``yes`` / ``no`` for claims, ``confirmed`` / ``not confirmed`` for checks, ``faster`` /
     ``slower`` for timings; ``not run`` when the metric is missing or not a finite number.
     """
-    ours = _number(metrics.get(claim.get("metric") or "")) if claim.get("metric") else None
-    if ours is None or claim["thesis"] is None and claim["check"] in ("rel", "abs"):
+    ours = our_value(claim, metrics)
+    if ours is None:
         return "not run", ours
     ok = judge(claim["check"], ours, claim)
     if claim["kind"] == "check":

@@ -161,3 +161,14 @@ def test_baseline_from_a_git_revision(tmp_path: Path, reference: Path):
 
 def test_verdict_of_a_string_metric_is_not_run():
     assert verdict(CLAIMS[0], {"margin": "oops"}) == ("not run", None)
+
+
+def test_ratio_and_difference_rows():
+    ratio = {**CLAIMS[0], "check": "ge", "threshold": 0.98, "over": "optimum"}
+    assert verdict(ratio, {"margin": 49.0, "optimum": 50.0}) == ("yes", pytest.approx(0.98))
+    assert verdict(ratio, {"margin": 40.0, "optimum": 50.0})[0] == "no"
+    assert verdict(ratio, {"margin": 40.0})[0] == "not run"
+    assert verdict(ratio, {"margin": 40.0, "optimum": 0})[0] == "not run"
+    diff = {**CLAIMS[0], "check": "le", "threshold": 0, "minus": "smallest"}
+    assert verdict(diff, {"margin": 20, "smallest": 20})[0] == "yes"
+    assert verdict(diff, {"margin": 21, "smallest": 20})[0] == "no"

@@ -1,422 +1,1035 @@
 # Thesis claims and reference values, one entry per row of results/summary.md.
-# check: how "ours" is judged against the claim
-#   le: ours <= threshold          ge: ours >= threshold
-#   rel: |ours - thesis| <= tol * |thesis|    abs: |ours - thesis| <= tol
+# Every row: the claim, where the thesis makes it (`source`), where its number comes from
+# (`value_source`: thesis text / figure / the thesis code / none), the metric of this workspace
+# (results/<pipeline>/metrics.json; `over`/`minus` name a second metric for a ratio/difference),
+# the rule fixed before the run, and `kind`:
+#   claim  - a thesis claim, counted in the headline (yes / no / not run)
+#   check  - an independent check or setup check of this workspace, listed apart
+#   timing - a solve time beside the thesis's (a benchmark, never a reproduction)
+# check: le/ge ours vs threshold; rel |ours - thesis| <= tol |thesis|; abs |ours - thesis| <= tol;
+#   ge_rel/le_rel ours vs factor * thesis; between lo <= ours <= hi.
+# A metric that no pipeline computes yet makes its row "not run".
 claims:
-  - id: cws.fig3_4_slice_is_support_region
-    pipeline: cws
-    metric: fig3_4_max_vertex_error_m
-    claim: "Flat ground, large friction: the CWS slice through the gravity wrench equals the support region after scaling and rotation"
-    source: "Fig. 3-4, p. 31 (Sec. 3.3)"
-    thesis: 0.0
-    check: le
-    threshold: 1.0e-6
-    unit: m
-  - id: cws.margin_frame_invariant
-    pipeline: cws
-    metric: frame_invariance_max_rel
-    claim: "The CWS margin does not depend on the choice of coordinate frame"
-    source: "Eq. (3.14), p. 33"
-    thesis: 0.0
-    check: le
-    threshold: 1.0e-6
-    unit: relative
-  - id: cws.sos_is_lower_bound
-    pipeline: cws
-    metric: sos_excess_max_rel
-    claim: "The SOS certificate (Eq. 5.19) is a lower bound of the CWS margin (excess above the exact value, relative)"
-    source: "Sec. 5.1, Eq. (5.19)"
-    thesis: 0.0
-    check: le
-    threshold: 1.0e-6
-    unit: relative
-  - id: cws.sos_gap_small
-    pipeline: cws
-    metric: sos_gap_max_rel
-    claim: "With quadratic multipliers the SOS bound is close to the exact margin (gap relative to the margin; the thesis code's grasp experiments were 0.2-1.2 % below)"
-    source: "Sec. 5.1; Fig. 5-16"
-    thesis: 0.012
-    check: le
-    threshold: 0.03
-    unit: relative
-  - id: cws.soc_sos_below_bracket
-    pipeline: cws
-    metric: sos_soc_above_upper_max
-    claim: "The SOS bound with second-order cones (Eq. 5.20) stays below the circumscribed-linearization upper bound of the true margin"
-    source: "Sec. 5.1, Eq. (5.20)"
-    thesis: 0.0
-    check: le
-    threshold: 1.0e-6
-    unit: N (margin units)
-  - id: cws.support_region_margin_oracle
-    pipeline: cws
-    metric: oracle_max_abs_error
-    claim: "The support region margin is the CWS margin on the slice of Eq. (5.45): double description agrees with an independent LP projection"
-    source: "Eq. (5.43)-(5.45), p. 113"
-    thesis: 0.0
-    check: le
-    threshold: 1.0e-6
-    unit: m
-  # ------------------------------------------------------------------ chapter 4 (walking)
-  - id: walking.flat_knots
-    pipeline: walking
-    metric: flat.cws_polytope.n_knots
-    claim: "Flat-ground walk size: 397 knots"
-    source: "Sec. 4.3.1, p. 55"
-    thesis: 397
-    check: abs
-    tol: 0
-    unit: knots
-  - id: walking.terrain_knots
-    pipeline: walking
-    metric: terrain.cws_polytope.n_knots
-    claim: "Terrain walk size: 272 knots"
-    source: "Sec. 4.3.2, p. 59"
-    thesis: 272
-    check: abs
-    tol: 0
-    unit: knots
-  - id: walking.flat_cws_close_to_zmp
-    pipeline: walking
-    metric: flat.cws_vs_zmp_rms_com_m
-    claim: "On flat ground the CWS planner's CoM path is very similar to the ZMP planner's (RMS distance, worse of the two CoM regions)"
-    source: "Fig. 4-5, 4-7"
-    thesis: 0.0
-    check: le
-    threshold: 0.05
-    unit: m
-  - id: walking.flat_margin_spikes_in_double_support
-    pipeline: walking
-    metric: flat.cws_polytope.margin_double_over_single
-    claim: "Flat-ground CWS margin is larger in double support (median double / median single support)"
-    source: "Fig. 4-6"
-    thesis: 1.0
-    check: ge
-    threshold: 1.0
-    unit: ratio
-  - id: walking.terrain_zmp_negative_margin
-    pipeline: walking
-    metric: terrain.zmp.negative_margin_knots
-    claim: "On the cinderblocks the ZMP plan has negative CWS margin at some knots"
-    source: "Fig. 4-10a"
-    thesis: 1
-    check: ge
-    threshold: 1
-    unit: knots
-  - id: walking.terrain_zmp_friction_violation
-    pipeline: walking
-    metric: terrain.zmp.max_friction_violation
-    claim: "The ZMP plan's contact forces leave the friction cones (minimal relaxation of the second-order cones)"
-    source: "Fig. 4-10b"
-    thesis: 1
-    check: ge
-    threshold: 1.0e-3
-    unit: N
-  - id: walking.terrain_cws_polytope_margin_positive
-    pipeline: walking
-    metric: terrain.cws_polytope.min_margin
-    claim: "CWS plan (polytope CoM region) keeps a positive margin at every knot on the cinderblocks (planner.min_margin = 5 N; with Eq. 4.9's literal bound 0 the minimum is ~1e-9 N, on the boundary)"
-    source: "Fig. 4-11"
-    thesis: 0.0
-    check: ge
-    threshold: 1.0e-6
-    unit: N
-  - id: walking.terrain_cws_ellipsoid_margin_positive
-    pipeline: walking
-    metric: terrain.cws_ellipsoid.min_margin
-    claim: "CWS plan (ellipsoidal CoM region) keeps a positive margin at every knot on the cinderblocks (planner.min_margin = 5 N; see the polytope row)"
-    source: "Fig. 4-11"
-    thesis: 0.0
-    check: ge
-    threshold: 1.0e-6
-    unit: N
-  - id: walking.terrain_cws_polytope_friction_ok
-    pipeline: walking
-    metric: terrain.cws_polytope.max_friction_violation
-    claim: "CWS plan (polytope region): contact forces inside the friction cones"
-    source: "Fig. 4-12a"
-    thesis: 0.0
-    check: le
-    threshold: 1.0e-6
-    unit: N
-  - id: walking.terrain_cws_ellipsoid_friction_ok
-    pipeline: walking
-    metric: terrain.cws_ellipsoid.max_friction_violation
-    claim: "CWS plan (ellipsoidal region): contact forces inside the friction cones"
-    source: "Fig. 4-12b"
-    thesis: 0.0
-    check: le
-    threshold: 1.0e-6
-    unit: N
-  - id: walking.terrain_cws_polytope_less_sway
-    pipeline: walking
-    metric: terrain.cws_polytope.com_y_std_over_zmp
-    claim: "The CWS CoM path (polytope region) sways less in y than the ZMP path (std of CoM y, ratio)"
-    source: "Fig. 4-14a"
-    thesis: 1.0
-    check: le
-    threshold: 1.0
-    unit: ratio
-  - id: walking.terrain_cws_ellipsoid_less_sway
-    pipeline: walking
-    metric: terrain.cws_ellipsoid.com_y_std_over_zmp
-    claim: "The CWS CoM path (ellipsoidal region) sways less in y than the ZMP path (std of CoM y, ratio)"
-    source: "Fig. 4-14b"
-    thesis: 1.0
-    check: le
-    threshold: 1.0
-    unit: ratio
-  - id: walking.flat_polytope_time
-    pipeline: walking
-    metric: flat.cws_polytope.solve_time_s
-    claim: "Flat walk, polytope region: solve time (thesis: Intel i7 + MOSEK; ours: 2 cores + Clarabel)"
-    source: "Sec. 4.3.1"
-    thesis: 9.0
-    check: le
-    threshold: 9.0
-    unit: s
-  - id: walking.flat_ellipsoid_time
-    pipeline: walking
-    metric: flat.cws_ellipsoid.solve_time_s
-    claim: "Flat walk, ellipsoidal region: solve time"
-    source: "Sec. 4.3.1"
-    thesis: 6.2
-    check: le
-    threshold: 6.2
-    unit: s
-  - id: walking.terrain_polytope_time
-    pipeline: walking
-    metric: terrain.cws_polytope.solve_time_s
-    claim: "Terrain walk, polytope region: solve time"
-    source: "Sec. 4.3.2"
-    thesis: 9.0
-    check: le
-    threshold: 9.0
-    unit: s
-  - id: walking.terrain_ellipsoid_time
-    pipeline: walking
-    metric: terrain.cws_ellipsoid.solve_time_s
-    claim: "Terrain walk, ellipsoidal region: solve time"
-    source: "Sec. 4.3.2"
-    thesis: 5.6
-    check: le
-    threshold: 5.6
-    unit: s
-  # ---------------------------------------------------------------- Sec. 5.3: grasps
-  - id: grasp.force_closure_all_geometries
-    pipeline: grasp
-    metric: force_closure.found_count
-    claim: "Force-closure contacts are found on the sphere, ellipsoid, polyhedron (facets not prescribed) and cylinder with both cone models (8 cases)"
-    source: "Fig. 5-8"
-    thesis: 8
-    check: ge
-    threshold: 8
-    unit: grasps
-  - id: grasp.sphere_contacts_spread_evenly
-    pipeline: grasp
-    metric: sphere_lin.contact_angle_spread_deg
-    claim: "Bilinear alternation spreads the 3 sphere contacts evenly (largest deviation of a pairwise angle from 120 degrees)"
-    source: "Fig. 5-15"
-    thesis: 0
-    check: le
-    threshold: 10
-    unit: deg
-  - id: grasp.sphere_eps_never_decreases
-    pipeline: grasp
-    metric: sphere_lin.eps_monotone
-    claim: "The epsilon metric (SOS bound and exact) never decreases over alternation iterations (1 = holds)"
-    source: "Fig. 5-16"
-    thesis: 1
-    check: ge
-    threshold: 1
-    unit: bool
-  - id: grasp.sphere_eps_grows
-    pipeline: grasp
-    metric: sphere_lin.eps_ratio
-    claim: "Bilinear alternation improves the grasp: final over initial exact epsilon"
-    source: "Fig. 5-16"
-    thesis: 1
-    check: ge
-    threshold: 1.05
-    unit: ratio
-  - id: grasp.sos_below_exact
-    pipeline: grasp
-    metric: sphere_lin.sos_excess_rel_max
-    claim: "The SOS certificate (Eq. 5.41) is a lower bound of the exact epsilon (excess above it, relative, at solver tolerance)"
-    source: "Fig. 5-16"
-    thesis: 0
-    check: le
-    threshold: 1.0e-6
-    unit: relative
-  - id: grasp.sos_gap_small
-    pipeline: grasp
-    metric: sphere_lin.sos_gap_rel_max
-    claim: "The gap between the SOS lower bound and the exact epsilon is small (largest relative gap over the iterations)"
-    source: "Fig. 5-16"
-    thesis: 0.012
-    check: le
-    threshold: 0.03
-    unit: relative
-  - id: grasp.soc_sos_below_exact
-    pipeline: grasp
-    metric: sphere_soc.sos_excess_rel_max
-    claim: "Second-order cones: the SOS bound (Eq. 5.42) stays below the exact epsilon (upper end of its bracket)"
-    source: "Fig. 5-17"
-    thesis: 0
-    check: le
-    threshold: 1.0e-6
-    unit: relative
-  - id: grasp.soc_eps_grows
-    pipeline: grasp
-    metric: sphere_soc.eps_ratio
-    claim: "Second-order cones: bilinear alternation improves the sphere grasp (final over initial)"
-    source: "Fig. 5-17"
-    thesis: 1
-    check: ge
-    threshold: 1.0
-    unit: ratio
-  - id: grasp.polyhedron_facets_change
-    pipeline: grasp
-    metric: polyhedron.facets_changed
-    claim: "Binary search on the diamond moves contacts to other facets (contacts whose facet changed)"
-    source: "Fig. 5-18, 5-19"
-    thesis: 1
-    check: ge
-    threshold: 1
-    unit: contacts
-  - id: grasp.polyhedron_eps_grows
-    pipeline: grasp
-    metric: polyhedron.eps_ratio
-    claim: "Binary search on the diamond improves the grasp: final over initial exact epsilon"
-    source: "Fig. 5-20"
-    thesis: 1
-    check: ge
-    threshold: 1.05
-    unit: ratio
-  - id: grasp.scaling_time_linear_in_contacts
-    pipeline: grasp
-    metric: scaling.contacts_time_r2
-    claim: "Time per SDP grows linearly with the number of contacts (R^2 of a line through the mean time per SDP, 3 to 10 contacts)"
-    source: "Fig. 5-10"
-    thesis: 1
-    check: ge
-    threshold: 0.9
-    unit: R^2
-  - id: grasp.scaling_calls_flat_in_contacts
-    pipeline: grasp
-    metric: scaling.contacts_sdp_calls_ratio
-    claim: "The number of SDP calls stays almost constant with the number of contacts (largest over smallest median)"
-    source: "Fig. 5-9"
-    thesis: 1
-    check: le
-    threshold: 3
-    unit: ratio
-  - id: grasp.scaling_flat_in_facets
-    pipeline: grasp
-    metric: scaling.facets_time_ratio
-    claim: "Time per SDP stays almost constant with the number of facets (100 over 10 facets, 4 contacts)"
-    source: "Fig. 5-11"
-    thesis: 1
-    check: le
-    threshold: 1.5
-    unit: ratio
-  - id: grasp.sphere_alternation_time
-    pipeline: grasp
-    metric: sphere_lin.wall_time_s
-    claim: "Sphere bilinear alternation: wall time (thesis: MOSEK on an i7)"
-    source: "Sec. 5.3.5"
-    thesis: 172
-    check: le
-    threshold: 172
-    unit: s
-  - id: grasp.polyhedron_binary_search_time
-    pipeline: grasp
-    metric: polyhedron.wall_time_s
-    claim: "Diamond binary search: wall time (thesis: about an hour with MOSEK)"
-    source: "Sec. 5.3.5"
-    thesis: 3600
-    check: le
-    threshold: 3600
-    unit: s
-  # ---------------------------------------------------------------- Sec. 5.4: postures
-  - id: posture.humanoid_margin_grows
-    pipeline: posture
-    metric: humanoid.margin_ratio
-    claim: "Humanoid (TALOS for Atlas) with a hand on a table: posture optimization enlarges the support-region margin substantially (optimized over initial; thesis 8.29 -> 27.26 cm)"
-    source: "Sec. 5.4, Fig. 5-25"
-    thesis: 3.29
-    check: ge
-    threshold: 2.0
-    unit: ratio
-  - id: posture.quadruped_margin_grows
-    pipeline: posture
-    metric: quadruped.margin_ratio
-    claim: "Quadruped (Solo-12 for Little Dog) on stepping stones: the margin grows substantially (thesis 4.2 -> 8.07 cm)"
-    source: "Sec. 5.4, Fig. 5-26"
-    thesis: 1.92
-    check: ge
-    threshold: 1.5
-    unit: ratio
-  - id: posture.humanoid_certified_below_exact
-    pipeline: posture
-    metric: humanoid.certificate_excess_m
-    claim: "Humanoid: the certified eps (Eq. 5.46-5.50) never exceeds the exact support-region margin (certified minus exact)"
-    source: "Eq. (5.45)-(5.50)"
-    thesis: 0
-    check: le
-    threshold: 1.0e-6
-    unit: m
-  - id: posture.quadruped_certified_below_exact
-    pipeline: posture
-    metric: quadruped.certificate_excess_m
-    claim: "Quadruped: the certified eps never exceeds the exact support-region margin (certified minus exact)"
-    source: "Eq. (5.45)-(5.50)"
-    thesis: 0
-    check: le
-    threshold: 1.0e-6
-    unit: m
-  - id: posture.quadruped_switches_facets
-    pipeline: posture
-    metric: quadruped.facets_switched
-    claim: "Quadruped: feet switch stone facets during the optimization (facet searched, Eq. 5.34-5.36)"
-    source: "Sec. 5.4"
-    thesis: 1
-    check: ge
-    threshold: 1
-    unit: feet
-  - id: posture.humanoid_push_agrees
-    pipeline: posture
-    metric: humanoid.push_ratio
-    claim: "Humanoid, pybullet push test (16 directions): the optimized posture withstands a larger push than the initial one (optimized over initial)"
-    source: "Sec. 5.4 (physics check of this workspace)"
-    thesis: 1
-    check: ge
-    threshold: 1.0
-    unit: ratio
-  - id: posture.quadruped_push_agrees
-    pipeline: posture
-    metric: quadruped.push_ratio
-    claim: "Quadruped, pybullet push test: the optimized posture withstands a larger push (holds only barely: feet on 40 deg facets need squeezing forces stiff joint holding does not make)"
-    source: "Sec. 5.4 (physics check of this workspace)"
-    thesis: 1
-    check: ge
-    threshold: 1.0
-    unit: ratio
-  - id: posture.humanoid_nlp_time
-    pipeline: posture
-    metric: humanoid.solve_time_s
-    claim: "Humanoid posture NLP: solve time (thesis: SNOPT)"
-    source: "Sec. 5.4"
-    thesis: 35
-    check: le
-    threshold: 35
-    unit: s
-  - id: posture.quadruped_nlp_time
-    pipeline: posture
-    metric: quadruped.solve_time_s
-    claim: "Quadruped posture NLP: solve time (thesis: about 3 minutes)"
-    source: "Sec. 5.4"
-    thesis: 180
-    check: le
-    threshold: 180
-    unit: s
+- id: cws.fig3_4_slice_is_support_region
+  pipeline: cws
+  metric: fig3_4_max_vertex_error_m
+  claim: 'Flat ground, large friction: the CWS slice through the gravity wrench equals the support region
+    after scaling and rotation'
+  source: Sec. 3.3, Fig. 3-4
+  value_source: 'none (an equality: 0 m)'
+  thesis: 0.0
+  check: le
+  threshold: 1.0e-06
+  unit: m
+  kind: claim
+- id: cws.margin_frame_invariant
+  pipeline: cws
+  metric: frame_invariance_max_rel
+  claim: The CWS margin does not depend on the choice of coordinate frame (p_w moved with the frame)
+  source: Sec. 3.4, Eq. (3.14)-(3.15)
+  value_source: none (an identity)
+  thesis: 0.0
+  check: le
+  threshold: 1.0e-06
+  unit: relative
+  kind: claim
+- id: cws.fig3_5_ball_touches_boundary
+  pipeline: cws
+  metric: fig3_5_circle_to_boundary_rel
+  claim: 'The CWS margin is the radius of the largest Q_w-ellipsoid about the desired wrench inside the
+    CWS: the ball of radius eps touches the CWS boundary'
+  source: Sec. 3.4, Fig. 3-5
+  value_source: 'none (a definition: distance 0)'
+  thesis: 0.0
+  check: le
+  threshold: 1.0e-06
+  unit: relative
+  kind: claim
+- id: cws.sos_is_lower_bound
+  pipeline: cws
+  metric: sos_excess_max_rel
+  claim: The SOS certificate (Eq. 5.19) proves the CWS margin is no less than eps (excess above the exact
+    margin, relative, at solver tolerance)
+  source: Sec. 5.1, Eq. (5.19)
+  value_source: 'none (a theorem: excess <= 0)'
+  thesis: 0.0
+  check: le
+  threshold: 1.0e-06
+  unit: relative
+  kind: claim
+- id: cws.sos_gap_small
+  pipeline: cws
+  metric: sos_gap_max_rel
+  claim: With quadratic multipliers the SOS bound is close to the exact margin (largest gap relative to
+    the margin). The thesis states no tightness for the CWS margin; its words 'the gap is small' are about
+    grasps (Sec. 5.3.5)
+  source: Sec. 5.3.5 (grasp wording, applied here)
+  value_source: thesis code as re-run for the field notes (0.2-1.2 % below exact on sphere grasps); not
+    in the thesis text
+  thesis: 0.012
+  check: le
+  threshold: 0.03
+  unit: relative
+  kind: claim
+- id: cws.sos_gap_visible_when_not_tight
+  pipeline: cws
+  metric: sos_const_mult_gap_min_rel
+  claim: 'A case where the certificate is known not to be tight: with constant multipliers Eq. (5.19)
+    can only prove eps = 0, so the gap metric must read ~100 % (guards sos_gap_small against a metric
+    that is always 0)'
+  source: Eq. (5.19) with degree-0 multipliers (the quadratic term -l1 a'Q^-1 a is SOS only if l1 <= 0)
+  value_source: none (follows from Eq. 5.19)
+  thesis: 1.0
+  check: ge
+  threshold: 0.99
+  unit: relative
+  kind: claim
+- id: cws.soc_sos_below_fine_linearization
+  pipeline: cws
+  metric: sos_soc_above_lower_max
+  claim: 'With second-order cones the SOS bound (Eq. 5.20) is a lower bound of the true margin: it stays
+    below the lower end of the exact bracket (inscribed linearization with many edges)'
+  source: Sec. 5.1, Eq. (5.20)
+  value_source: none (a theorem)
+  thesis: 0.0
+  check: le
+  threshold: 1.0e-06
+  unit: N (margin units)
+  kind: claim
+- id: cws.support_region_margin_oracle
+  pipeline: cws
+  metric: oracle_max_abs_error
+  claim: 'The support region margin is the CWS margin on the slice of Eq. (5.45): double description agrees
+    with an independent LP projection'
+  source: Sec. 5.4.1, Eq. (5.43)-(5.45)
+  value_source: none (an identity)
+  thesis: 0.0
+  check: le
+  threshold: 1.0e-06
+  unit: m
+  kind: claim
+- id: walking.flat_knots
+  pipeline: walking
+  metric: flat.cws_polytope.n_knots
+  claim: 'Flat-ground walk size: 397 knots (the schedule is configured to match; a setup check)'
+  source: Sec. 4.3.1
+  value_source: thesis text
+  thesis: 397
+  check: abs
+  tol: 0
+  unit: knots
+  kind: check
+- id: walking.terrain_knots
+  pipeline: walking
+  metric: terrain.cws_polytope.n_knots
+  claim: 'Terrain walk size: 272 knots (configured; the thesis run lasts >= 29 s, ours 27.2 s)'
+  source: Sec. 4.3.2
+  value_source: thesis text
+  thesis: 272
+  check: abs
+  tol: 0
+  unit: knots
+  kind: check
+- id: walking.flat_vars_per_knot
+  pipeline: walking
+  metric: flat.cws_polytope.n_vars
+  claim: 'Flat walk: 7543 decision variables for 397 knots = 19 per knot. Ours 17 per knot: the thesis
+    declares the CAM slack s in R^3 (Eq. 4.19), our planner a scalar s (Eq. 4.22); 15 state variables
+    + eps + s gives 17 or 19'
+  source: Sec. 4.3.1; Eq. (4.19) vs (4.22)
+  value_source: thesis text (7543 / 397)
+  thesis: 19
+  check: abs
+  tol: 0
+  over: flat.cws_polytope.n_knots
+  unit: vars/knot
+  kind: claim
+  note: explained difference (scalar vs vector CAM slack), inferred from the text, not checked against
+    the thesis code
+- id: walking.terrain_vars_per_knot
+  pipeline: walking
+  metric: terrain.cws_polytope.n_vars
+  claim: 'Terrain walk: 5168 decision variables for 272 knots = 19 per knot (see the flat row)'
+  source: Sec. 4.3.2
+  value_source: thesis text (5168 / 272)
+  thesis: 19
+  check: abs
+  tol: 0
+  over: terrain.cws_polytope.n_knots
+  unit: vars/knot
+  kind: claim
+- id: walking.flat_cws_close_to_zmp
+  pipeline: walking
+  metric: flat.cws_vs_zmp_rms_com_m
+  claim: On flat ground the CWS planner's CoM path is very similar to the ZMP planner's (RMS distance,
+    worse of the two CoM regions; a CoM with no sway at all scores 0.038 m, so the rule fails it)
+  source: Sec. 4.3.1, Fig. 4-5, 4-7
+  value_source: none
+  thesis: null
+  check: le
+  threshold: 0.02
+  unit: m
+  kind: claim
+- id: walking.flat_cws_margin_like_zmp
+  pipeline: walking
+  metric: flat.cws_polytope.margin_corr_zmp
+  claim: 'Flat ground: the CWS plan''s margin per knot is very similar to the ZMP plan''s (correlation
+    over knots)'
+  source: Sec. 4.3.1, Fig. 4-6
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 0.9
+  unit: correlation
+  kind: claim
+- id: walking.flat_zmp_feasible
+  pipeline: walking
+  metric: flat.zmp.min_margin
+  claim: 'On flat ground the ZMP plan is feasible (non-negative CWS margin at every knot): the CWS generalizes
+    the ZMP support region there'
+  source: Sec. 4.3.1, Sec. 2.1.1
+  value_source: none
+  thesis: 0.0
+  check: ge
+  threshold: -1.0e-06
+  unit: N
+  kind: claim
+- id: walking.flat_margin_spikes_in_double_support
+  pipeline: walking
+  metric: flat.cws_polytope.margin_double_over_single
+  claim: Flat-ground CWS margin spikes in double support (median double / median single support)
+  source: Sec. 4.3.1, Fig. 4-6
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1.0
+  unit: ratio
+  kind: claim
+- id: walking.flat_cam_human_magnitude
+  pipeline: walking
+  metric: flat.cws_polytope.max_normalized_cam
+  claim: 'Flat ground: normalized CAM |k_G|/(M V H) of the same magnitude as (or smaller than) human walking;
+    human < 0.02 (Popovic, Hofmann, Herr, ICRA 2004, same normalization as Herr & Popovic 2008); rule:
+    at most 2x the human value (our metric is the Euclidean norm, >= every axis)'
+  source: 'Sec. 4.3.1, Fig. 4-8 (human: Fig. 4-3, Herr & Popovic 2008)'
+  value_source: Popovic et al. 2004 (< 0.02); the thesis gives no number
+  thesis: 0.02
+  check: le
+  threshold: 0.04
+  unit: M V H
+  kind: claim
+- id: walking.terrain_cam_same_scale
+  pipeline: walking
+  metric: terrain.cws_polytope.max_normalized_cam
+  claim: 'Terrain: normalized CAM larger than human flat-ground walking but in the same scale; rule: within
+    10x the human value 0.02'
+  source: Sec. 4.3.2, Fig. 4-16
+  value_source: Popovic et al. 2004 (< 0.02); the thesis gives no number
+  thesis: 0.02
+  check: between
+  lo: 0.02
+  hi: 0.2
+  unit: M V H
+  kind: claim
+- id: walking.terrain_zmp_negative_margin
+  pipeline: walking
+  metric: terrain.zmp.negative_margin_knots
+  claim: On the cinderblocks the ZMP plan has negative CWS margin at some knots
+  source: Sec. 4.3.2, Fig. 4-10a
+  value_source: none ('some')
+  thesis: null
+  check: ge
+  threshold: 1
+  unit: knots
+  kind: claim
+- id: walking.terrain_zmp_friction_violation
+  pipeline: walking
+  metric: terrain.zmp.max_friction_violation
+  claim: The ZMP plan's contact forces leave the friction cones (minimal relaxation of the second-order
+    cones; 1e-3 N is 3 orders above the solver tolerance)
+  source: Sec. 4.3.2, Fig. 4-10b
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 0.001
+  unit: N
+  kind: claim
+- id: walking.terrain_cws_polytope_margin_positive_eq49
+  pipeline: walking
+  metric: terrain_eq49.cws_polytope.min_margin
+  claim: 'CWS plan (polytope CoM region), Eq. (4.9) as written (margin slack >= 0, planner.min_margin
+    = 0): the margin stays positive at every knot. With the summed objective some single-support knots
+    sit on the CWS boundary (~1e-9 N), so ''positive'' does not hold strictly'
+  source: Sec. 4.3.2, Fig. 4-11, Eq. (4.9)
+  value_source: none ('always positive')
+  thesis: 0.0
+  check: ge
+  threshold: 1.0e-06
+  unit: N
+  kind: claim
+- id: walking.terrain_cws_ellipsoid_margin_positive_eq49
+  pipeline: walking
+  metric: terrain_eq49.cws_ellipsoid.min_margin
+  claim: Same with the ellipsoidal CoM region
+  source: Sec. 4.3.2, Fig. 4-11, Eq. (4.9)
+  value_source: none
+  thesis: 0.0
+  check: ge
+  threshold: 1.0e-06
+  unit: N
+  kind: claim
+- id: walking.terrain_cws_polytope_margin_floor
+  pipeline: walking
+  metric: terrain.cws_polytope.min_margin
+  claim: The independent evaluator (double description, Eq. 4.8) confirms the planner's margin floor planner.min_margin
+    = 5 N at every knot (polytope region)
+  source: this workspace (Eq. 4.8 re-evaluated)
+  value_source: none
+  thesis: 5.0
+  check: ge
+  threshold: 4.999999
+  unit: N
+  kind: check
+- id: walking.terrain_cws_polytope_friction_ok
+  pipeline: walking
+  metric: terrain.cws_polytope.max_friction_violation
+  claim: 'CWS plan (polytope region): contact forces inside the true friction cones (implied by Eq. 4.4
+    with inscribed cones; an evaluator consistency check)'
+  source: Sec. 4.3.2, Fig. 4-12a
+  value_source: none
+  thesis: 0.0
+  check: le
+  threshold: 1.0e-06
+  unit: N
+  kind: check
+- id: walking.terrain_cws_ellipsoid_friction_ok
+  pipeline: walking
+  metric: terrain.cws_ellipsoid.max_friction_violation
+  claim: 'CWS plan (ellipsoidal region): contact forces inside the friction cones (implied by Eq. 4.4;
+    a consistency check)'
+  source: Sec. 4.3.2, Fig. 4-12b
+  value_source: none
+  thesis: 0.0
+  check: le
+  threshold: 1.0e-06
+  unit: N
+  kind: check
+- id: walking.terrain_cws_polytope_less_sway
+  pipeline: walking
+  metric: terrain.cws_polytope.com_y_std_over_zmp
+  claim: The CWS CoM path (polytope region) sways less in y than the ZMP path (std of CoM y, ratio)
+  source: Sec. 4.3.2, Fig. 4-14a
+  value_source: none
+  thesis: null
+  check: le
+  threshold: 1.0
+  unit: ratio
+  kind: claim
+- id: walking.terrain_cws_ellipsoid_less_sway
+  pipeline: walking
+  metric: terrain.cws_ellipsoid.com_y_std_over_zmp
+  claim: The CWS CoM path (ellipsoidal region) sways less in y than the ZMP path (std of CoM y, ratio)
+  source: Sec. 4.3.2, Fig. 4-14b
+  value_source: none
+  thesis: null
+  check: le
+  threshold: 1.0
+  unit: ratio
+  kind: claim
+- id: walking.flat_polytope_time
+  pipeline: walking
+  metric: flat.cws_polytope.solve_time_s
+  claim: 'Flat walk, polytope CoM region: solve time (thesis: Intel i7, solver not named; ours: 2 cores
+    + Clarabel)'
+  source: Sec. 4.3.1
+  value_source: thesis text
+  thesis: 9.0
+  check: le
+  threshold: 9.0
+  unit: s
+  kind: timing
+- id: walking.flat_ellipsoid_time
+  pipeline: walking
+  metric: flat.cws_ellipsoid.solve_time_s
+  claim: 'Flat walk, ellipsoid CoM region: solve time (thesis: Intel i7, solver not named; ours: 2 cores
+    + Clarabel)'
+  source: Sec. 4.3.1
+  value_source: thesis text
+  thesis: 6.2
+  check: le
+  threshold: 6.2
+  unit: s
+  kind: timing
+- id: walking.terrain_polytope_time
+  pipeline: walking
+  metric: terrain.cws_polytope.solve_time_s
+  claim: 'Terrain walk, polytope CoM region: solve time (thesis: Intel i7, solver not named; ours: 2 cores
+    + Clarabel)'
+  source: Sec. 4.3.2
+  value_source: thesis text
+  thesis: 9.0
+  check: le
+  threshold: 9.0
+  unit: s
+  kind: timing
+- id: walking.terrain_ellipsoid_time
+  pipeline: walking
+  metric: terrain.cws_ellipsoid.solve_time_s
+  claim: 'Terrain walk, ellipsoid CoM region: solve time (thesis: Intel i7, solver not named; ours: 2
+    cores + Clarabel)'
+  source: Sec. 4.3.2
+  value_source: thesis text
+  thesis: 5.6
+  check: le
+  threshold: 5.6
+  unit: s
+  kind: timing
+- id: grasp.force_closure_all_geometries
+  pipeline: grasp
+  metric: force_closure.found_count
+  claim: Force-closure contacts are found on the sphere, ellipsoid, polyhedron (facets not prescribed)
+    and cylinder with both cone models (8 cases)
+  source: Sec. 5.3.5, Fig. 5-8
+  value_source: thesis figure (4 geometries x 2 cone models)
+  thesis: 8
+  check: ge
+  threshold: 8
+  unit: grasps
+  kind: claim
+- id: grasp.sphere_contacts_spread_evenly
+  pipeline: grasp
+  metric: sphere_lin.contact_angle_spread_deg
+  claim: Bilinear alternation spreads the 3 sphere contacts evenly, the known best 3-point grasp (largest
+    deviation of a pairwise angle from 120 deg)
+  source: Sec. 5.3.5, Fig. 5-15
+  value_source: none (120 deg is the known optimum the thesis cites)
+  thesis: 0
+  check: le
+  threshold: 5
+  unit: deg
+  kind: claim
+- id: grasp.sphere_eps_near_even_optimum
+  pipeline: grasp
+  metric: sphere_lin.eps_final
+  claim: 'Bilinear alternation reaches the best 3-contact sphere grasp: final exact eps over the exact
+    eps of the evenly spaced great-circle grasp (same Q_w), from a non-degenerate force-closure start'
+  source: Sec. 5.3.5, Fig. 5-15/5-16
+  value_source: none (the optimum is computed independently)
+  thesis: 1.0
+  check: ge
+  threshold: 0.98
+  over: sphere_lin.eps_even_optimum
+  unit: ratio
+  kind: claim
+- id: grasp.sos_below_exact
+  pipeline: grasp
+  metric: sphere_lin.sos_excess_rel_max
+  claim: The SOS certificate (Eq. 5.41) is a lower bound of the exact epsilon (excess above it, relative,
+    at solver tolerance)
+  source: Sec. 5.3.5, Fig. 5-16
+  value_source: none (a theorem)
+  thesis: 0
+  check: le
+  threshold: 1.0e-06
+  unit: relative
+  kind: claim
+- id: grasp.sos_gap_small
+  pipeline: grasp
+  metric: sphere_lin.sos_gap_rel_max
+  claim: The gap between the SOS lower bound and the exact epsilon is small (largest relative gap over
+    the iterations)
+  source: Sec. 5.3.5, Fig. 5-16
+  value_source: thesis code as re-run for the field notes (0.2-1.2 %); the thesis says 'small'
+  thesis: 0.012
+  check: le
+  threshold: 0.03
+  unit: relative
+  kind: claim
+- id: grasp.soc_sos_below_exact
+  pipeline: grasp
+  metric: sphere_soc.sos_above_lower_rel_max
+  claim: 'Second-order cones: the SOS bound (Eq. 5.42) stays below the exact epsilon: below the lower
+    end of its bracket (an inscribed linearization with 64+ edges)'
+  source: Sec. 5.3.5, Fig. 5-17
+  value_source: none (a theorem)
+  thesis: 0
+  check: le
+  threshold: 1.0e-06
+  unit: relative
+  kind: claim
+- id: grasp.soc_eps_near_even_optimum
+  pipeline: grasp
+  metric: sphere_soc.eps_final
+  claim: 'Second-order cones: the alternation reaches the best 3-contact sphere grasp (final over the
+    evenly spaced great-circle grasp''s exact eps, lower end of the bracket)'
+  source: Sec. 5.3.5, Fig. 5-17
+  value_source: none
+  thesis: 1.0
+  check: ge
+  threshold: 0.98
+  over: sphere_soc.eps_even_optimum
+  unit: ratio
+  kind: claim
+- id: grasp.polyhedron_facets_change
+  pipeline: grasp
+  metric: polyhedron.facets_changed
+  claim: Binary search on the diamond moves contacts to other facets (contacts whose facet changed)
+  source: Sec. 5.3.5, Fig. 5-18/5-19
+  value_source: none ('the facets ... are changed')
+  thesis: 1
+  check: ge
+  threshold: 1
+  unit: contacts
+  kind: claim
+- id: grasp.polyhedron_contacts_more_even
+  pipeline: grasp
+  metric: polyhedron.contact_resultant_final_over_initial
+  claim: 'Diamond: optimized contacts are more evenly distributed than the initial ones (length of the
+    mean unit vector from the centre to the contacts, final over initial)'
+  source: Sec. 5.3.5, Fig. 5-19
+  value_source: none
+  thesis: null
+  check: le
+  threshold: 1.0
+  unit: ratio
+  kind: claim
+- id: grasp.polyhedron_eps_grows
+  pipeline: grasp
+  metric: polyhedron.eps_ratio
+  claim: Binary search on the diamond improves the grasp (final over initial exact epsilon)
+  source: Sec. 5.3.5, Fig. 5-20
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1.05
+  unit: ratio
+  kind: claim
+- id: grasp.binary_search_larger_psd
+  pipeline: grasp
+  metric: polyhedron.max_psd_joint_over_alternation
+  claim: Binary search (Algorithm 2) deals with larger PSD constraints than the bilinear alternation (products
+    of multipliers with contact variables)
+  source: Sec. 5.3.4
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1.0001
+  unit: ratio
+  kind: claim
+- id: grasp.scaling_max_psd_constant_in_contacts
+  pipeline: grasp
+  metric: scaling.contacts_max_psd_size
+  claim: The largest PSD constraint keeps its size as the number of contacts grows (largest minus smallest
+    over the sweep)
+  source: Sec. 5.3.5
+  value_source: none
+  thesis: 0
+  check: le
+  threshold: 0
+  minus: scaling.contacts_max_psd_size_min
+  unit: rows
+  kind: claim
+- id: grasp.scaling_num_psd_linear_in_contacts
+  pipeline: grasp
+  metric: scaling.contacts_num_psd_linear_resid
+  claim: The number of PSD constraints increases linearly with the number of contacts (largest residual
+    of an exact line fit)
+  source: Sec. 5.3.5
+  value_source: none
+  thesis: 0
+  check: le
+  threshold: 0
+  unit: blocks
+  kind: claim
+- id: grasp.scaling_calls_flat_in_contacts_lo
+  pipeline: grasp
+  metric: scaling.contacts_sdp_calls_rel_trend_ci_low
+  claim: 'The number of SDP calls stays almost constant with the number of contacts: 95 % CI of the relative
+    trend (slope x range / mean over all random starts) inside [-0.25, 0.25] (lower end)'
+  source: Sec. 5.3.5, Fig. 5-9
+  value_source: none ('almost constant')
+  thesis: 0.0
+  check: ge
+  threshold: -0.25
+  unit: relative
+  kind: claim
+- id: grasp.scaling_calls_flat_in_contacts_hi
+  pipeline: grasp
+  metric: scaling.contacts_sdp_calls_rel_trend_ci_high
+  claim: (upper end of the same CI)
+  source: Sec. 5.3.5, Fig. 5-9
+  value_source: none
+  thesis: 0.0
+  check: le
+  threshold: 0.25
+  unit: relative
+  kind: claim
+- id: grasp.scaling_time_linear_in_contacts_lo
+  pipeline: grasp
+  metric: scaling.contacts_time_per_sdp_loglog_slope_ci_low
+  claim: 'Time per SDP scales linearly with the number of contacts: 95 % CI of the log-log slope inside
+    [0.5, 1.5] (lower end)'
+  source: Sec. 5.3.5, Fig. 5-10
+  value_source: 'none (''linearly'': exponent 1)'
+  thesis: 1.0
+  check: ge
+  threshold: 0.5
+  unit: exponent
+  kind: claim
+- id: grasp.scaling_time_linear_in_contacts_hi
+  pipeline: grasp
+  metric: scaling.contacts_time_per_sdp_loglog_slope_ci_high
+  claim: (upper end of the same CI)
+  source: Sec. 5.3.5, Fig. 5-10
+  value_source: none
+  thesis: 1.0
+  check: le
+  threshold: 1.5
+  unit: exponent
+  kind: claim
+- id: grasp.scaling_total_time_linear_in_contacts_lo
+  pipeline: grasp
+  metric: scaling.contacts_total_time_loglog_slope_ci_low
+  claim: 'The total computation time scales linearly with the number of contacts: 95 % CI of the log-log
+    slope inside [0.5, 1.5] (lower end)'
+  source: Sec. 5.3.5
+  value_source: none
+  thesis: 1.0
+  check: ge
+  threshold: 0.5
+  unit: exponent
+  kind: claim
+- id: grasp.scaling_total_time_linear_in_contacts_hi
+  pipeline: grasp
+  metric: scaling.contacts_total_time_loglog_slope_ci_high
+  claim: (upper end of the same CI)
+  source: Sec. 5.3.5
+  value_source: none
+  thesis: 1.0
+  check: le
+  threshold: 1.5
+  unit: exponent
+  kind: claim
+- id: grasp.scaling_psd_unchanged_by_facets
+  pipeline: grasp
+  metric: scaling.facets_psd_sizes_constant
+  claim: The number of polyhedron facets affects neither the size nor the number of the PSD constraints
+    (1 = holds)
+  source: Sec. 5.3.5, Fig. 5-11
+  value_source: none
+  thesis: 1
+  check: ge
+  threshold: 1
+  unit: bool
+  kind: claim
+- id: grasp.scaling_total_time_flat_in_facets_lo
+  pipeline: grasp
+  metric: scaling.facets_total_time_rel_trend_ci_low
+  claim: 'The total computation time stays almost constant with the number of facets (10 to 100 facets,
+    4 contacts): 95 % CI of the relative trend inside [-0.25, 0.25] (lower end)'
+  source: Sec. 5.3.5, Fig. 5-11
+  value_source: none ('almost constant')
+  thesis: 0.0
+  check: ge
+  threshold: -0.25
+  unit: relative
+  kind: claim
+- id: grasp.scaling_total_time_flat_in_facets_hi
+  pipeline: grasp
+  metric: scaling.facets_total_time_rel_trend_ci_high
+  claim: (upper end of the same CI)
+  source: Sec. 5.3.5, Fig. 5-11
+  value_source: none
+  thesis: 0.0
+  check: le
+  threshold: 0.25
+  unit: relative
+  kind: claim
+- id: grasp.sphere_alternation_time
+  pipeline: grasp
+  metric: sphere_lin.wall_time_s
+  claim: 'Sphere bilinear alternation: wall time (thesis: MOSEK on an Intel i7)'
+  source: Sec. 5.3.5
+  value_source: thesis text
+  thesis: 172
+  check: le
+  threshold: 172
+  unit: s
+  kind: timing
+- id: grasp.polyhedron_binary_search_time
+  pipeline: grasp
+  metric: polyhedron.wall_time_s
+  claim: 'Diamond binary search: wall time (thesis: about an hour with MOSEK)'
+  source: Sec. 5.3.5
+  value_source: thesis text ('around an hour')
+  thesis: 3600
+  check: le
+  threshold: 3600
+  unit: s
+  kind: timing
+- id: grasp_reachability.most_within_5_sdp
+  pipeline: grasp_reachability
+  metric: within5_frac
+  claim: When the sequential SDP solves the IK, in most cases it converges within 5 SDP calls (share of
+    reachable targets)
+  source: Sec. 5.3.5 (Kinematics), Fig. 5-13
+  value_source: thesis text (81.36 %)
+  thesis: 0.8136
+  check: ge
+  threshold: 0.5
+  unit: fraction
+  kind: claim
+- id: grasp_reachability.within_5_sdp_value
+  pipeline: grasp_reachability
+  metric: within5_frac
+  claim: Share of reachable targets solved within 5 SDP calls vs the thesis's 81.36 % (UR5 for the IRB140;
+    box placement unknown)
+  source: Sec. 5.3.5, Fig. 5-13
+  value_source: thesis text
+  thesis: 0.8136
+  check: abs
+  tol: 0.1
+  unit: fraction
+  kind: claim
+- id: grasp_reachability.unknown_layer_thin
+  pipeline: grasp_reachability
+  metric: unknown_frac
+  claim: 'The unknown (blue) layer is thin: the sequential SDP either proves reachability or certifies
+    infeasibility for most targets (rule: <= 10 % of the box)'
+  source: Sec. 5.3.5, Fig. 5-12
+  value_source: none
+  thesis: null
+  check: le
+  threshold: 0.1
+  unit: fraction
+  kind: claim
+- id: grasp_reachability.certificates_exist
+  pipeline: grasp_reachability
+  metric: unreachable_frac
+  claim: The relaxation certifies global infeasibility for some targets
+  source: Sec. 5.3.5, Fig. 5-12
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 0.0001
+  unit: fraction
+  kind: claim
+- id: grasp_reachability.certificates_sound
+  pipeline: grasp_reachability
+  metric: unreachable_ipopt_reached
+  claim: No target certified unreachable is reached by multi-start nonlinear IK
+  source: Sec. 5.3.5, Fig. 5-12; App. A.3
+  value_source: none (a theorem)
+  thesis: 0
+  check: le
+  threshold: 0
+  unit: targets
+  kind: claim
+- id: grasp_reachability.reachable_is_reached
+  pipeline: grasp_reachability
+  metric: fk_error_max_m
+  claim: 'Converged BMIs (t = 0) are IK solutions: pinocchio FK of the recovered joint angles reaches
+    the target'
+  source: Sec. 5.3.5; App. A.3, Lemma 3
+  value_source: none
+  thesis: 0.0
+  check: le
+  threshold: 0.001
+  unit: m
+  kind: claim
+- id: grasp_reachability.bmi_time
+  pipeline: grasp_reachability
+  metric: mean_bmi_time_s
+  claim: 'Mean time per IK BMI (thesis: MOSEK, Intel i7)'
+  source: Sec. 5.3.5
+  value_source: thesis text
+  thesis: 0.25
+  check: le
+  threshold: 0.25
+  unit: s
+  kind: timing
+- id: grasp_arm.grasps_the_middle
+  pipeline: grasp_arm
+  metric: contact_height_final_m
+  claim: The optimized arm + hand grasp holds the cylinder around its middle (mean |z| of the contacts
+    at most a quarter of the half-height 0.1 m)
+  source: Sec. 5.3.5, Fig. 5-21/5-22
+  value_source: none
+  thesis: 0.0
+  check: le
+  threshold: 0.025
+  unit: m
+  kind: claim
+- id: grasp_arm.starts_at_the_tip
+  pipeline: grasp_arm
+  metric: contact_height_initial_m
+  claim: The initial grasp holds the cylinder near its tip (mean |z| at least half the half-height; a
+    setup check)
+  source: Sec. 5.3.5, Fig. 5-21
+  value_source: none
+  thesis: 0.1
+  check: ge
+  threshold: 0.05
+  unit: m
+  kind: check
+- id: grasp_arm.eps_improves
+  pipeline: grasp_arm
+  metric: eps_final
+  claim: The arm + hand grasp quality improves over the alternation (final over initial exact eps)
+  source: Sec. 5.3.5, Fig. 5-23
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1.000001
+  over: eps_initial
+  unit: ratio
+  kind: claim
+- id: grasp_arm.sos_below_exact
+  pipeline: grasp_arm
+  metric: sos_excess_rel_max
+  claim: 'Arm grasp: the SOS bound stays below the exact eps (Eq. 5.41)'
+  source: Sec. 5.3.5, Fig. 5-23
+  value_source: none (a theorem)
+  thesis: 0.0
+  check: le
+  threshold: 1.0e-06
+  unit: relative
+  kind: claim
+- id: grasp_arm.time
+  pipeline: grasp_arm
+  metric: wall_time_s
+  claim: 'Arm + hand grasp optimization: wall time (thesis: MOSEK, Intel i7)'
+  source: Sec. 5.3.5
+  value_source: thesis text ('around 20 minutes')
+  thesis: 1200
+  check: le
+  threshold: 1200
+  unit: s
+  kind: timing
+- id: posture.humanoid_margin_optimized
+  pipeline: posture
+  metric: humanoid.margin_optimized_m
+  claim: 'Humanoid with a hand on a table: optimized support-region margin vs the thesis''s 27.26 cm (TALOS
+    stand-in for Atlas; within 25 %)'
+  source: Sec. 5.4.2, Fig. 5-25
+  value_source: thesis text
+  thesis: 0.2726
+  check: rel
+  tol: 0.25
+  unit: m
+  kind: claim
+- id: posture.humanoid_margin_ratio
+  pipeline: posture
+  metric: humanoid.margin_ratio
+  claim: 'Humanoid: optimized over initial margin vs the thesis''s 8.29 -> 27.26 cm (within 25 %)'
+  source: Sec. 5.4.2, Fig. 5-25
+  value_source: thesis text (27.26 / 8.29)
+  thesis: 3.29
+  check: rel
+  tol: 0.25
+  unit: ratio
+  kind: claim
+- id: posture.quadruped_margin_optimized
+  pipeline: posture
+  metric: quadruped.margin_optimized_m
+  claim: 'Quadruped on stepping stones: optimized margin vs the thesis''s 8.07 cm (Solo-12 stand-in for
+    Little Dog; within 25 %). Note: 3 feet end on 40 deg facets, steeper than the friction cone, held
+    by squeezing forces'
+  source: Sec. 5.4.2, Fig. 5-26
+  value_source: thesis text
+  thesis: 0.0807
+  check: rel
+  tol: 0.25
+  unit: m
+  kind: claim
+- id: posture.quadruped_margin_ratio
+  pipeline: posture
+  metric: quadruped.margin_ratio
+  claim: 'Quadruped: optimized over initial margin vs the thesis''s 4.2 -> 8.07 cm (within 25 %)'
+  source: Sec. 5.4.2, Fig. 5-26
+  value_source: thesis text (8.07 / 4.2)
+  thesis: 1.92
+  check: rel
+  tol: 0.25
+  unit: ratio
+  kind: claim
+- id: posture.humanoid_certified_below_exact
+  pipeline: posture
+  metric: humanoid.certificate_excess_m
+  claim: 'Humanoid: the certified eps (Eq. 5.46-5.50) never exceeds the exact support-region margin (certified
+    minus exact)'
+  source: Sec. 5.4.1, Eq. (5.45)-(5.50)
+  value_source: none (a theorem)
+  thesis: 0
+  check: le
+  threshold: 1.0e-06
+  unit: m
+  kind: claim
+- id: posture.quadruped_certified_below_exact
+  pipeline: posture
+  metric: quadruped.certificate_excess_m
+  claim: 'Quadruped: the certified eps never exceeds the exact support-region margin (certified minus
+    exact)'
+  source: Sec. 5.4.1, Eq. (5.45)-(5.50)
+  value_source: none (a theorem)
+  thesis: 0
+  check: le
+  threshold: 1.0e-06
+  unit: m
+  kind: claim
+- id: posture.quadruped_switches_facets
+  pipeline: posture
+  metric: quadruped.facets_switched
+  claim: 'Quadruped: feet switch stone facets during the optimization (facet search, Eq. 5.34-5.36)'
+  source: Sec. 5.4.2
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1
+  unit: feet
+  kind: claim
+- id: posture.humanoid_push_confirms
+  pipeline: posture
+  metric: humanoid.push_directions_worse
+  claim: 'Humanoid, pybullet push test (16 directions): the optimized posture withstands a larger push
+    than the initial one in every direction (directions where it is worse)'
+  source: this workspace's physics check of Sec. 5.4.2
+  value_source: none
+  thesis: 0
+  check: le
+  threshold: 0
+  unit: directions
+  kind: check
+- id: posture.quadruped_push_confirms
+  pipeline: posture
+  metric: quadruped.push_directions_worse
+  claim: 'Quadruped, pybullet push test: the optimized posture withstands a larger push in every direction
+    (feet on 40 deg facets need squeezing forces that stiff joint holding does not make)'
+  source: this workspace's physics check of Sec. 5.4.2
+  value_source: none
+  thesis: 0
+  check: le
+  threshold: 0
+  unit: directions
+  kind: check
+- id: posture.humanoid_nlp_time
+  pipeline: posture
+  metric: humanoid.solve_time_s
+  claim: 'Humanoid posture NLP: solve time (thesis: SNOPT, Intel i7)'
+  source: Sec. 5.4.2
+  value_source: thesis text
+  thesis: 35
+  check: le
+  threshold: 35
+  unit: s
+  kind: timing
+- id: posture.quadruped_nlp_time
+  pipeline: posture
+  metric: quadruped.solve_time_s
+  claim: 'Quadruped posture NLP: solve time (thesis: SNOPT, about 3 minutes)'
+  source: Sec. 5.4.2
+  value_source: thesis text ('about 3 minutes')
+  thesis: 180
+  check: le
+  threshold: 180
+  unit: s
+  kind: timing
+- id: walls.optimized_margin_every_knot
+  pipeline: walls
+  metric: optimized.min_margin_over_mg
+  claim: 'The optimized trajectory between the walls has CWS margin no smaller than 70 N at every knot
+    (Atlas 175 kg: 0.041 m g; exact Eq. 4.8 margin of the kinematics-computed contacts, not the NLP''s
+    eps)'
+  source: Sec. 5.5, Fig. 5-27
+  value_source: thesis text (70 N on Atlas)
+  thesis: 0.041
+  check: ge
+  threshold: 0.04
+  unit: m g
+  kind: claim
+- id: walls.initial_margin_zero_at_several_knots
+  pipeline: walls
+  metric: initial.knots_below_1n
+  claim: The unoptimized trajectory has zero margin at several knots
+  source: Sec. 5.5, Fig. 5-27
+  value_source: none ('several')
+  thesis: null
+  check: ge
+  threshold: 2
+  unit: knots
+  kind: claim
+- id: walls.wider_stance_at_start
+  pipeline: walls
+  metric: optimized.stance_width_m
+  claim: The optimized motion starts with a wider stance (first-knot foot distance, optimized over unoptimized)
+  source: Sec. 5.5, Fig. 5-28
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1.000001
+  over: initial.stance_width_m
+  unit: ratio
+  kind: claim
+- id: walls.smaller_final_acceleration
+  pipeline: walls
+  metric: optimized.final_com_acc_mps2
+  claim: At the end the optimized motion's acceleration is a lot smaller (optimized over unoptimized;
+    'a lot' read as at least 2x)
+  source: Sec. 5.5
+  value_source: none
+  thesis: null
+  check: le
+  threshold: 0.5
+  over: initial.final_com_acc_mps2
+  unit: ratio
+  kind: claim
+- id: walls.nlp_size
+  pipeline: walls
+  metric: n_vars
+  claim: Whole-body NLP size vs the thesis's 13,000 variables on 36-DOF Atlas (TALOS has other DOFs; a
+    size comparison)
+  source: Sec. 5.5.2
+  value_source: thesis text
+  thesis: 13000
+  check: between
+  lo: 6500
+  hi: 26000
+  unit: vars
+  kind: check
+- id: lyapunov.superposition_holds
+  pipeline: lyapunov
+  metric: superposition_residual
+  claim: The Lyapunov condition on the sustained-contact set is the sum of the free-motion and the two
+    impulse conditions (Eq. 6.18-6.21; with Eq. 6.8's sign, Eq. 6.21 has a sign typo)
+  source: Sec. 6.2.2, Eq. (6.18)-(6.21)
+  value_source: none (an identity)
+  thesis: 0.0
+  check: le
+  threshold: 1.0e-09
+  unit: abs
+  kind: claim
+- id: lyapunov.initial_guess_found
+  pipeline: lyapunov
+  metric: initial_rho_feasible
+  claim: An initial policy (LQR plus gamma zeta) and Lyapunov function (LQR cost-to-go) with a feasible
+    level rho are found
+  source: Sec. 6.3
+  value_source: none
+  thesis: 1
+  check: ge
+  threshold: 1
+  unit: bool
+  kind: claim
+- id: lyapunov.trilinear_steps_fail
+  pipeline: lyapunov
+  metric: steps_failed
+  claim: 'From the initial guess each of the steps 1-3 of Algorithm 3 fails numerically (the thesis''s
+    negative result: SeDuMi numerical problems, MOSEK infeasible)'
+  source: Sec. 6.3
+  value_source: thesis text (3 steps)
+  thesis: 3
+  check: ge
+  threshold: 3
+  unit: steps
+  kind: claim
+  note: a 'no' here (a step succeeds) is a finding
