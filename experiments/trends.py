@@ -42,9 +42,12 @@ def fit_trend(x: ArrayLike, y: ArrayLike, level: float = 0.95) -> Trend:
     x, y = np.asarray(x, float), np.asarray(y, float)
     if x.size < 3 or np.ptp(x) == 0:
         raise ValueError("a trend needs at least three points and two distinct x values")
-    fit = stats.linregress(x, y)
-    half = stats.t.ppf(0.5 + level / 2, x.size - 2) * fit.stderr
-    return Trend(float(fit.slope), float(fit.slope - half), float(fit.slope + half), x.size)
+    dx = x - x.mean()
+    slope = float(dx @ (y - y.mean()) / (dx @ dx))
+    resid = y - y.mean() - slope * dx
+    stderr = np.sqrt(resid @ resid / (x.size - 2) / (dx @ dx))
+    half = float(stats.t.ppf(0.5 + level / 2, x.size - 2) * stderr)
+    return Trend(slope, slope - half, slope + half, x.size)
 
 
 def relative_trend(x: ArrayLike, y: ArrayLike, level: float = 0.95) -> Trend:
