@@ -1,14 +1,19 @@
 # One stage per pipeline; `dvc repro` regenerates everything, `dvc repro -f` from scratch.
 # Outputs are committed to git (cache: false) and persist, so a failed run never deletes
 # earlier results (the pipelines write atomically themselves).
+# deps: the whole library, plus every experiments module the stage's command imports
+# (tests/test_dvc_deps.py fails when one is missing).
 stages:
   cws:
     cmd: python -m experiments.cws
     deps:
       - cwslib
+      - experiments/__init__.py
       - experiments/cws.py
+      - experiments/app.py
       - experiments/config.py
       - experiments/io.py
+      - experiments/plots/__init__.py
       - experiments/plots/cws.py
     params:
       - conf/cws/config.yaml:
@@ -28,9 +33,12 @@ stages:
     cmd: python -m experiments.walking
     deps:
       - cwslib
+      - experiments/__init__.py
       - experiments/walking.py
+      - experiments/app.py
       - experiments/config.py
       - experiments/io.py
+      - experiments/plots/__init__.py
       - experiments/plots/walking.py
       - experiments/plots/common.py
     params:
@@ -50,13 +58,13 @@ stages:
   grasp_scaling:
     # Fig. 5-9 to 5-11: two Hydra multiruns (joblib launcher; hydra/launcher=submitit_slurm on
     # a cluster), one job per (contacts, facets, seed) point, grids in conf/grasp_scaling/sweep.
+    # Sweep jobs write into their own multirun folder unless asked: out_dir= asks for results/.
     cmd:
-      - python -m experiments.grasp_scaling --multirun +sweep=contacts
-      - python -m experiments.grasp_scaling --multirun +sweep=facets
+      - python -m experiments.grasp_scaling --multirun +sweep=contacts out_dir=results/grasp_scaling
+      - python -m experiments.grasp_scaling --multirun +sweep=facets out_dir=results/grasp_scaling
     deps:
-      - cwslib/bmi.py
-      - cwslib/solvers.py
-      - cwslib/grasp
+      - cwslib
+      - experiments/__init__.py
       - experiments/grasp_scaling.py
       - experiments/app.py
       - experiments/config.py
@@ -73,13 +81,16 @@ stages:
     cmd: python -m experiments.grasp
     deps:
       - cwslib
+      - experiments/__init__.py
       - experiments/grasp.py
       - experiments/grasp_scaling.py
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
+      - experiments/plots/__init__.py
       - experiments/plots/grasp.py
       - experiments/plots/common.py
+      - conf/grasp_scaling/sweep   # the grids collected (experiments.grasp_scaling.sweep_grid)
       - results/grasp_scaling
     params:
       - conf/grasp/config.yaml:
@@ -99,10 +110,13 @@ stages:
     cmd: python -m experiments.posture
     deps:
       - cwslib
+      - experiments/__init__.py
       - experiments/posture.py
+      - experiments/posture_config.py
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
+      - experiments/plots/__init__.py
       - experiments/plots/posture.py
       - experiments/plots/common.py
     params:
@@ -126,7 +140,9 @@ stages:
   compare:
     cmd: python -m experiments.compare
     deps:
+      - experiments/__init__.py
       - experiments/compare.py
+      - experiments/io.py
       - conf/reference/thesis.yaml
       - results/cws/metrics.json
       - results/walking/metrics.json

@@ -1,15 +1,22 @@
-"""Builders of contact sets: rectangular feet on tilted surfaces, random non-coplanar sets."""
+"""Builders of contact sets (rectangular feet on tilted surfaces, random non-coplanar sets)
+and the rows of the public per-contact table every pipeline writes."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cwslib.contacts import Contact
 
-__all__ = ["rpy_to_rotation", "rectangle_contacts", "random_contact_set", "contacts_table_rows"]
+__all__ = [
+    "CONTACT_COLUMNS",
+    "rpy_to_rotation",
+    "rectangle_contacts",
+    "random_contact_set",
+    "contacts_table_rows",
+]
 
 
 def rpy_to_rotation(roll: float, pitch: float, yaw: float) -> NDArray[np.float64]:
@@ -66,9 +73,33 @@ def random_contact_set(
     return out
 
 
-def contacts_table_rows(contacts: Sequence[Contact], **keys: object) -> list[dict]:
-    """One row per contact with the columns ``px..pz, nx..nz, tx..tz, mu, num_edges,
-    max_force`` (t: tangent of edge 0), so the linearized cone can be rebuilt exactly."""
+CONTACT_COLUMNS = ("contact", "px", "py", "pz", "nx", "ny", "nz", "tx", "ty", "tz", "mu",
+                   "num_edges", "max_force")
+"""Columns of every per-contact table (:func:`contacts_table_rows`), after its key columns."""
+
+
+def contacts_table_rows(
+    contacts: Sequence[Contact],
+    *,
+    extra: Mapping[str, object] | None = None,
+    **keys: object,
+) -> list[dict]:
+    """Rows of the public per-contact table, one per contact (no file I/O).
+
+    Columns: ``keys`` first (e.g. ``set``, ``iteration``, ``knot, t``: the same value in every
+    row), then :data:`CONTACT_COLUMNS` (``contact`` the index in ``contacts``; ``n`` the unit
+    normal, ``t`` the tangent of edge 0, so the linearized cone of Eq. (3.2) is rebuilt exactly
+    by ``Contact(p, n, mu, num_edges, max_force, t)``; ``num_edges`` None, an empty CSV cell,
+    for a second-order cone, Eq. (3.1); ``max_force`` None for an unbounded cone, Eq. (3.3)),
+    then the ``extra`` columns: a scalar is repeated, a sequence gives one value per contact.
+    """
+    columns: dict[str, list] = {}
+    for name, value in (extra or {}).items():
+        values = [value] * len(contacts) if np.ndim(value) == 0 else list(value)  # type: ignore
+        if len(values) != len(contacts):
+            raise ValueError(f"extra column {name!r}: {len(values)} values for "
+                             f"{len(contacts)} contacts")
+        columns[name] = values
     rows = []
     for i, c in enumerate(contacts):
         row = dict(keys)
@@ -79,5 +110,6 @@ def contacts_table_rows(contacts: Sequence[Contact], **keys: object) -> list[dic
         row["mu"] = c.mu
         row["num_edges"] = c.num_edges
         row["max_force"] = c.max_force
+        row.update({name: values[i] for name, values in columns.items()})
         rows.append(row)
     return rows

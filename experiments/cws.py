@@ -49,7 +49,7 @@ from cwslib.geometry import random_rotation
 from cwslib.margin import disturbance_metric
 from cwslib.polygon import polygon_signed_distance
 from experiments.app import run_app
-from experiments.config import Check, positive_definite
+from experiments.config import Check, at_least, nonnegative, positive, positive_definite
 from experiments.io import ResultWriter, stage
 
 __all__ = ["CwsConfig", "run"]
@@ -66,9 +66,9 @@ class ContactsConfig:
 
     def checks(self) -> list[Check]:
         return [
-            ("mu", self.mu >= 0, f"friction coefficient must be >= 0, got {self.mu}"),
-            ("num_edges", self.num_edges >= 3, f"must be >= 3, got {self.num_edges}"),
-            ("hand_max_force", self.hand_max_force > 0, f"must be > 0, got {self.hand_max_force}"),
+            ("mu", lambda: self.mu >= 0, f"friction coefficient must be >= 0, got {self.mu}"),
+            *at_least(self, 3, "num_edges"),
+            *positive(self, "hand_max_force"),
         ]
 
 
@@ -80,10 +80,7 @@ class FootConfig:
     half_width: float = 0.05
 
     def checks(self) -> list[Check]:
-        return [
-            ("half_length", self.half_length > 0, f"must be > 0, got {self.half_length}"),
-            ("half_width", self.half_width > 0, f"must be > 0, got {self.half_width}"),
-        ]
+        return positive(self, "half_length", "half_width")
 
 
 @dataclass
@@ -96,9 +93,9 @@ class Fig34Config:
 
     def checks(self) -> list[Check]:
         return [
-            ("mu", self.mu >= 0, f"friction coefficient must be >= 0, got {self.mu}"),
-            ("left_foot", len(self.left_foot) == 2, "must be [x, y]"),
-            ("right_foot", len(self.right_foot) == 2, "must be [x, y]"),
+            ("mu", lambda: self.mu >= 0, f"friction coefficient must be >= 0, got {self.mu}"),
+            ("left_foot", lambda: len(self.left_foot) == 2, "must be [x, y]"),
+            ("right_foot", lambda: len(self.right_foot) == 2, "must be [x, y]"),
         ]
 
 
@@ -116,14 +113,15 @@ class Fig35Config:
     slice_axes: list[int] = field(default_factory=lambda: [0, 4])
 
     def checks(self) -> list[Check]:
-        axes_ok = len(self.slice_axes) == 2 and all(0 <= a < 6 for a in self.slice_axes)
         return [
-            ("slice_axes", axes_ok and self.slice_axes[0] != self.slice_axes[1],
+            ("slice_axes", lambda: len(self.slice_axes) == 2
+             and all(0 <= a < 6 for a in self.slice_axes)
+             and self.slice_axes[0] != self.slice_axes[1],
              f"must be two distinct wrench indices in 0..5, got {self.slice_axes}"),
-            ("com", len(self.com) == 3, "must be [x, y, z]"),
-            ("com_acc", len(self.com_acc) == 3, "must be [x, y, z]"),
-            ("hand", len(self.hand) == 3, "must be [x, y, z]"),
-            ("hand_normal", len(self.hand_normal) == 3 and any(self.hand_normal),
+            ("com", lambda: len(self.com) == 3, "must be [x, y, z]"),
+            ("com_acc", lambda: len(self.com_acc) == 3, "must be [x, y, z]"),
+            ("hand", lambda: len(self.hand) == 3, "must be [x, y, z]"),
+            ("hand_normal", lambda: len(self.hand_normal) == 3 and any(self.hand_normal),
              "must be a non-zero [x, y, z]"),
         ]
 
@@ -141,11 +139,12 @@ class TableConfig:
 
     def checks(self) -> list[Check]:
         return [
-            ("num_random_sets", self.num_random_sets >= 0, "must be >= 0"),
-            ("min_contacts", self.min_contacts >= 2, "must be >= 2"),
-            ("max_contacts", self.max_contacts >= self.min_contacts, "must be >= min_contacts"),
-            ("soc_max_edges", self.soc_max_edges >= 8, "must be >= 8"),
-            ("soc_rtol", self.soc_rtol > 0, "must be > 0"),
+            *nonnegative(self, "num_random_sets"),
+            *at_least(self, 2, "min_contacts"),
+            ("max_contacts", lambda: self.max_contacts >= self.min_contacts,
+             "must be >= min_contacts"),
+            *at_least(self, 8, "soc_max_edges"),
+            *positive(self, "soc_rtol"),
         ]
 
 
@@ -165,10 +164,10 @@ class CwsConfig:
 
     def checks(self) -> list[Check]:
         return [
-            ("mass", self.mass > 0, f"must be > 0, got {self.mass}"),
-            ("Q_w", self.Q_w is None or positive_definite(self.Q_w),
+            *positive(self, "mass"),
+            ("Q_w", lambda: self.Q_w is None or positive_definite(self.Q_w),
              "must be a symmetric positive definite 6x6 matrix (or null)"),
-            ("Q_w", self.Q_w is None or np.shape(self.Q_w) == (6, 6), "must be 6x6"),
+            ("Q_w", lambda: self.Q_w is None or np.shape(self.Q_w) == (6, 6), "must be 6x6"),
         ]
 
 

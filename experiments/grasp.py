@@ -24,6 +24,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig
 from tqdm import tqdm
 
+from cwslib.contact_sets import contacts_table_rows
 from cwslib.contacts import Contact
 from cwslib.grasp.geometry import Cylinder, Ellipsoid, Sphere, surface_mesh
 from cwslib.grasp.optimize import (
@@ -31,7 +32,6 @@ from cwslib.grasp.optimize import (
     ELLIPSOID_Q_W,
     POLYHEDRON_Q_W,
     SPHERE_Q_W,
-    TABLE_COLUMNS,
     OptimizationResult,
     bilinear_alternation,
     binary_search,
@@ -41,7 +41,7 @@ from cwslib.grasp.optimize import (
 )
 from cwslib.grasp.synthesis import synthesize_force_closure
 from experiments.app import run_app
-from experiments.config import Check, ConfigError
+from experiments.config import Check, ConfigError, at_least, positive
 from experiments.grasp_scaling import point_path, sweep_grid
 from experiments.io import ResultWriter, stage
 
@@ -57,8 +57,7 @@ class SynthesisConfig:
     seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
 
     def checks(self) -> list[Check]:
-        return [("num_contacts", self.num_contacts >= 2, "must be >= 2"),
-                ("num_edges", self.num_edges >= 3, "must be >= 3")]
+        return at_least(self, 2, "num_contacts") + at_least(self, 3, "num_edges")
 
 
 @dataclass
@@ -71,11 +70,11 @@ class OptimizationConfig:
     binary_search_steps: int = 8
 
     def checks(self) -> list[Check]:
-        return [("alternation_iterations", self.alternation_iterations >= 1, "must be >= 1"),
-                ("soc_alternation_iterations", self.soc_alternation_iterations >= 0,
+        return [*at_least(self, 1, "alternation_iterations"),
+                ("soc_alternation_iterations", lambda: self.soc_alternation_iterations >= 0,
                  "must be >= 0 (0 skips Fig. 5-17)"),
-                ("soc_time_limit_s", self.soc_time_limit_s > 0, "must be > 0"),
-                ("binary_search_steps", self.binary_search_steps >= 1, "must be >= 1")]
+                *positive(self, "soc_time_limit_s"),
+                *at_least(self, 1, "binary_search_steps")]
 
 
 @dataclass
@@ -83,12 +82,14 @@ class ScalingCollectConfig:
     """Where the scalability points of ``experiments.grasp_scaling`` are read from."""
 
     enabled: bool = True
+    #: ``results/grasp_scaling`` (the dvc stage's sweeps), or a multirun folder
+    #: (``multirun/grasp_scaling``): :func:`find_point`
     points_dir: str = "results/grasp_scaling"
     sweeps: list[str] = field(default_factory=lambda: ["contacts", "facets"])
 
     def checks(self) -> list[Check]:
-        bad = [w for w in self.sweeps if w not in ("contacts", "facets")]
-        return [("sweeps", not bad, f"contacts and/or facets, got {bad}")]
+        return [("sweeps", lambda: set(self.sweeps) <= {"contacts", "facets"},
+                 f"contacts and/or facets, got {self.sweeps}")]
 
 
 @dataclass
@@ -116,14 +117,19 @@ def geometries() -> dict[str, tuple[object, float, np.ndarray]]:
     }
 
 
-def contact_rows(contacts: list[Contact], iteration: int, sos_eps: float,
-                 exact_eps: float) -> list[dict]:
-    """Rows of the public per-iteration contact table."""
-    return [{"iteration": iteration, "contact": i, "px": c.position[0], "py": c.position[1],
-             "pz": c.position[2], "nx": c.normal[0], "ny": c.normal[1], "nz": c.normal[2],
-             "tx": c.tangent[0], "ty": c.tangent[1], "tz": c.tangent[2], "mu": c.mu,
-             "num_edges": c.num_edges, "sos_eps": sos_eps, "exact_eps": exact_eps}
-            for i, c in enumerate(contacts)]
+def grasp_rows(contacts: list[Contact], iteration: int, sos_eps: float,
+               exact_eps: float) -> list[dict]:
+    """Rows of the public per-iteration contact table: ``iteration``, the common per-contact
+    columns (:func:`cwslib.contact_sets.contacts_table_rows`), ``sos_eps, exact_eps``."""
+    return contacts_table_rows(contacts, iteration=iteration,
+                               extra={"sos_eps": sos_eps, "exact_eps": exact_eps})
+
+
+def history_rows(res: OptimizationResult) -> list[dict]:
+    """:func:`grasp_rows` of the initial grasp and of every accepted iteration of Algorithm 1
+    or 2 (``exact_eps`` the bracket's lower end for second-order cones)."""
+    return [row for h in res.history if h.iteration == 0 or h.accepted
+            for row in grasp_rows(h.contacts, h.iteration, h.eps_sos, h.eps_exact)]
 
 
 ITERATION_COLUMNS = ("case", "iteration", "accepted", "sos_eps", "exact_eps",
@@ -172,13 +178,26 @@ def _alternation_metrics(prefix: str, res: OptimizationResult, centre: np.ndarra
     }
 
 
+def find_point(points_dir: str | Path, sweep: str, num_contacts: int, num_facets: int,
+               seed: int) -> Path:
+    """The record of a sweep point under ``points_dir``: where a sweep with
+    ``out_dir=<points_dir>`` wrote it, else the newest one a multirun wrote into its job
+    folders below ``points_dir`` (``<date>/<job>/results/grasp_scaling/<sweep>/...``); the
+    direct path when there is none."""
+    path = point_path(points_dir, sweep, num_contacts, num_facets, seed)
+    if path.exists():
+        return path
+    found = Path(points_dir).glob(f"**/results/grasp_scaling/{sweep}/{path.name}")
+    return max(found, key=lambda p: p.stat().st_mtime, default=path)
+
+
 def collect_scaling(cfg: ScalingCollectConfig) -> pd.DataFrame:
-    """The points of the configured sweeps, in grid order (a missing point is an error that
-    names the multirun command to run)."""
+    """The points of the configured sweeps (:func:`find_point`), in grid order (a missing
+    point is an error that names the multirun command to run)."""
     rows = []
     for sweep in cfg.sweeps:
         for c, f, s in sweep_grid(sweep):
-            path = point_path(cfg.points_dir, sweep, c, f, s)
+            path = find_point(cfg.points_dir, sweep, c, f, s)
             if not path.exists():
                 raise ConfigError("scaling.points_dir", f"no point {path}: run `python -m "
                                   f"experiments.grasp_scaling --multirun +sweep={sweep}` (or "
@@ -224,83 +243,94 @@ def scaling_metrics(df: pd.DataFrame) -> dict:
     return out
 
 
-def run(cfg: GraspConfig, writer: ResultWriter) -> dict:
-    """Synthesis grid, sphere alternation (both cones), diamond binary search, scaling."""
-    metrics: dict = {}
-    s = cfg.synthesis
+def synthesis_grid(cfg: SynthesisConfig, writer: ResultWriter,
+                   metrics: dict) -> dict[str, list[Contact]]:
+    """The 2 x 4 force-closure grid (Fig. 5-8): metrics, contact tables and meshes; returns
+    the grasps found, by ``<object>_<lin|soc>``."""
     found: dict[str, list[Contact]] = {}
     meshes = []
     for name, (geom, mu, Q_w) in tqdm(geometries().items(), desc="grasp synthesis",
                                       disable=None):
         meshes += mesh_rows(name, geom)
-        for cone, edges in (("lin", s.num_edges), ("soc", None)):
+        for cone, edges in (("lin", cfg.num_edges), ("soc", None)):
             with stage(f"synthesis/{name}/{cone}"):
-                res = synthesize_force_closure(geom, s.num_contacts if name != "polyhedron"
+                res = synthesize_force_closure(geom, cfg.num_contacts if name != "polyhedron"
                                                else 4, mu, edges, Q_w=Q_w,
-                                               seeds=tuple(s.seeds))
-            ok = bool(res.success)
-            metrics[f"force_closure.{name}.{cone}.found"] = ok
-            metrics[f"force_closure.{name}.{cone}.num_sdp"] = res.num_sdp
-            metrics[f"force_closure.{name}.{cone}.time_s"] = float(res.solve_time_s)
+                                               seeds=tuple(cfg.seeds))
+            key = f"force_closure.{name}.{cone}"
+            metrics[f"{key}.found"] = bool(res.success)
+            metrics[f"{key}.num_sdp"] = res.num_sdp
+            metrics[f"{key}.time_s"] = float(res.solve_time_s)
             eps = res.verification.epsilon if res.verification is not None else 0.0
-            metrics[f"force_closure.{name}.{cone}.epsilon"] = float(eps)
+            metrics[f"{key}.epsilon"] = float(eps)
             if res.verification is not None:
-                metrics[f"force_closure.{name}.{cone}.surface_error_m"] = float(
-                    res.verification.max_distance)
-            if ok:
+                metrics[f"{key}.surface_error_m"] = float(res.verification.max_distance)
+            if res.success:
                 found[f"{name}_{cone}"] = res.contacts
                 writer.table(f"force_closure_{name}_{cone}_contacts",
-                             pd.DataFrame(contact_rows(res.contacts, 0, np.nan, eps),
-                                          columns=TABLE_COLUMNS))
+                             pd.DataFrame(grasp_rows(res.contacts, 0, np.nan, eps)))
     writer.table("meshes", pd.DataFrame(meshes))
     metrics["force_closure.found_count"] = sum(
         bool(v) for k, v in metrics.items() if k.endswith(".found"))
-    o = cfg.optimization
+    return found
+
+
+def _binary_search_metrics(diamond: object, res: OptimizationResult) -> dict:
+    hist = [h for h in res.history if h.accepted]
+    f0, f1 = facets_of(diamond, hist[0].contacts), facets_of(diamond, hist[-1].contacts)
+    exact = np.array([h.eps_exact for h in hist])
+    sos = np.array([h.eps_sos for h in hist])
+    return {
+        "polyhedron.eps_initial": float(exact[0]),
+        "polyhedron.eps_final": float(exact[-1]),
+        "polyhedron.eps_ratio": float(exact[-1] / exact[0]),
+        "polyhedron.sos_initial": float(sos[0]), "polyhedron.sos_final": float(sos[-1]),
+        "polyhedron.sos_gap_rel_max": float(np.max((exact - sos) / exact)),
+        "polyhedron.facets_changed": int(sum(a != b for a, b in zip(f0, f1, strict=True))),
+        "polyhedron.eps_monotone": bool(np.all(np.diff(exact) >= -1e-9)),
+        "polyhedron.steps": len(res.history) - 1,
+        "polyhedron.accepted_steps": len(hist) - 1,
+        "polyhedron.num_sdp": int(res.num_sdp),
+        "polyhedron.wall_time_s": float(res.solve_time_s),
+    }
+
+
+def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
+                  writer: ResultWriter, metrics: dict) -> None:
+    """Algorithm 1 on the sphere (both cone models, Fig. 5-14 to 5-17) and Algorithm 2 on
+    the diamond (Fig. 5-18 to 5-20), from the synthesized grasps: contact tables, metrics and
+    ``iterations.csv``."""
     sphere = geometries()["sphere"][0]
-    iterations = []
-    if "sphere_lin" in found:
-        with stage("sphere_lin/alternation"):
-            alt = bilinear_alternation(sphere, found["sphere_lin"], SPHERE_Q_W,
-                                       max_iterations=o.alternation_iterations)
-        writer.table("sphere_lin_contacts", pd.DataFrame(alt.table_rows(accepted_only=True),
-                                                         columns=TABLE_COLUMNS))
-        iterations += iteration_rows("sphere_lin", alt)
-        metrics.update(_alternation_metrics("sphere_lin", alt, sphere.centre))
-    if "sphere_soc" in found and o.soc_alternation_iterations > 0:
-        with stage("sphere_soc/alternation"):
-            alt = bilinear_alternation(sphere, found["sphere_soc"], SPHERE_Q_W,
-                                       max_iterations=o.soc_alternation_iterations,
-                                       time_limit_s=o.soc_time_limit_s)
-        writer.table("sphere_soc_contacts", pd.DataFrame(alt.table_rows(accepted_only=True),
-                                                         columns=TABLE_COLUMNS))
-        iterations += iteration_rows("sphere_soc", alt)
-        metrics.update(_alternation_metrics("sphere_soc", alt, sphere.centre))
+    results: dict[str, OptimizationResult] = {}
+    for cone, iterations, time_limit in (("lin", cfg.alternation_iterations, None),
+                                         ("soc", cfg.soc_alternation_iterations,
+                                          cfg.soc_time_limit_s)):
+        case = f"sphere_{cone}"
+        if case in found and iterations > 0:
+            with stage(f"{case}/alternation"):
+                results[case] = bilinear_alternation(sphere, found[case], SPHERE_Q_W,
+                                                     max_iterations=iterations,
+                                                     time_limit_s=time_limit)
+            metrics.update(_alternation_metrics(case, results[case], sphere.centre))
     if "polyhedron_lin" in found:
         diamond = geometries()["polyhedron"][0]
         with stage("polyhedron/binary_search"):
-            bs = binary_search(diamond, found["polyhedron_lin"], POLYHEDRON_Q_W,
-                               max_steps=o.binary_search_steps)
-        writer.table("polyhedron_contacts", pd.DataFrame(bs.table_rows(accepted_only=True),
-                                                         columns=TABLE_COLUMNS))
-        iterations += iteration_rows("polyhedron", bs)
-        hist = [h for h in bs.history if h.accepted]
-        f0, f1 = facets_of(diamond, hist[0].contacts), facets_of(diamond, hist[-1].contacts)
-        exact = np.array([h.eps_exact for h in hist])
-        sos = np.array([h.eps_sos for h in hist])
-        metrics.update({
-            "polyhedron.eps_initial": float(exact[0]),
-            "polyhedron.eps_final": float(exact[-1]),
-            "polyhedron.eps_ratio": float(exact[-1] / exact[0]),
-            "polyhedron.sos_initial": float(sos[0]), "polyhedron.sos_final": float(sos[-1]),
-            "polyhedron.sos_gap_rel_max": float(np.max((exact - sos) / exact)),
-            "polyhedron.facets_changed": int(sum(a != b for a, b in zip(f0, f1, strict=True))),
-            "polyhedron.eps_monotone": bool(np.all(np.diff(exact) >= -1e-9)),
-            "polyhedron.steps": len(bs.history) - 1,
-            "polyhedron.accepted_steps": len(hist) - 1,
-            "polyhedron.num_sdp": int(bs.num_sdp),
-            "polyhedron.wall_time_s": float(bs.solve_time_s),
-        })
-    writer.table("iterations", pd.DataFrame(iterations, columns=ITERATION_COLUMNS))
+            results["polyhedron"] = binary_search(diamond, found["polyhedron_lin"],
+                                                  POLYHEDRON_Q_W,
+                                                  max_steps=cfg.binary_search_steps)
+        metrics.update(_binary_search_metrics(diamond, results["polyhedron"]))
+    for case, res in results.items():
+        writer.table(f"{case}_contacts", pd.DataFrame(history_rows(res)))
+    writer.table("iterations", pd.DataFrame(
+        [row for case, res in results.items() for row in iteration_rows(case, res)],
+        columns=ITERATION_COLUMNS))
+
+
+def run(cfg: GraspConfig, writer: ResultWriter) -> dict:
+    """Synthesis grid, sphere alternation (both cones), diamond binary search, scaling."""
+    metrics: dict = {}
+    found = synthesis_grid(cfg.synthesis, writer, metrics)
+    optimizations(cfg.optimization, found, writer, metrics)
     if cfg.scaling.enabled:
         with stage("scaling/collect"):
             points = collect_scaling(cfg.scaling)

@@ -11,10 +11,13 @@ multiruns, defined once in ``conf/grasp_scaling/sweep/{contacts,facets}.yaml``::
     python -m experiments.grasp_scaling --multirun +sweep=contacts   # Fig. 5-9, 5-10
     python -m experiments.grasp_scaling --multirun +sweep=facets     # Fig. 5-11
 
-They run on the joblib launcher here (``conf/grasp_scaling/config.yaml``) and on a SLURM
-cluster with ``hydra/launcher=submitit_slurm``. ``python -m experiments.grasp`` collects the
-points of both grids into ``results/grasp/tables/scaling.csv``, Fig. 5-9 to 5-11 and the
-``scaling.*`` metrics.
+Like every sweep, each job writes into its own Hydra folder
+(``multirun/grasp_scaling/<sweep>/<date>/<job>/results/grasp_scaling``) unless ``out_dir=`` is
+given: the dvc stage ``grasp_scaling`` asks for ``out_dir=results/grasp_scaling``. They run on
+the joblib launcher here (``conf/grasp_scaling/config.yaml``) and on a SLURM cluster with
+``hydra/launcher=submitit_slurm``. ``python -m experiments.grasp`` collects the points of both
+grids from ``scaling.points_dir`` (``results/grasp_scaling``, or a multirun folder) into
+``results/grasp/tables/scaling.csv``, Fig. 5-9 to 5-11 and the ``scaling.*`` metrics.
 """
 
 from __future__ import annotations
@@ -31,8 +34,8 @@ from omegaconf import DictConfig, OmegaConf
 
 from cwslib.grasp.geometry import random_polyhedron
 from cwslib.grasp.synthesis import synthesize_force_closure
-from experiments.app import validated_config
-from experiments.config import Check, ConfigError
+from experiments.app import resolve_out_dir, validated_config
+from experiments.config import Check, ConfigError, at_least, nonnegative, positive
 from experiments.io import atomic_write_text
 
 __all__ = ["ScalingConfig", "point_path", "scaling_point", "sweep_grid"]
@@ -57,14 +60,14 @@ class ScalingConfig:
 
     def checks(self) -> list[Check]:
         return [
-            ("num_contacts", self.num_contacts >= 2, f"must be >= 2, got {self.num_contacts}"),
-            ("num_facets", self.num_facets >= 4 and self.num_facets % 2 == 0,
+            *at_least(self, 2, "num_contacts"),
+            ("num_facets", lambda: self.num_facets >= 4 and self.num_facets % 2 == 0,
              f"must be even and >= 4, got {self.num_facets}"),
-            ("mu", self.mu > 0, f"must be > 0, got {self.mu}"),
-            ("num_edges", self.num_edges >= 3, f"must be >= 3, got {self.num_edges}"),
-            ("radius", self.radius > 0, f"must be > 0, got {self.radius}"),
-            ("max_iterations", self.max_iterations >= 1, "must be >= 1"),
-            ("restarts", self.restarts >= 0, "must be >= 0"),
+            *positive(self, "mu"),
+            *at_least(self, 3, "num_edges"),
+            *positive(self, "radius"),
+            *at_least(self, 1, "max_iterations"),
+            *nonnegative(self, "restarts"),
         ]
 
 
@@ -119,8 +122,8 @@ def main(dcfg: DictConfig) -> None:
     """Hydra entry point: one sweep point."""
     cfg = validated_config(dcfg)
     record = scaling_point(cfg)
-    path = point_path(hydra.utils.to_absolute_path(cfg.out_dir), cfg.sweep, cfg.num_contacts,
-                      cfg.num_facets, cfg.seed)
+    out_dir = hydra.utils.to_absolute_path(str(resolve_out_dir("grasp_scaling", cfg.out_dir)))
+    path = point_path(out_dir, cfg.sweep, cfg.num_contacts, cfg.num_facets, cfg.seed)
     atomic_write_text(path, json.dumps(record, indent=2, sort_keys=True) + "\n")
     print(f"wrote {path}: {record['status']}, {record['num_sdp']} SDPs, "
           f"{record['time_per_sdp_s']:.3f} s per SDP")

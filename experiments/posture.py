@@ -9,323 +9,38 @@ writes ``results/posture/``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
-
 import hydra
 import numpy as np
 import pandas as pd
 import pinocchio as pin
-from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING, DictConfig
+from omegaconf import DictConfig
 from tqdm import tqdm
 
+from cwslib.contact_sets import contacts_table_rows
 from cwslib.grasp.geometry import ConvexPolyhedron
 from cwslib.margin import support_region
 from cwslib.posture import (
-    PatchSpec,
     PostureProblem,
     PostureResult,
-    RobotContactSpec,
-    RobotSpec,
-    StonesSpec,
     TerrainSpec,
     build_posture_problem,
-    data_path,
     optimize_posture,
 )
-from cwslib.sim import PybulletSession, Slab, box_collision_urdf, posture_scene, push_test
+from cwslib.sim import PybulletSession, Slab, posture_scene, push_test
 from experiments.app import run_app
-from experiments.config import Check, ConfigError
+from experiments.config import ConfigError
 from experiments.io import ResultWriter, stage
+from experiments.posture_config import (
+    CaseConfig,
+    PostureConfig,
+    PushConfig,
+    RobotConfig,
+    TerrainConfig,
+)
 
 __all__ = ["CASES", "CaseConfig", "PostureConfig", "RobotConfig", "TerrainConfig", "build_problem",
-           "run"]
+           "case_tables", "push_forces", "run", "slabs"]
 
-
-# ----------------------------------------------------------------------------- config
-@dataclass
-class ContactConfig:
-    """A robot contact (``conf/posture/robot/*.yaml``), see :class:`RobotContactSpec`."""
-
-    frame: str = MISSING
-    role: str = "foot"
-    points: list[list[float]] = field(default_factory=lambda: [[0.0, 0.0, 0.0]])
-    radius: float = 0.0
-    align: bool = False
-    side_axis: list[float] | None = None
-    max_side_cos: float = 1.0
-    max_force: float | None = None
-    nominal_xy: list[float] | None = None
-    keep_out: list[list[float]] = field(default_factory=list)
-
-    def checks(self) -> list[Check]:
-        return [
-            ("keep_out", all(len(k) == 4 and k[3] >= 0 for k in self.keep_out),
-             "a list of [x, y, z, clearance >= 0]"),
-            ("role", self.role in ("foot", "hand"), f"foot or hand, got {self.role}"),
-            ("points", len(self.points) >= 1 and all(len(p) == 3 for p in self.points),
-             "a list of [x, y, z]"),
-            ("radius", self.radius >= 0, f"must be >= 0, got {self.radius}"),
-            ("side_axis", self.side_axis is None or (len(self.side_axis) == 3
-                                                     and any(self.side_axis)),
-             "a nonzero [x, y, z] or null"),
-            ("max_side_cos", 0 < self.max_side_cos <= 1, f"in (0, 1], got {self.max_side_cos}"),
-            ("max_force", self.max_force is None or self.max_force > 0,
-             f"must be > 0 or null, got {self.max_force}"),
-            ("nominal_xy", self.nominal_xy is None or len(self.nominal_xy) == 2,
-             "[x, y] or null"),
-        ]
-
-
-@dataclass
-class BoxConfig:
-    """A collision box replacing a link's collision geometry in pybullet (link frame)."""
-
-    size: list[float] = MISSING
-    xyz: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-
-    def checks(self) -> list[Check]:
-        return [("size", len(self.size) == 3 and min(self.size) > 0, "three positive sizes"),
-                ("xyz", len(self.xyz) == 3, "[x, y, z]")]
-
-
-@dataclass
-class RobotConfig:
-    """A robot (``conf/posture/robot/<name>.yaml``), see :class:`RobotSpec`."""
-
-    name: str = MISSING
-    urdf: str = MISSING
-    free_flyer: bool = True
-    srdf: str | None = None
-    reference: str | None = None
-    joints: dict[str, float] = field(default_factory=dict)
-    base_height: float | None = None
-    joint_limits: dict[str, list[float]] = field(default_factory=dict)
-    clearance: dict[str, float] = field(default_factory=dict)
-    upright: dict[str, float] = field(default_factory=dict)
-    min_distance: list[Any] = field(default_factory=list)
-    mass_range: list[float] | None = None
-    contacts: dict[str, ContactConfig] = field(default_factory=dict)
-    sim_boxes: dict[str, BoxConfig] = field(default_factory=dict)
-
-    def sim_urdf(self) -> str:
-        """The URDF pybullet loads: :attr:`urdf`, with :attr:`sim_boxes` if any."""
-        path = data_path(self.urdf)
-        if not self.sim_boxes:
-            return path
-        boxes = {k: (list(b.size), list(b.xyz)) for k, b in self.sim_boxes.items()}
-        return str(box_collision_urdf(path, boxes))
-
-    def checks(self) -> list[Check]:
-        lims = self.joint_limits.values()
-        return [
-            ("free_flyer", self.free_flyer, "the posture problem moves the base: use true"),
-            ("contacts", len(self.contacts) >= 1, "at least one contact"),
-            ("reference", (self.srdf is None) == (self.reference is None),
-             "give srdf and reference together"),
-            ("joint_limits", all(len(v) == 2 and v[0] <= v[1] for v in lims),
-             "each a [lower, upper] with lower <= upper"),
-            ("upright", all(0 < v <= 90 for v in self.upright.values()),
-             "angles in (0, 90] degrees"),
-            ("min_distance", all(len(v) == 3 and float(v[2]) >= 0 for v in self.min_distance),
-             "each a [frame, frame, distance >= 0]"),
-            ("mass_range", self.mass_range is None or (len(self.mass_range) == 2
-                                                       and 0 < self.mass_range[0]
-                                                       <= self.mass_range[1]),
-             "[min, max] kg or null"),
-        ]
-
-    def spec(self) -> RobotSpec:
-        """The library's :class:`RobotSpec`."""
-        contacts = {
-            k: RobotContactSpec(
-                c.frame, c.role, tuple(tuple(map(float, p)) for p in c.points), c.radius,
-                c.align, None if c.side_axis is None else tuple(c.side_axis),  # type: ignore
-                c.max_side_cos, c.max_force,
-                None if c.nominal_xy is None else tuple(c.nominal_xy),  # type: ignore
-                tuple(tuple(map(float, k)) for k in c.keep_out),  # type: ignore[misc]
-            )
-            for k, c in self.contacts.items()
-        }
-        return RobotSpec(
-            self.name, self.urdf, contacts, self.free_flyer, self.srdf, self.reference,
-            dict(self.joints), self.base_height,
-            {k: (float(v[0]), float(v[1])) for k, v in self.joint_limits.items()},
-            dict(self.clearance), dict(self.upright),
-            tuple((str(a), str(b), float(c)) for a, b, c in self.min_distance),
-            None if self.mass_range is None else tuple(self.mass_range),  # type: ignore
-        )
-
-
-@dataclass
-class StonesConfig:
-    """Stepping stones (:class:`StonesSpec`), one per foot."""
-
-    top_half: float = 0.03
-    bottom_half: float = 0.09
-    height: float = 0.05
-    shrink: float = 0.3
-    centres: list[list[float]] | None = None
-
-    def checks(self) -> list[Check]:
-        return [
-            ("top_half", self.top_half > 0, f"must be > 0, got {self.top_half}"),
-            ("bottom_half", self.bottom_half > self.top_half, "must exceed top_half"),
-            ("height", self.height > 0, f"must be > 0, got {self.height}"),
-            ("shrink", 0 <= self.shrink < 1, f"in [0, 1), got {self.shrink}"),
-            ("centres", self.centres is None or all(len(c) == 2 for c in self.centres),
-             "a list of [x, y] or null"),
-        ]
-
-
-@dataclass
-class PatchConfig:
-    """A table top or wall for the hands (:class:`PatchSpec`)."""
-
-    lower: list[float] = MISSING
-    upper: list[float] = MISSING
-    normal: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0])
-    target: list[float] | None = None
-    mu: float = 0.5
-    thickness: float = 0.04
-    edge_margin: float = 0.05
-
-    def checks(self) -> list[Check]:
-        n = np.asarray(self.normal, dtype=float)
-        axis_ok = n.shape == (3,) and np.count_nonzero(n) == 1 and abs(n.sum()) == 1.0
-        k = int(np.argmax(np.abs(n))) if axis_ok else 0
-        return [
-            ("normal", axis_ok, f"a signed coordinate axis, got {self.normal}"),
-            ("lower", len(self.lower) == 3 and len(self.upper) == 3
-             and all(a <= b for a, b in zip(self.lower, self.upper, strict=True)),
-             "[x, y, z] with lower <= upper"),
-            ("upper", not axis_ok or self.lower[k] == self.upper[k],
-             "the region must be flat along the normal's axis"),
-            ("target", self.target is None or len(self.target) == 3, "[x, y, z] or null"),
-            ("mu", self.mu >= 0, f"must be >= 0, got {self.mu}"),
-            ("thickness", self.thickness > 0, f"must be > 0, got {self.thickness}"),
-            ("edge_margin", self.edge_margin >= 0
-             and all(b - a > 2 * self.edge_margin for j, (a, b) in
-                     enumerate(zip(self.lower, self.upper, strict=True)) if not axis_ok or j != k),
-             "must be >= 0 and leave a nonempty region"),
-        ]
-
-
-@dataclass
-class TerrainConfig:
-    """A terrain (``conf/posture/terrain/<name>.yaml``), see :class:`TerrainSpec`."""
-
-    name: str = MISSING
-    ground_mu: float = 1.0
-    stones: StonesConfig | None = None
-    foot_region: float | None = None
-    reach: float = 0.6
-    hand: PatchConfig | None = None
-    stance_scale: list[float] = field(default_factory=lambda: [1.0, 1.0])
-    com_offset: list[float] | None = None
-
-    def checks(self) -> list[Check]:
-        return [
-            ("ground_mu", self.ground_mu >= 0, f"must be >= 0, got {self.ground_mu}"),
-            ("foot_region", self.foot_region is None or self.foot_region >= 0,
-             "must be >= 0 or null"),
-            ("reach", self.reach > 0, f"must be > 0, got {self.reach}"),
-            ("stance_scale", len(self.stance_scale) == 2 and min(self.stance_scale) > 0,
-             "two positive factors [x, y]"),
-            ("com_offset", self.com_offset is None or len(self.com_offset) == 2,
-             "[x, y] or null"),
-        ]
-
-    def spec(self) -> TerrainSpec:
-        """The library's :class:`TerrainSpec`."""
-        st = self.stones
-        stones = None if st is None else StonesSpec(
-            st.top_half, st.bottom_half, st.height, st.shrink,
-            None if st.centres is None else tuple(tuple(c) for c in st.centres),  # type: ignore
-        )
-        h = self.hand
-        hand = None if h is None else PatchSpec(
-            tuple(h.lower), tuple(h.upper), tuple(h.normal),  # type: ignore[arg-type]
-            None if h.target is None else tuple(h.target), h.mu,  # type: ignore[arg-type]
-            h.thickness, h.edge_margin,
-        )
-        return TerrainSpec(self.name, self.ground_mu, stones, self.foot_region, self.reach, hand,
-                           tuple(self.stance_scale),  # type: ignore[arg-type]
-                           None if self.com_offset is None else tuple(self.com_offset))  # type: ignore
-
-
-@dataclass
-class CaseConfig:
-    """One case: a robot on a terrain (``humanoid``: TALOS + table, thesis 8.29 -> 27.26 cm;
-    ``quadruped``: Solo-12 + stepping stones, thesis 4.2 -> 8.07 cm)."""
-
-    enabled: bool = True
-    robot: RobotConfig = MISSING
-    terrain: TerrainConfig = MISSING
-    num_edges: int = 4
-
-    def checks(self) -> list[Check]:
-        roles = {c.role for c in self.robot.contacts.values()}
-        return [
-            ("num_edges", self.num_edges >= 3, f"must be >= 3, got {self.num_edges}"),
-            ("terrain.hand", "hand" not in roles or self.terrain.hand is not None,
-             f"robot {self.robot.name} has hand contacts: the terrain needs a hand support"),
-            ("robot.contacts", "foot" in roles, "at least one contact with role foot"),
-            ("terrain.stones.centres", self.terrain.stones is None
-             or self.terrain.stones.centres is None
-             or len(self.terrain.stones.centres) == sum(c.role == "foot"
-                                                        for c in self.robot.contacts.values()),
-             "one stone centre per foot"),
-        ]
-
-
-@dataclass
-class PushConfig:
-    """pybullet push test (cwslib.sim.push_test)."""
-
-    enabled: bool = True
-    n_directions: int = 16
-    refine: bool = True
-    ramp_rate: float = 0.5
-    time_step: float = 1e-3
-
-    def checks(self) -> list[Check]:
-        return [("n_directions", self.n_directions >= 1, "must be >= 1"),
-                ("ramp_rate", self.ramp_rate > 0, "must be > 0"),
-                ("time_step", self.time_step > 0, "must be > 0")]
-
-
-@dataclass
-class NLPConfig:
-    """IPOPT limits and the SOS multiplier degree."""
-
-    max_iter: int = 300
-    max_cpu_time: float = 120.0
-    degree: int = 1
-    #: cost per metre of the elastic facet stage's slack (see :func:`optimize_posture`); at 1
-    #: the Solo-12 elastic stage left the stones by 9 cm and its snapped stance had no
-    #: equilibrium, at 3 three feet switch facets, at 10 or more none does
-    facet_relaxation: float = 3.0
-
-    def checks(self) -> list[Check]:
-        return [("max_iter", self.max_iter > 0, "must be > 0"),
-                ("facet_relaxation", self.facet_relaxation > 0, "must be > 0"),
-                ("degree", self.degree in (1, 2), "must be 1 or 2")]
-
-
-@dataclass
-class PostureConfig:
-    """Section-5.4 pipeline configuration (``conf/posture/config.yaml``)."""
-
-    out_dir: str = "results/posture"
-    humanoid: CaseConfig = field(default_factory=CaseConfig)
-    quadruped: CaseConfig = field(default_factory=CaseConfig)
-    push: PushConfig = field(default_factory=PushConfig)
-    nlp: NLPConfig = field(default_factory=NLPConfig)
-
-
-ConfigStore.instance().store(name="posture_schema", node=PostureConfig)
 
 #: Cases of the pipeline, in order (metric prefixes).
 CASES = ("humanoid", "quadruped")
@@ -418,10 +133,7 @@ def case_tables(case: str, problem: PostureProblem, res: PostureResult,
         ("optimized", res.q, res.contacts, res.eps, res.margin),
     ):
         skel += skeleton_rows(problem.model, q, posture, tuple(c.frame for c in problem.contacts))
-        contacts += [{"posture": posture, "contact": i, "px": c.position[0],
-                      "py": c.position[1], "pz": c.position[2], "nx": c.normal[0],
-                      "ny": c.normal[1], "nz": c.normal[2], "mu": c.mu,
-                      "max_force": c.max_force} for i, c in enumerate(cs)]
+        contacts += contacts_table_rows(cs, posture=posture)
         poly = support_region(cs, problem.mass)
         support += [{"posture": posture, "vertex": i, "x": v[0], "y": v[1]}
                     for i, v in enumerate(poly)]

@@ -18,6 +18,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig
 from tqdm import tqdm
 
+from cwslib.contact_sets import contacts_table_rows
 from cwslib.planning import (
     ContactSchedule,
     CWSPlannerWeights,
@@ -35,7 +36,7 @@ from cwslib.planning import (
 from cwslib.planning.footsteps import Block, _surface_rotation
 from cwslib.robots.humanoid import HumanoidParameters, humanoid_parameters
 from experiments.app import run_app
-from experiments.config import Check, positive_definite
+from experiments.config import Check, nonnegative, positive, positive_definite
 from experiments.io import ResultWriter, stage
 
 __all__ = ["WalkingConfig", "run", "PLANNERS", "GROUNDS"]
@@ -69,10 +70,8 @@ class ScheduleConfig:
     final_double: float = 1.5
 
     def checks(self) -> list[Check]:
-        return [("dt", self.dt > 0, f"must be > 0, got {self.dt}")] + [
-            (k, getattr(self, k) >= 0, f"must be >= 0, got {getattr(self, k)}")
-            for k in ("initial_double", "single", "double", "final_double")
-        ]
+        return positive(self, "dt") + nonnegative(self, "initial_double", "single", "double",
+                                                  "final_double")
 
 
 @dataclass
@@ -87,10 +86,12 @@ class FootstepConfig:
 
     def checks(self) -> list[Check]:
         return [
-            ("side", self.side in ("left", "right"), f"must be left or right, got {self.side}"),
-            ("position", len(self.position) == 3, "must be [x, y, z]"),
-            ("normal", len(self.normal) == 3 and any(self.normal), "must be a non-zero [x,y,z]"),
-            ("mu", self.mu >= 0, f"friction coefficient must be >= 0, got {self.mu}"),
+            ("side", lambda: self.side in ("left", "right"),
+             f"must be left or right, got {self.side}"),
+            ("position", lambda: len(self.position) == 3, "must be [x, y, z]"),
+            ("normal", lambda: len(self.normal) == 3 and any(self.normal),
+             "must be a non-zero [x,y,z]"),
+            ("mu", lambda: self.mu >= 0, f"friction coefficient must be >= 0, got {self.mu}"),
         ]
 
 
@@ -106,8 +107,8 @@ class FlatConfig:
 
     def checks(self) -> list[Check]:
         return [
-            ("num_steps", self.num_steps >= 1, f"must be >= 1, got {self.num_steps}"),
-            ("mu", self.mu >= 0, f"friction coefficient must be >= 0, got {self.mu}"),
+            ("num_steps", lambda: self.num_steps >= 1, f"must be >= 1, got {self.num_steps}"),
+            ("mu", lambda: self.mu >= 0, f"friction coefficient must be >= 0, got {self.mu}"),
         ]
 
 
@@ -129,16 +130,14 @@ class TerrainConfig:
         dt=0.1, initial_double=1.5, single=1.2, double=0.3, final_double=1.6))
 
     def checks(self) -> list[Check]:
-        ok_offsets = self.offsets is None or all(
-            len(o) == 2 and abs(o[0]) <= 0.03 + 1e-12 and abs(o[1]) <= 0.11 + 1e-12
-            for o in self.offsets)
-        return [
-            ("mu_blocks", self.mu_blocks >= 0, f"must be >= 0, got {self.mu_blocks}"),
-            ("mu_ground", self.mu_ground >= 0, f"must be >= 0, got {self.mu_ground}"),
-            ("heights", len(self.heights) == len(self.columns_y)
+        return nonnegative(self, "mu_blocks", "mu_ground") + [
+            ("heights", lambda: len(self.heights) == len(self.columns_y)
              and all(len(h) == len(self.rows_x) for h in self.heights),
              "needs one list of row heights per column"),
-            ("offsets", ok_offsets, "each offset is [dx, dy] with |dx| <= 0.03, |dy| <= 0.11"),
+            ("offsets", lambda: self.offsets is None or all(
+                len(o) == 2 and abs(o[0]) <= 0.03 + 1e-12 and abs(o[1]) <= 0.11 + 1e-12
+                for o in self.offsets),
+             "each offset is [dx, dy] with |dx| <= 0.03, |dy| <= 0.11"),
         ]
 
 
@@ -161,23 +160,19 @@ class PlannerConfig:
     solver: str = "CLARABEL"
 
     def checks(self) -> list[Check]:
-        pos = [("cam_weight", self.cam_weight), ("margin_weight", self.margin_weight),
-               ("acceleration_weight", self.acceleration_weight),
-               ("zmp_weight", self.zmp_weight),
-               ("zmp_acceleration_weight", self.zmp_acceleration_weight)]
         return [
-            ("num_edges", self.num_edges >= 3, f"must be >= 3, got {self.num_edges}"),
-            ("polytope_half_size", len(self.polytope_half_size) == 3
+            ("num_edges", lambda: self.num_edges >= 3, f"must be >= 3, got {self.num_edges}"),
+            ("polytope_half_size", lambda: len(self.polytope_half_size) == 3
              and min(self.polytope_half_size) > 0, "must be three positive half sizes"),
-            ("ellipsoid_semi_axes", len(self.ellipsoid_semi_axes) == 3
+            ("ellipsoid_semi_axes", lambda: len(self.ellipsoid_semi_axes) == 3
              and min(self.ellipsoid_semi_axes) > 0, "must be three positive semi-axes"),
-            ("min_margin", self.min_margin >= 0, f"must be >= 0, got {self.min_margin}"),
-            ("height_smoothing_s", self.height_smoothing_s >= 0,
-             f"must be >= 0, got {self.height_smoothing_s}"),
-            ("Q_w", self.Q_w is None or (np.shape(self.Q_w) == (6, 6)
-                                         and positive_definite(self.Q_w)),
+            *nonnegative(self, "min_margin", "height_smoothing_s"),
+            ("Q_w", lambda: self.Q_w is None or (np.shape(self.Q_w) == (6, 6)
+                                                 and positive_definite(self.Q_w)),
              "must be a symmetric positive definite 6x6 matrix (or null)"),
-        ] + [(k, v > 0, f"must be > 0, got {v}") for k, v in pos]
+            *positive(self, "cam_weight", "margin_weight", "acceleration_weight", "zmp_weight",
+                      "zmp_acceleration_weight"),
+        ]
 
 
 @dataclass
@@ -192,7 +187,7 @@ class WalkingConfig:
     planner: PlannerConfig = field(default_factory=PlannerConfig)
 
     def checks(self) -> list[Check]:
-        return [("grounds", len(self.grounds) > 0 and set(self.grounds) <= set(GROUNDS),
+        return [("grounds", lambda: len(self.grounds) > 0 and set(self.grounds) <= set(GROUNDS),
                  f"must be a non-empty subset of {list(GROUNDS)}, got {self.grounds}")]
 
 
@@ -262,14 +257,11 @@ def knot_table(plan: Plan, ev: PlanEvaluation) -> pd.DataFrame:
 
 
 def contacts_table(schedule: ContactSchedule) -> pd.DataFrame:
-    """Every active contact at every knot: ``knot,t,contact,p,n,t(angent),mu,num_edges``."""
-    rows = []
-    for k in range(schedule.num_knots):
-        for i, c in enumerate(schedule.contacts(k)):
-            rows.append([k, schedule.t[k], i, *c.position, *c.normal, *c.tangent, c.mu,
-                         c.num_edges])
-    return pd.DataFrame(rows, columns="knot,t,contact,px,py,pz,nx,ny,nz,tx,ty,tz,mu,"
-                                      "num_edges".split(","))
+    """Every active contact at every knot: ``knot,t`` and the common per-contact columns
+    (:func:`cwslib.contact_sets.contacts_table_rows`)."""
+    return pd.DataFrame([row for k in range(schedule.num_knots)
+                         for row in contacts_table_rows(schedule.contacts(k), knot=k,
+                                                        t=schedule.t[k])])
 
 
 def footsteps_table(steps: list[Footstep]) -> pd.DataFrame:
@@ -289,11 +281,12 @@ def blocks_table(blocks: list[Block]) -> pd.DataFrame:
 
 
 def worst_forces_table(schedule: ContactSchedule, ev: PlanEvaluation, knot: int) -> pd.DataFrame:
-    """Contact forces the evaluator found at ``knot`` (friction cones drawn from n, mu)."""
-    rows = []
-    for i, (c, f) in enumerate(zip(schedule.contacts(knot), ev.forces[knot], strict=True)):
-        rows.append([knot, schedule.t[knot], i, *c.position, *c.normal, c.mu, *f])
-    return pd.DataFrame(rows, columns="knot,t,contact,px,py,pz,nx,ny,nz,mu,fx,fy,fz".split(","))
+    """Contact forces the evaluator found at ``knot``: ``knot,t``, the common per-contact
+    columns (the cones) and ``fx,fy,fz``."""
+    f = np.asarray(ev.forces[knot], dtype=float)
+    return pd.DataFrame(contacts_table_rows(schedule.contacts(knot), knot=knot,
+                                            t=schedule.t[knot],
+                                            extra={"fx": f[:, 0], "fy": f[:, 1], "fz": f[:, 2]}))
 
 
 # ----------------------------------------------------------------------------- run

@@ -1,6 +1,12 @@
-"""Shared fixtures: contact scenes and the hpp-centroidal-dynamics oracle."""
+"""Shared fixtures: contact scenes, the hpp-centroidal-dynamics oracle and the pipeline runner."""
 
 from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,6 +14,11 @@ from oracles import FEET_P_ORACLE as FEET_P
 from oracles import HANDS_P_ORACLE as HANDS_P
 
 import cwslib
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: ``run_pipeline(name, *overrides, cwd=None, timeout=900)``: see :func:`run_pipeline`.
+RunPipeline = Callable[..., subprocess.CompletedProcess]
 
 
 @pytest.fixture
@@ -18,7 +29,8 @@ def feet():
 
 @pytest.fixture
 def feet_and_hands():
-    """The notes.md stance: four feet plus hands at (0.4, +-0.2, 1.0) with normal -x."""
+    """The hpp oracle stance of ``tests/oracles.py``: four feet plus hands at (0.4, +-0.2, 1.0)
+    with normal -x."""
     return [cwslib.Contact(p, [0.0, 0.0, 1.0], 0.5) for p in FEET_P] + [
         cwslib.Contact(p, [-1.0, 0.0, 0.0], 0.5) for p in HANDS_P
     ]
@@ -35,3 +47,38 @@ def hpp():
 @pytest.fixture
 def rng():
     return np.random.default_rng(20240611)
+
+
+@pytest.fixture(scope="session")
+def run_pipeline(tmp_path_factory) -> RunPipeline:
+    """``run_pipeline(name, *overrides, cwd=None, timeout=900)`` runs
+    ``python -m experiments.<name> *overrides`` in a subprocess (this checkout first on the
+    path) and returns the completed process (output captured as text). ``cwd`` defaults to a
+    fresh temporary folder, so Hydra's ``outputs/`` never lands in the repository."""
+
+    def run(name: str, *overrides: str, cwd: Path | None = None,
+            timeout: float = 900) -> subprocess.CompletedProcess:
+        if cwd is None:
+            cwd = tmp_path_factory.mktemp(name.replace(".", "_"))
+        return subprocess.run(
+            [sys.executable, "-m", f"experiments.{name}", *overrides],
+            cwd=cwd, env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True,
+            text=True, timeout=timeout,
+        )
+
+    return run
+
+
+@pytest.fixture(scope="session")
+def quick_pipeline(run_pipeline, tmp_path_factory) -> Callable[..., Path]:
+    """``quick_pipeline(name, *overrides)``: a successful ``profile=quick`` run of a pipeline
+    into ``<tmp>/results/<name>`` (returned)."""
+
+    def run(name: str, *overrides: str) -> Path:
+        work = tmp_path_factory.mktemp(name)
+        out = work / "results" / name
+        proc = run_pipeline(name, "profile=quick", f"out_dir={out}", *overrides, cwd=work)
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        return out
+
+    return run

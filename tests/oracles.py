@@ -29,7 +29,11 @@ from scipy.optimize import linprog
 
 G0 = 9.81
 
-#: The notes.md stance: four foot contacts and two hands (normal -x).
+#: The hpp oracle stance: four foot contacts (normal +z) and two hands (normal -x). Its
+#: reference values in tests/test_support_region.py are hpp-centroidal-dynamics 9.0.2
+#: robustness values (EQUILIBRIUM_ALGORITHM_LP) and the 12-vertex static support polygon
+#: with hpp's 45-degree generators (:func:`hpp_tangent`), on which four independent
+#: computations agreed; the tests re-check both against hpp whenever it is importable.
 FEET_P_ORACLE = [[0.1, 0.05, 0.0], [0.1, -0.05, 0.0], [-0.1, 0.05, 0.0], [-0.1, -0.05, 0.0]]
 HANDS_P_ORACLE = [[0.4, 0.2, 1.0], [0.4, -0.2, 1.0]]
 

@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -14,28 +11,18 @@ import pytest
 
 from cwslib import Contact
 from cwslib.checks import support_region_lp
+from cwslib.contact_sets import CONTACT_COLUMNS, contacts_table_rows
 from cwslib.polygon import polygon_signed_distance
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def run_cws(*overrides: str, cwd: Path) -> subprocess.CompletedProcess:
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    return subprocess.run(
-        [sys.executable, "-m", "experiments.cws", *overrides],
-        cwd=cwd, env=env, capture_output=True, text=True, timeout=600,
-    )
-
-
 @pytest.fixture(scope="module")
-def quick_run(tmp_path_factory) -> Path:
-    work = tmp_path_factory.mktemp("cws")
-    out = work / "results" / "cws"
-    proc = run_cws("profile=quick", f"out_dir={out}", cwd=work)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return out
+def quick_run(quick_pipeline) -> Path:
+    return quick_pipeline("cws")
 
 
+@pytest.mark.slow
 def test_results_contract(quick_run: Path):
     metrics = json.loads((quick_run / "metrics.json").read_text())
     assert all(isinstance(v, int | float | str | bool) for v in metrics.values())
@@ -48,6 +35,7 @@ def test_results_contract(quick_run: Path):
     assert not list(quick_run.parent.glob(".cws.staging-*"))
 
 
+@pytest.mark.slow
 def test_contact_table_rebuilds_the_sets(quick_run: Path):
     """Re-check the published table with an independent tool (LP support region)."""
     contacts = pd.read_csv(quick_run / "tables" / "contacts.csv")
@@ -81,19 +69,22 @@ def test_contact_table_rebuilds_the_sets(quick_run: Path):
         ("contacts.mu=abc", "contacts.mu"),
     ],
 )
-def test_malformed_config_fails_before_solving(tmp_path: Path, override: str, key: str):
+def test_malformed_config_fails_before_solving(run_pipeline, tmp_path: Path, override: str,
+                                              key: str):
     out = tmp_path / "results" / "cws"
-    proc = run_cws("profile=quick", f"out_dir={out}", override, cwd=tmp_path)
+    proc = run_pipeline("cws", "profile=quick", f"out_dir={out}", override, cwd=tmp_path)
     assert proc.returncode != 0
     assert key in proc.stderr
     assert not out.exists()
 
 
-def test_failed_run_leaves_earlier_results_untouched(quick_run: Path, tmp_path: Path):
+@pytest.mark.slow
+def test_failed_run_leaves_earlier_results_untouched(run_pipeline, quick_run: Path,
+                                                     tmp_path: Path):
     before = {p: p.read_bytes() for p in quick_run.rglob("*") if p.is_file()}
     # a CoM far outside every support: the Fig. 3-5 wrench leaves the CWS
-    proc = run_cws("profile=quick", f"out_dir={quick_run}", "fig3_5.com=[3.0,0.0,1.0]",
-                   cwd=tmp_path)
+    proc = run_pipeline("cws", "profile=quick", f"out_dir={quick_run}",
+                        "fig3_5.com=[3.0,0.0,1.0]", cwd=tmp_path)
     assert proc.returncode != 0
     assert "fig3_5" in proc.stderr and "outside the CWS" in proc.stderr
     after = {p: p.read_bytes() for p in quick_run.rglob("*") if p.is_file()}
@@ -103,6 +94,7 @@ def test_failed_run_leaves_earlier_results_untouched(quick_run: Path, tmp_path: 
     assert status["status"] == "failed" and status["stage"] == "fig3_5"
 
 
+@pytest.mark.slow
 def test_compare_writes_summary(quick_run: Path, tmp_path: Path):
     from experiments.compare import main
 
@@ -115,3 +107,24 @@ def test_compare_writes_summary(quick_run: Path, tmp_path: Path):
     assert set(cws_rows["reproduced"]) <= {"yes", "no"}
     md = (results / "summary.md").read_text()
     assert "| id |" in md and "Fig. 3-4" in md
+
+
+def test_contacts_table_rows_rebuild_the_cones():
+    """The one writer of every pipeline's per-contact table: key columns first, then
+    CONTACT_COLUMNS, then the extra ones; the rows rebuild each contact exactly (tangent of
+    edge 0 included), ``num_edges``/``max_force`` None for second-order / unbounded cones."""
+    lin = Contact([0.1, -0.2, 0.3], [0.0, 0.6, 0.8], 0.7, 6, 150.0, [1.0, 0.0, 0.0])
+    soc = Contact([0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 0.5, None)
+    rows = contacts_table_rows([lin, soc], knot=3, t=0.25, extra={"fz": [10.0, 20.0],
+                                                                  "eps": 0.5})
+    assert list(rows[0]) == ["knot", "t", *CONTACT_COLUMNS, "fz", "eps"]
+    assert [r["contact"] for r in rows] == [0, 1]
+    assert [r["fz"] for r in rows] == [10.0, 20.0] and {r["eps"] for r in rows} == {0.5}
+    assert rows[1]["num_edges"] is None and rows[1]["max_force"] is None
+    r = rows[0]
+    rebuilt = Contact([r["px"], r["py"], r["pz"]], [r["nx"], r["ny"], r["nz"]], r["mu"],
+                      r["num_edges"], r["max_force"], [r["tx"], r["ty"], r["tz"]])
+    np.testing.assert_allclose(rebuilt.edges, lin.edges, atol=1e-12)
+    assert rebuilt.max_force == 150.0
+    with pytest.raises(ValueError, match="fz"):
+        contacts_table_rows([lin, soc], extra={"fz": [1.0]})

@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,24 +12,15 @@ import pytest
 from cwslib.contacts import Contact
 from cwslib.grasp.quality import epsilon_metric
 
-ROOT = Path(__file__).resolve().parents[1]
-
 
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory) -> Path:
-    work = tmp_path_factory.mktemp("grasp")
-    out = work / "results" / "grasp"
-    proc = subprocess.run(
-        [sys.executable, "-m", "experiments.grasp", "profile=quick", f"out_dir={out}"],
-        cwd=work, env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True, text=True,
-        timeout=900,
-    )
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return out
+def quick_run(quick_pipeline) -> Path:
+    return quick_pipeline("grasp")
 
 
-def test_grid_found_and_alternation_monotone(run_dir: Path):
-    m = json.loads((run_dir / "metrics.json").read_text())
+@pytest.mark.slow
+def test_grid_found_and_alternation_monotone(quick_run: Path):
+    m = json.loads((quick_run / "metrics.json").read_text())
     for geom in ("sphere", "ellipsoid", "cylinder", "polyhedron"):
         for cone in ("lin", "soc"):
             assert m[f"force_closure.{geom}.{cone}.found"] is True
@@ -41,11 +29,12 @@ def test_grid_found_and_alternation_monotone(run_dir: Path):
     assert m["polyhedron.eps_final"] >= m["polyhedron.eps_initial"]
 
 
-def test_published_linearized_grasps_recheck(run_dir: Path):
+@pytest.mark.slow
+def test_published_linearized_grasps_recheck(quick_run: Path):
     """Rebuild each linearized grasp from its table and recompute the exact epsilon."""
     from experiments.grasp import geometries
 
-    for path in sorted((run_dir / "tables").glob("force_closure_*_lin_contacts.csv")):
+    for path in sorted((quick_run / "tables").glob("force_closure_*_lin_contacts.csv")):
         Q_w = geometries()[path.name.split("_")[2]][2]  # the thesis code's Q_w of the object
         t = pd.read_csv(path)
         cs = [Contact(r[["px", "py", "pz"]].to_numpy(float), r[["nx", "ny", "nz"]].to_numpy(float),
@@ -56,24 +45,27 @@ def test_published_linearized_grasps_recheck(run_dir: Path):
         assert eps == pytest.approx(t["exact_eps"].iloc[0], rel=1e-6)
 
 
-def test_quick_run_writes_the_contract_tables_and_figures(run_dir: Path):
-    t = pd.read_csv(run_dir / "tables" / "force_closure_sphere_soc_contacts.csv")
+@pytest.mark.slow
+def test_quick_run_writes_the_contract_tables_and_figures(quick_run: Path):
+    t = pd.read_csv(quick_run / "tables" / "force_closure_sphere_soc_contacts.csv")
     assert list(t.columns) == ["iteration", "contact", "px", "py", "pz", "nx", "ny", "nz",
-                               "tx", "ty", "tz", "mu", "num_edges", "sos_eps", "exact_eps"]
+                               "tx", "ty", "tz", "mu", "num_edges", "max_force", "sos_eps",
+                               "exact_eps"]
     assert t["num_edges"].isna().all()  # empty for second-order cones
-    it = pd.read_csv(run_dir / "tables" / "iterations.csv")
+    it = pd.read_csv(quick_run / "tables" / "iterations.csv")
     assert {"sphere_lin", "polyhedron"} <= set(it["case"])
-    figs = {p.name for p in (run_dir / "figures").glob("*.png")}
+    figs = {p.name for p in (quick_run / "figures").glob("*.png")}
     assert {"fig5_8_force_closure_grid.png", "fig5_16_sphere_epsilon.png",
             "fig5_14_15_sphere_alternation.png", "fig5_20_polyhedron_epsilon.png"} <= figs
 
 
-def test_sphere_alternation_table_recheck(run_dir: Path):
+@pytest.mark.slow
+def test_sphere_alternation_table_recheck(quick_run: Path):
     """Every accepted iteration's grasp, rebuilt from its rows, has the exact epsilon the
     table states (recomputed with Q_w and torques about the sphere's centre)."""
     from cwslib.grasp.optimize import SPHERE_Q_W
 
-    t = pd.read_csv(run_dir / "tables" / "sphere_lin_contacts.csv")
+    t = pd.read_csv(quick_run / "tables" / "sphere_lin_contacts.csv")
     for _, g in t.groupby("iteration"):
         cs = [Contact(r[["px", "py", "pz"]].to_numpy(float),
                       r[["nx", "ny", "nz"]].to_numpy(float), r["mu"], int(r["num_edges"]),
@@ -111,17 +103,33 @@ def test_scaling_metrics_closed_form_and_missing_points(tmp_path: Path):
         collect_scaling(ScalingCollectConfig(points_dir=str(tmp_path)))
 
 
-def test_scaling_job_writes_a_point(tmp_path: Path):
-    proc = subprocess.run(
-        [sys.executable, "-m", "experiments.grasp_scaling", "num_contacts=3", "num_facets=10",
-         f"out_dir={tmp_path}", f"hydra.run.dir={tmp_path / 'hydra'}"],
-        cwd=ROOT, capture_output=True, text=True, timeout=600,
-    )
+@pytest.mark.slow
+def test_scaling_job_writes_a_point(run_pipeline, tmp_path: Path):
+    proc = run_pipeline("grasp_scaling", "num_contacts=3", "num_facets=10",
+                        f"out_dir={tmp_path}", f"hydra.run.dir={tmp_path / 'hydra'}",
+                        timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     rec = json.loads((tmp_path / "single" / "c3_f10_s0.json").read_text())
     assert rec["success"] is True and rec["num_sdp"] >= 1 and rec["time_per_sdp_s"] > 0
     assert rec["epsilon"] > 0 and rec["num_psd"] >= 3
-    bad = subprocess.run([sys.executable, "-m", "experiments.grasp_scaling", "num_facets=11",
-                          f"out_dir={tmp_path}", f"hydra.run.dir={tmp_path / 'hydra'}"],
-                         cwd=ROOT, capture_output=True, text=True, timeout=300)
+    bad = run_pipeline("grasp_scaling", "num_facets=11", f"out_dir={tmp_path}",
+                       f"hydra.run.dir={tmp_path / 'hydra'}", timeout=300)
     assert bad.returncode == 2 and "num_facets" in bad.stderr
+
+
+@pytest.mark.slow
+def test_sweep_jobs_write_into_their_hydra_folder(run_pipeline, tmp_path: Path):
+    """Without ``out_dir=`` a multirun job writes under its own Hydra job folder, never into
+    ``results/``, and ``experiments.grasp`` finds the point there."""
+    from experiments.grasp import find_point
+
+    sweeps = tmp_path / "multirun"
+    proc = run_pipeline("grasp_scaling", "--multirun", "num_contacts=3", "num_facets=10",
+                        "hydra/launcher=basic", f"hydra.sweep.dir={sweeps}", cwd=tmp_path,
+                        timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    record = sweeps / "0" / "results" / "grasp_scaling" / "single" / "c3_f10_s0.json"
+    assert json.loads(record.read_text())["num_contacts"] == 3
+    assert not (tmp_path / "results").exists()
+    assert find_point(tmp_path / "multirun", "single", 3, 10, 0) == record
+    assert find_point(tmp_path, "single", 3, 10, 1) == tmp_path / "single" / "c3_f10_s1.json"

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +10,6 @@ import pytest
 
 from experiments.plots import posture as pp
 
-ROOT = Path(__file__).resolve().parents[1]
 HUMANOID = "fig5_25_humanoid_postures"
 QUADRUPED = "fig5_26_quadruped_postures"
 PUSH = "push_polar"
@@ -64,7 +60,7 @@ def _contacts(case: str) -> list[tuple]:
 
 
 def write_tables(tables: Path, cases: tuple[str, ...] = pp.CASES, push: bool = True) -> None:
-    """Small tables with the columns of experiments/posture.py."""
+    """Small tables with the columns the figures read (experiments/posture.py writes more)."""
     tables.mkdir(parents=True, exist_ok=True)
     for case in cases:
         skel, cont, sup, com = [], [], [], []
@@ -158,10 +154,9 @@ def test_hull_faces_box_and_flat_patch():
     assert pp.hull_faces(np.zeros((2, 3))) == []
 
 
-def test_module_entry_point(tmp_path: Path):
+def test_module_entry_point(run_pipeline, tmp_path: Path):
     write_tables(tmp_path / "tables", ("quadruped",), push=False)
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    r = subprocess.run([sys.executable, "-m", "experiments.plots.posture", str(tmp_path)],
-                       cwd=ROOT, env=env, capture_output=True, text=True, check=True)
+    r = run_pipeline("plots.posture", str(tmp_path))
+    assert r.returncode == 0, r.stderr[-3000:]
     assert QUADRUPED in r.stdout
     assert (tmp_path / "figures" / f"{QUADRUPED}.png").exists()

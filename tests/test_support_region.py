@@ -32,7 +32,8 @@ MINUS_X = [-1.0, 0.0, 0.0]
 
 
 # --------------------------------------------------------------------------------------------
-# (a) harness check: hpp reproduces the notes' oracle values
+# (a) harness check: hpp reproduces its recorded robustness values (hpp-centroidal-dynamics
+#     9.0.2, LP algorithm, four feet, mu 0.5, 50 kg)
 # --------------------------------------------------------------------------------------------
 
 
@@ -212,11 +213,12 @@ def test_noncoplanar_membership_matches_hpp(hpp):
 
 
 # --------------------------------------------------------------------------------------------
-# (c) the notes' 12-vertex polygon
+# (c) the 12-vertex static support polygon of the feet-and-hands stance with hpp's generator
+#     orientation (recorded values; its edges are re-checked against hpp's equilibrium below)
 # --------------------------------------------------------------------------------------------
 
 
-def test_feet_and_hands_polygon_matches_notes():
+def test_feet_and_hands_polygon_matches_hpp_values():
     P = FEET_P_ORACLE + HANDS_P_ORACLE
     N = [Z] * 4 + [MINUS_X] * 2
     contacts = make_contacts(P, N, 0.5, tangents=hpp_tangent)

@@ -11,11 +11,8 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-import os
 import re
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +38,6 @@ from cwslib.planning import (
 from cwslib.planning.evaluate import cws_margins, friction_violation
 from cwslib.planning.zmp_planner import zmp_reference
 
-ROOT = Path(__file__).resolve().parents[1]
 G = 9.81
 
 # The pipeline's settings (conf/walking/config.yaml) and quick-profile sizes.
@@ -56,7 +52,8 @@ GROUNDS = ("flat", "terrain")
 KNOT_COLUMNS = ("knot,t,com_x,com_y,com_z,comd_x,comd_y,comd_z,comdd_x,comdd_y,comdd_z,"
                 "kO_x,kO_y,kO_z,kOd_x,kOd_y,kOd_z,pw_x,pw_y,pw_z,margin,friction_violation,"
                 "normalized_cam").split(",")
-CONTACT_COLUMNS = "knot,t,contact,px,py,pz,nx,ny,nz,tx,ty,tz,mu,num_edges".split(",")
+CONTACT_COLUMNS = ("knot,t,contact,px,py,pz,nx,ny,nz,tx,ty,tz,mu,num_edges,"
+                   "max_force").split(",")
 INFEASIBLE_STEPS = ("flat.footsteps=[{side:left,position:[0,0.085,0]},"
                     "{side:right,position:[0,-0.085,0]},{side:left,position:[3.0,0.085,0]}]")
 
@@ -374,12 +371,6 @@ def test_cam_bound_dominates_centroidal_angular_momentum(plans, schedules, robot
 
 
 # ----------------------------------------------------------------------------- 5. infeasible
-def run_walking(*overrides: str, cwd: Path) -> subprocess.CompletedProcess:
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    return subprocess.run([sys.executable, "-m", "experiments.walking", *overrides], cwd=cwd,
-                          env=env, capture_output=True, text=True, timeout=300)
-
-
 def three_metre_step(robot) -> ContactSchedule:
     R = np.eye(3)
     hl, hw = robot.sole_half_length, robot.sole_half_width
@@ -415,11 +406,13 @@ def tree_digest(folder: Path) -> dict[str, str]:
             for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-def test_pipeline_infeasible_step_fails_and_writes_nothing(robot, quick_run, tmp_path):
+@pytest.mark.slow
+def test_pipeline_infeasible_step_fails_and_writes_nothing(run_pipeline, robot, quick_run,
+                                                            tmp_path):
     sch = three_metre_step(robot)
     fresh = tmp_path / "results" / "fresh"
-    proc = run_walking("profile=quick", f"out_dir={fresh}", "grounds=[flat]",
-                       INFEASIBLE_STEPS, cwd=tmp_path)
+    proc = run_pipeline("walking", "profile=quick", f"out_dir={fresh}", "grounds=[flat]",
+                        INFEASIBLE_STEPS, cwd=tmp_path, timeout=300)
     assert proc.returncode != 0
     named_knot(proc.stderr, sch)
     assert not fresh.exists()
@@ -430,8 +423,8 @@ def test_pipeline_infeasible_step_fails_and_writes_nothing(robot, quick_run, tmp
     earlier = tmp_path / "results" / "earlier"
     shutil.copytree(quick_run, earlier)
     before = tree_digest(earlier)
-    proc = run_walking("profile=quick", f"out_dir={earlier}", "grounds=[flat]",
-                       INFEASIBLE_STEPS, cwd=tmp_path)
+    proc = run_pipeline("walking", "profile=quick", f"out_dir={earlier}", "grounds=[flat]",
+                        INFEASIBLE_STEPS, cwd=tmp_path, timeout=300)
     assert proc.returncode != 0 and "knot" in proc.stderr
     assert tree_digest(earlier) == before
     assert not list(earlier.parent.glob(".earlier.staging-*"))
@@ -439,12 +432,8 @@ def test_pipeline_infeasible_step_fails_and_writes_nothing(robot, quick_run, tmp
 
 # ----------------------------------------------------------------------------- 6. pipeline
 @pytest.fixture(scope="module")
-def quick_run(tmp_path_factory) -> Path:
-    work = tmp_path_factory.mktemp("walking")
-    out = work / "results" / "walking"
-    proc = run_walking("profile=quick", f"out_dir={out}", cwd=work)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return out
+def quick_run(quick_pipeline) -> Path:
+    return quick_pipeline("walking")
 
 
 @pytest.fixture(scope="module")
@@ -469,6 +458,7 @@ def xyz(row: pd.Series, name: str) -> np.ndarray:
     return row[[f"{name}_{a}" for a in "xyz"]].to_numpy(float)
 
 
+@pytest.mark.slow
 def test_metrics_contract(quick_run, pinocchio_mass):
     metrics = json.loads((quick_run / "metrics.json").read_text())
     assert all(isinstance(v, int | float | str | bool) for v in metrics.values())
@@ -498,6 +488,7 @@ def test_metrics_contract(quick_run, pinocchio_mass):
     assert metrics["flat.cws_vs_zmp_rms_com_m"] == pytest.approx(rms, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_table_columns(quick_run):
     for ground in GROUNDS:
         knots, contacts = read_tables(quick_run, ground)
@@ -509,6 +500,7 @@ def test_table_columns(quick_run):
         assert set(contacts.groupby("knot").size()) <= {4, 8}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("ground", GROUNDS)
 def test_published_margins_recomputed_from_tables(quick_run, pinocchio_mass, ground):
     """Rebuild each sampled knot's cones from the contacts table, the planned wrench from the
@@ -547,6 +539,7 @@ def test_published_margins_recomputed_from_tables(quick_run, pinocchio_mass, gro
         assert negative_seen  # the ZMP plan's worst knot leaves the cone on the blocks
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("ground", GROUNDS)
 def test_positive_margin_implies_no_friction_violation(quick_run, ground):
     """The linearized cones are inscribed in the second-order ones: margin > 0 at a knot
@@ -558,6 +551,7 @@ def test_positive_margin_implies_no_friction_violation(quick_run, ground):
         assert np.all(t["friction_violation"] >= 0), planner
 
 
+@pytest.mark.slow
 def test_terrain_zmp_friction_violation_bracketed_by_lps(quick_run, pinocchio_mass):
     """Where the ZMP plan leaves the cones on the blocks: the second-order cones lie between
     32-edge cones with mu (inscribed) and mu / cos(pi / 32) (circumscribed), so an LP over
@@ -587,6 +581,7 @@ def test_terrain_zmp_friction_violation_bracketed_by_lps(quick_run, pinocchio_ma
     assert sure_zero > 0 and sure_positive > 0, (sure_zero, sure_positive)
 
 
+@pytest.mark.slow
 def test_normalized_cam_column(quick_run, pinocchio_mass):
     """``|k_G| / (M V H)`` with k_G = kO - m r x rd, H the robot's nominal CoM height and V
     the walking speed: the CoM's horizontal travel over the time from the first lift-off to
@@ -611,9 +606,10 @@ def test_normalized_cam_column(quick_run, pinocchio_mass):
 # ----------------------------------------------------------------------------- 7. config
 @pytest.mark.parametrize(("override", "key"), [("planner.num_edges=2", "planner.num_edges"),
                                                ("terrain.mu_blocks=-1", "terrain.mu_blocks")])
-def test_config_errors_name_the_key_before_solving(tmp_path, override, key):
+def test_config_errors_name_the_key_before_solving(run_pipeline, tmp_path, override, key):
     out = tmp_path / "results" / "walking"
-    proc = run_walking("profile=quick", f"out_dir={out}", override, cwd=tmp_path)
+    proc = run_pipeline("walking", "profile=quick", f"out_dir={out}", override, cwd=tmp_path,
+                        timeout=300)
     assert proc.returncode != 0
     # "<key>: <what is wrong>", not just Hydra echoing the override, and no traceback
     assert re.search(re.escape(key) + r"\s*:", proc.stderr), proc.stderr[-2000:]

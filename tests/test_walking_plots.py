@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +10,6 @@ import pytest
 
 from experiments.plots import walking as wp
 
-ROOT = Path(__file__).resolve().parents[1]
 FLAT = ["fig4_5_flat_com_xy", "fig4_6_flat_margin", "fig4_7_flat_com_xyz", "fig4_8_flat_cam"]
 TERRAIN = ["fig4_9_terrain_course", "fig4_10a_terrain_zmp_margin",
            "fig4_10b_terrain_zmp_forces", "fig4_11_terrain_cws_margin",
@@ -127,12 +123,10 @@ def test_empty_tables_folder_draws_nothing(tmp_path: Path):
     assert wp.plot_all(tmp_path / "tables", tmp_path / "figures") == []
 
 
-def test_module_entry_point_redraws_from_tables(tmp_path: Path):
+def test_module_entry_point_redraws_from_tables(run_pipeline, tmp_path: Path):
     write_tables(tmp_path / "results" / "walking" / "tables", ("flat",))
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.run([sys.executable, "-m", "experiments.plots.walking",
-                           str(tmp_path / "results" / "walking")],
-                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
+    proc = run_pipeline("plots.walking", str(tmp_path / "results" / "walking"), cwd=tmp_path,
+                        timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert len(proc.stdout.split()) == len(FLAT)
     for n in FLAT:
@@ -183,12 +177,9 @@ def test_friction_cone_half_angle():
 
 # ----------------------------------------------------------------------------- pipeline
 @pytest.mark.slow
-def test_quick_pipeline_writes_every_figure(tmp_path: Path):
+def test_quick_pipeline_writes_every_figure(run_pipeline, tmp_path: Path):
     out = tmp_path / "results" / "walking"
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    proc = subprocess.run([sys.executable, "-m", "experiments.walking", "profile=quick",
-                           f"out_dir={out}"], cwd=tmp_path, env=env, capture_output=True,
-                          text=True, timeout=900)
+    proc = run_pipeline("walking", "profile=quick", f"out_dir={out}", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-3000:]
     for n in FLAT + TERRAIN:
         assert (out / "figures" / f"{n}.png").stat().st_size > MIN_PNG_BYTES, n

@@ -177,9 +177,9 @@ def test_membership_matches_lp_noncoplanar():
      [0.0, 1.0, 0.0, 0.0], [0.3, -0.5, 0.2, 0.7]],
 )
 def test_rotated_stance_cws_matches_lp(feet_and_hands, q):
-    """The notes' stance after a rotation (some with matrix entries ~1e-7, near cdd's float
-    zero tolerance): the CWS must still be computed, with the same facet count as the
-    unrotated stance and LP-consistent membership."""
+    """The feet-and-hands stance of tests/oracles.py after a rotation (some with matrix
+    entries ~1e-7, near cdd's float zero tolerance): the CWS must still be computed, with the
+    same facet count as the unrotated stance and LP-consistent membership."""
     R = rotation_from_quaternion(q)
     moved = [c.transformed(R, [0.0, 0.0, 0.0]) for c in feet_and_hands]
     n_facets = cwslib.contact_wrench_set(feet_and_hands).num_facets
