@@ -4,8 +4,9 @@
 (sphere, ellipsoid, cylinder band, polyhedron x linearized / second-order cones, Fig. 5-8),
 the 3-contact sphere alternation (Algorithm 1, Fig. 5-14 to 5-16) and the diamond binary
 search (Algorithm 2, Fig. 5-18 to 5-20), each with the per-iteration contact tables
-``<case>_contacts.csv`` (``iteration,contact,px..,nx..,tx..,mu,num_edges,sos_eps,exact_eps``;
-``num_edges`` empty for second-order cones), ``iterations.csv`` (one row per iteration of
+``<case>_contacts.csv`` (``iteration``, the common per-contact columns of
+:func:`cwslib.contact_sets.contacts_table_rows`, ``sos_eps,exact_eps``; ``num_edges`` empty
+for second-order cones), ``iterations.csv`` (one row per iteration of
 each optimization), ``meshes.csv`` (the objects' surfaces, for drawing) and the
 scalability points of the Hydra multirun sweeps of :mod:`experiments.grasp_scaling`
 collected into ``scaling.csv`` (Fig. 5-9 to 5-11). Figures: :mod:`experiments.plots.grasp`.

@@ -1,4 +1,4 @@
-"""Helpers shared by the per-pipeline plotting modules."""
+"""Helpers shared by the per-pipeline plotting modules (importing it selects the Agg backend)."""
 
 from __future__ import annotations
 
@@ -11,12 +11,25 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
 
-__all__ = ["save_figure", "draw_available", "redraw_main", "equal_axes_3d"]
+__all__ = ["save_figure", "draw_available", "redraw_main", "equal_axes_3d", "read_table",
+           "optional_table"]
 
 log = logging.getLogger(__name__)
 
 Figures = Mapping[str, tuple[Callable[[Path, Path], Path], Sequence[str]]]
+
+
+def read_table(tables: Path, name: str) -> pd.DataFrame:
+    """``tables/<name>.csv``."""
+    return pd.read_csv(Path(tables) / f"{name}.csv")
+
+
+def optional_table(tables: Path, name: str) -> pd.DataFrame | None:
+    """``tables/<name>.csv``, or None when absent."""
+    path = Path(tables) / f"{name}.csv"
+    return pd.read_csv(path) if path.exists() else None
 
 
 def save_figure(fig: plt.Figure, figures: Path, name: str, dpi: int = 120) -> Path:

@@ -1,19 +1,18 @@
 """Figures of the chapter-3 pipeline, drawn from its tables only.
 
-``python -m experiments.plots.cws`` redraws ``results/cws/figures`` without solving.
+``python -m experiments.plots.cws [results/cws]`` redraws ``<root>/figures`` from
+``<root>/tables`` without solving.
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+from experiments.plots.common import read_table, redraw_main, save_figure
 
 __all__ = ["plot_fig3_4", "plot_fig3_5", "plot_margins", "plot_all"]
 
@@ -25,15 +24,21 @@ def _closed(df: pd.DataFrame, a: str, b: str) -> tuple[np.ndarray, np.ndarray]:
     return np.append(df[a].to_numpy(), df[a].iloc[0]), np.append(df[b].to_numpy(), df[b].iloc[0])
 
 
+def _region(ax, df: pd.DataFrame, a: str, b: str, label: str | None = None,
+            color: str = "tab:blue", alpha: float = 0.25) -> None:  # noqa: ANN001 - Axes
+    """A filled polygon (columns ``a``, ``b``) with its outline."""
+    ax.fill(*_closed(df, a, b), alpha=alpha, color=color, label=label)
+    ax.plot(*_closed(df, a, b), color=color)
+
+
 def plot_fig3_4(tables: Path, figures: Path) -> Path:
     """Fig. 3-4: CWS slice at the gravity wrench and the support region it maps to."""
-    slc = pd.read_csv(tables / "fig3_4_slice.csv")
-    sup = pd.read_csv(tables / "fig3_4_support.csv")
-    contacts = pd.read_csv(tables / "contacts.csv")
+    slc = read_table(tables, "fig3_4_slice")
+    sup = read_table(tables, "fig3_4_support")
+    contacts = read_table(tables, "contacts")
     feet = contacts[contacts["set"] == "flat_double_support"]
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4.5))
-    ax1.fill(*_closed(slc, "tau_x", "tau_y"), alpha=0.3, color="tab:blue")
-    ax1.plot(*_closed(slc, "tau_x", "tau_y"), color="tab:blue")
+    _region(ax1, slc, "tau_x", "tau_y", alpha=0.3)
     ax1.set(xlabel=_AXES[3], ylabel=_AXES[4], title=r"CWS slice at $f = (0, 0, mg)$, $\tau_z = 0$")
     ax1.axhline(0, color="0.7", lw=0.5)
     ax1.axvline(0, color="0.7", lw=0.5)
@@ -46,18 +51,15 @@ def plot_fig3_4(tables: Path, figures: Path) -> Path:
     ax2.legend(loc="lower left", fontsize=8)
     fig.suptitle("Fig. 3-4: the CWS slice equals the support region after scaling and rotation")
     fig.tight_layout()
-    out = figures / "fig3_4_cws_slice_support_region.png"
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save_figure(fig, figures, "fig3_4_cws_slice_support_region")
 
 
 def plot_fig3_5(tables: Path, figures: Path) -> Path:
     """Fig. 3-5: the contacts, and a 2-D slice of the CWS with the margin ellipse."""
-    slc = pd.read_csv(tables / "fig3_5_slice.csv")
-    ell = pd.read_csv(tables / "fig3_5_ellipse.csv")
-    wrench = pd.read_csv(tables / "fig3_5_wrench.csv")
-    contacts = pd.read_csv(tables / "contacts.csv")
+    slc = read_table(tables, "fig3_5_slice")
+    ell = read_table(tables, "fig3_5_ellipse")
+    wrench = read_table(tables, "fig3_5_wrench")
+    contacts = read_table(tables, "contacts")
     cs = contacts[contacts["set"] == "blocks_hand"]
     axes = [i for i, v in enumerate(wrench["in_slice"]) if v]
     fig = plt.figure(figsize=(15, 4.8))
@@ -71,10 +73,9 @@ def plot_fig3_5(tables: Path, figures: Path) -> Path:
     ax.set(xlabel="x", ylabel="y", zlabel="z", title="Non-coplanar contacts")
     ax.legend(fontsize=7, loc="upper left")
     ax2 = fig.add_subplot(1, 3, 2)
-    bs = pd.read_csv(tables / "fig3_5_binding_slice.csv")
-    bc = pd.read_csv(tables / "fig3_5_binding_circle.csv")
-    ax2.fill(*_closed(bs, "s", "t"), alpha=0.25, color="tab:blue", label="CWS slice")
-    ax2.plot(*_closed(bs, "s", "t"), color="tab:blue")
+    bs = read_table(tables, "fig3_5_binding_slice")
+    bc = read_table(tables, "fig3_5_binding_circle")
+    _region(ax2, bs, "s", "t", label="CWS slice")
     ax2.plot(bc["s"], bc["t"], color="tab:orange", label=r"margin ball, radius $\epsilon$")
     ax2.plot(0, 0, "k*", ms=10, label=r"desired wrench $\dot h - w_g$")
     ax2.set_aspect("equal")
@@ -82,8 +83,7 @@ def plot_fig3_5(tables: Path, figures: Path) -> Path:
             ylabel=r"$u_2$: next facet ($\|w\|_{Q_w}$)", title="Plane of the binding facets")
     ax2.legend(fontsize=7, loc="lower left")
     ax3 = fig.add_subplot(1, 3, 3)
-    ax3.fill(*_closed(slc, "s", "t"), alpha=0.25, color="tab:blue", label="CWS slice")
-    ax3.plot(*_closed(slc, "s", "t"), color="tab:blue")
+    _region(ax3, slc, "s", "t", label="CWS slice")
     ax3.plot(*_closed(ell, "s", "t"), color="tab:orange", label="margin ellipsoid (section)")
     ax3.plot(0, 0, "k*", ms=10)
     ax3.set(xlabel=f"{_AXES[axes[0]]} offset", ylabel=f"{_AXES[axes[1]]} offset",
@@ -91,15 +91,12 @@ def plot_fig3_5(tables: Path, figures: Path) -> Path:
     ax3.legend(fontsize=7, loc="lower left")
     fig.suptitle("Fig. 3-5: contact wrench set margin")
     fig.tight_layout()
-    out = figures / "fig3_5_cws_margin.png"
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save_figure(fig, figures, "fig3_5_cws_margin")
 
 
 def plot_margins(tables: Path, figures: Path) -> Path:
     """Exact margin vs SOS bound and second-order-cone bracket, per contact set."""
-    t = pd.read_csv(tables / "margins.csv")
+    t = read_table(tables, "margins")
     x = np.arange(len(t))
     scale = t["margin"].abs().to_numpy()
     fig, ax = plt.subplots(figsize=(10, 4))
@@ -112,10 +109,7 @@ def plot_margins(tables: Path, figures: Path) -> Path:
     ax.set_ylabel("margin / |exact linearized margin|")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    out = figures / "margins_by_set.png"
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
-    return out
+    return save_figure(fig, figures, "margins_by_set")
 
 
 def plot_all(tables: Path, figures: Path) -> list[Path]:
@@ -126,6 +120,4 @@ def plot_all(tables: Path, figures: Path) -> list[Path]:
 
 
 if __name__ == "__main__":
-    root = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("results/cws")
-    for p in plot_all(root / "tables", root / "figures"):
-        print(p)
+    redraw_main(plot_all, "cws")

@@ -20,19 +20,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection  # noqa: E402
-
-from cwslib.contacts import friction_cone_edges  # noqa: E402
-from cwslib.geometry import tangent_basis  # noqa: E402
-from experiments.plots.common import (  # noqa: E402
+from cwslib.contacts import friction_cone_edges
+from cwslib.geometry import tangent_basis
+from experiments.plots.common import (
     draw_available,
     equal_axes_3d,
+    read_table,
     redraw_main,
     save_figure,
 )
@@ -54,15 +52,10 @@ __all__ = [
 GRID_OBJECTS = ("sphere", "ellipsoid", "polyhedron", "cylinder")
 """Columns of Fig. 5-8 (the thesis has the polyhedron in column 3)."""
 _CONE_LABEL = {"soc": "second-order cones", "lin": "linearized cones"}
-_DPI = 120
-
-
-def _csv(tables: Path, name: str) -> pd.DataFrame:
-    return pd.read_csv(tables / f"{name}.csv")
 
 
 def _mesh(tables: Path, obj: str) -> np.ndarray:
-    m = _csv(tables, "meshes")
+    m = read_table(tables, "meshes")
     m = m[m["object"] == obj]
     cols = [f"{a}{j}" for j in range(3) for a in "xyz"]
     return m[cols].to_numpy(float).reshape(-1, 3, 3)
@@ -143,7 +136,7 @@ def plot_fig5_8(tables: Path, figures: Path) -> Path:
     fig.suptitle("Fig. 5-8: force-closure grasps found by the sequential SDP (Eq. 5.27); "
                  "polyhedron facets not prescribed", fontsize=10)
     fig.tight_layout()
-    return save_figure(fig, figures, "fig5_8_force_closure_grid", _DPI)
+    return save_figure(fig, figures, "fig5_8_force_closure_grid")
 
 
 def _by(df: pd.DataFrame, sweep: str, key: str) -> pd.DataFrame:
@@ -164,19 +157,19 @@ def _scatter_median(ax, d: pd.DataFrame, x: str, y: str, label: str,
 
 def plot_fig5_9(tables: Path, figures: Path) -> Path:
     """Fig. 5-9: SDP calls against the number of contacts (30-facet polyhedron)."""
-    d = _by(_csv(tables, "scaling"), "contacts", "num_contacts")
+    d = _by(read_table(tables, "scaling"), "contacts", "num_contacts")
     fig, ax = plt.subplots(figsize=(5.5, 4))
     _scatter_median(ax, d, "num_contacts", "num_sdp", "median (converged)", True)
     ax.set(xlabel="number of contacts", ylabel="SDP calls",
            title="Fig. 5-9: SDP calls vs contacts (30 facets)")
     ax.legend()
     fig.tight_layout()
-    return save_figure(fig, figures, "fig5_9_scaling_contacts_sdp_calls", _DPI)
+    return save_figure(fig, figures, "fig5_9_scaling_contacts_sdp_calls")
 
 
 def plot_fig5_10(tables: Path, figures: Path) -> Path:
     """Fig. 5-10: time per SDP against the number of contacts, with a linear fit."""
-    d = _by(_csv(tables, "scaling"), "contacts", "num_contacts")
+    d = _by(read_table(tables, "scaling"), "contacts", "num_contacts")
     fig, ax = plt.subplots(figsize=(5.5, 4))
     _scatter_median(ax, d, "num_contacts", "time_per_sdp_s", "median")
     mean = d.groupby("num_contacts")["time_per_sdp_s"].mean()
@@ -188,12 +181,12 @@ def plot_fig5_10(tables: Path, figures: Path) -> Path:
            title="Fig. 5-10: time per SDP vs contacts (Clarabel)")
     ax.legend()
     fig.tight_layout()
-    return save_figure(fig, figures, "fig5_10_scaling_contacts_time", _DPI)
+    return save_figure(fig, figures, "fig5_10_scaling_contacts_time")
 
 
 def plot_fig5_11(tables: Path, figures: Path) -> Path:
     """Fig. 5-11: time per SDP and SDP calls against the number of facets (4 contacts)."""
-    d = _by(_csv(tables, "scaling"), "facets", "num_facets")
+    d = _by(read_table(tables, "scaling"), "facets", "num_facets")
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     _scatter_median(axes[0], d, "num_facets", "time_per_sdp_s", "median")
     axes[0].set(xlabel="number of facets", ylabel="time per SDP (s)", ylim=(0, None))
@@ -203,13 +196,13 @@ def plot_fig5_11(tables: Path, figures: Path) -> Path:
         ax.legend()
     fig.suptitle("Fig. 5-11: scalability vs polyhedron facets (4 contacts)")
     fig.tight_layout()
-    return save_figure(fig, figures, "fig5_11_scaling_facets", _DPI)
+    return save_figure(fig, figures, "fig5_11_scaling_facets")
 
 
 def plot_alternation(tables: Path, figures: Path, case: str, obj: str, name: str,
                      titles: tuple[str, str]) -> Path:
     """Initial and optimized grasp of an optimization case side by side."""
-    df = _csv(tables, f"{case}_contacts")
+    df = read_table(tables, f"{case}_contacts")
     tri = _mesh(tables, obj)
     fig = plt.figure(figsize=(10, 4.8))
     for k, which in enumerate(("first", "last")):
@@ -220,7 +213,7 @@ def plot_alternation(tables: Path, figures: Path, case: str, obj: str, name: str
                    f"SOS bound = {d['sos_eps'].iloc[0]:.4g}", highlight=hl)
         ax.view_init(*_view_of(d) if obj == "sphere" else (25, -60))
     fig.tight_layout()
-    return save_figure(fig, figures, name, _DPI)
+    return save_figure(fig, figures, name)
 
 
 def _view_of(contacts: pd.DataFrame) -> tuple[float, float]:
@@ -237,7 +230,7 @@ def plot_epsilon_history(tables: Path, figures: Path, case: str, name: str,
                          title: str) -> Path:
     """SOS lower bound and exact epsilon of the incumbent per iteration (Fig. 5-16, 5-20);
     binary-search trial levels are marked (filled: accepted)."""
-    it = _csv(tables, "iterations")
+    it = read_table(tables, "iterations")
     d = it[it["case"] == case].sort_values("iteration")
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(d["iteration"], d["exact_eps"], "o-", label="exact epsilon (qhull)")
@@ -255,7 +248,7 @@ def plot_epsilon_history(tables: Path, figures: Path, case: str, name: str,
     ax.set(xlabel="iteration", ylabel="epsilon", title=title)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    return save_figure(fig, figures, name, _DPI)
+    return save_figure(fig, figures, name)
 
 
 FIGURES = {

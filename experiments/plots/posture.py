@@ -9,8 +9,9 @@ Tables read (written by :mod:`experiments.posture`), per case ``humanoid`` / ``q
   frame (and contact frame); ``parent`` is the index of the parent row (``-1`` for the root).
   The index is the ``index`` column when present, else ``joint`` when it is numeric, else the
   0-based row position within the posture. A parent that is not found is not drawn.
-* ``<case>_contacts.csv``: ``posture,contact,px,py,pz,nx,ny,nz,mu,max_force`` (``max_force``
-  empty for an unbounded friction cone).
+* ``<case>_contacts.csv``: ``posture`` and the common per-contact columns
+  ``contact,px,py,pz,nx,ny,nz,tx,ty,tz,mu,num_edges,max_force`` (``max_force`` empty for an
+  unbounded friction cone); the figures read ``posture,contact,px..nz,mu,max_force``.
 * ``<case>_support.csv``: ``posture,vertex,x,y``, the static support region (counter-clockwise).
 * ``<case>_com.csv``: ``posture,x,y,z,margin_m,certified_eps_m``.
 * ``<case>_terrain.csv`` (optional): ``body,vertex,x,y,z``, convex terrain bodies; the ground
@@ -24,18 +25,17 @@ import logging
 from collections.abc import Callable
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+from scipy.spatial import ConvexHull, QhullError
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
-from scipy.spatial import ConvexHull, QhullError  # noqa: E402
-
-from experiments.plots.common import (  # noqa: E402
+from experiments.plots.common import (
     draw_available,
     equal_axes_3d,
+    optional_table,
+    read_table,
     redraw_main,
     save_figure,
 )
@@ -66,19 +66,9 @@ _POSTURE_STYLE = {"initial": {"color": "0.45", "ls": "--"},
                   "optimized": {"color": "tab:blue", "ls": "-"}}
 _MODE_MARKERS = ("o", "s", "^", "D", "v", "P", "X")
 _NORMAL_FRACTION = 0.08  # normal arrows, as a fraction of the scene size
-_DPI = 120
 
 
 # ----------------------------------------------------------------------------- tables
-def _csv(tables: Path, name: str) -> pd.DataFrame:
-    return pd.read_csv(tables / f"{name}.csv")
-
-
-def _optional(tables: Path, name: str) -> pd.DataFrame | None:
-    path = tables / f"{name}.csv"
-    return pd.read_csv(path) if path.exists() else None
-
-
 def _of(df: pd.DataFrame | None, posture: str) -> pd.DataFrame:
     if df is None:
         return pd.DataFrame()
@@ -131,10 +121,6 @@ def _cm(value) -> str:
 
 
 # ----------------------------------------------------------------------------- drawing
-def _save(fig: plt.Figure, figures: Path, name: str) -> Path:
-    return save_figure(fig, figures, name, _DPI)
-
-
 def _scene_points(skeleton, contacts, support, com, terrain) -> np.ndarray:
     pts = [np.zeros((1, 3))]
     if not skeleton.empty:
@@ -211,9 +197,9 @@ def _draw_posture(ax, skeleton: pd.DataFrame, contacts: pd.DataFrame, support: p
 def plot_postures(case: str, tables: Path, figures: Path) -> Path:
     """Initial and optimized posture of ``case`` side by side (Fig. 5-25 / 5-26)."""
     tables, figures = Path(tables), Path(figures)
-    skel, cont = _csv(tables, f"{case}_skeleton"), _csv(tables, f"{case}_contacts")
-    sup, com = _csv(tables, f"{case}_support"), _csv(tables, f"{case}_com")
-    terrain = _optional(tables, f"{case}_terrain")
+    skel, cont = read_table(tables, f"{case}_skeleton"), read_table(tables, f"{case}_contacts")
+    sup, com = read_table(tables, f"{case}_support"), read_table(tables, f"{case}_com")
+    terrain = optional_table(tables, f"{case}_terrain")
     present = set(skel["posture"].astype(str))
     postures = [p for p in POSTURES if p in present] or sorted(present)
     fig = plt.figure(figsize=(6.5 * max(len(postures), 1), 6.8))
@@ -235,7 +221,7 @@ def plot_postures(case: str, tables: Path, figures: Path) -> Path:
         fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
     fig.suptitle(_TITLES.get(case, case))
     fig.subplots_adjust(left=0.0, right=1.0, bottom=0.1, top=0.92, wspace=0.05)
-    return _save(fig, figures, _NAMES.get(case, f"{case}_postures"))
+    return save_figure(fig, figures, _NAMES.get(case, f"{case}_postures"))
 
 
 def plot_fig5_25(tables: Path, figures: Path) -> Path:
@@ -250,7 +236,7 @@ def plot_fig5_26(tables: Path, figures: Path) -> Path:
 
 def plot_push_polar(tables: Path, figures: Path) -> Path:
     """Push-test failure force per push direction, initial vs optimized, one polar per case."""
-    push = _csv(tables, "push")
+    push = read_table(tables, "push")
     push["case"] = push["case"].astype(str)
     cases = [c for c in CASES if c in set(push["case"])] + sorted(set(push["case"]) - set(CASES))
     modes = sorted(push["mode"].fillna("none").astype(str).unique()) if "mode" in push else []
@@ -288,7 +274,7 @@ def plot_push_polar(tables: Path, figures: Path) -> Path:
         fig.legend(*zip(*mh, strict=True), loc="lower center", ncol=len(mh), fontsize=8)
     fig.suptitle("Push test: horizontal force at the CoM that breaks static equilibrium")
     fig.subplots_adjust(left=0.05, right=0.9, bottom=0.12, top=0.82, wspace=0.45)
-    return _save(fig, figures, "push_polar")
+    return save_figure(fig, figures, "push_polar")
 
 
 # ----------------------------------------------------------------------------- all
@@ -305,20 +291,8 @@ FIGURES: dict[str, tuple[Callable[[Path, Path], Path], tuple[str, ...]]] = {
 
 
 def plot_all(tables: Path, figures: Path) -> list[Path]:
-    """Every Sec. 5.4 figure whose tables exist.
-
-    Parameters
-    ----------
-    tables : Path
-        Folder of the pipeline's CSV tables.
-    figures : Path
-        Output folder (created).
-
-    Returns
-    -------
-    list of Path
-        The PNGs written; figures with a missing table are skipped.
-    """
+    """Every Sec. 5.4 figure whose tables exist in ``tables``, drawn into ``figures``
+    (created); returns the PNGs written, a figure with a missing table skipped."""
     return draw_available(FIGURES, tables, figures)
 
 
