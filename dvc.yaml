@@ -15,6 +15,7 @@ stages:
       - experiments/io.py
       - experiments/plots/__init__.py
       - experiments/plots/cws.py
+      - experiments/plots/common.py
     params:
       - conf/cws/config.yaml:
       - conf/cws/profile/full.yaml:
