@@ -125,7 +125,7 @@ def test_sweep_jobs_write_into_their_hydra_folder(run_pipeline, tmp_path: Path):
 
     sweeps = tmp_path / "multirun"
     proc = run_pipeline("grasp_scaling", "--multirun", "num_contacts=3", "num_facets=10",
-                        "hydra/launcher=basic", f"hydra.sweep.dir={sweeps}", cwd=tmp_path,
+                        "hydra.launcher.n_jobs=1", f"hydra.sweep.dir={sweeps}", cwd=tmp_path,
                         timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     record = sweeps / "0" / "results" / "grasp_scaling" / "single" / "c3_f10_s0.json"
