@@ -142,6 +142,7 @@ stages:
     cmd: python -m experiments.compare
     deps:
       - experiments/__init__.py
+      - experiments/claims.py
       - experiments/compare.py
       - experiments/io.py
       - conf/reference/thesis.yaml

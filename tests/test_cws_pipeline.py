@@ -104,7 +104,8 @@ def test_compare_writes_summary(quick_run: Path, tmp_path: Path):
     table = pd.read_csv(results / "summary.csv")
     cws_rows = table[table["id"].str.startswith("cws.")]
     assert len(cws_rows) >= 5
-    assert set(cws_rows["reproduced"]) <= {"yes", "no"}
+    assert set(cws_rows["reproduced"]) <= {"yes", "no", "not run"}
+    assert (cws_rows["reproduced"] == "yes").sum() >= 5
     md = (results / "summary.md").read_text()
     assert "| id |" in md and "Fig. 3-4" in md
 

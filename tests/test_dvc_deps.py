@@ -34,10 +34,12 @@ def in_repo(path):
     if not path:
         return False
     try:
-        Path(path).resolve().relative_to(root)
-        return True
+        rel = Path(path).resolve().relative_to(root)
     except (TypeError, ValueError):
         return False
+    # an environment inside the checkout (.venv, as the README creates it) is not the repo's
+    return rel.suffix == ".py" and not ({"site-packages", "dist-packages"} & set(rel.parts)
+                                        or rel.parts[0].startswith("."))
 
 
 def repo_modules():
