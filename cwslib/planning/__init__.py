@@ -1,5 +1,13 @@
 """Chapter-4 planning: footsteps and terrain, contact schedules, the CWS and ZMP planners, and
-the one evaluator every plan goes through."""
+the one evaluator every plan goes through.
+
+Modules: :mod:`~cwslib.planning.footsteps` (footsteps, cinderblocks, sole frames and corners),
+:mod:`~cwslib.planning.schedule` (knots and stances), :mod:`~cwslib.planning.plan` (the plan and
+its wrench, Eq. 4.5), :mod:`~cwslib.planning.integration` (Eq. 4.1),
+:mod:`~cwslib.planning.cam_bound` (the CAM bound, Eq. 4.19 / 4.35),
+:mod:`~cwslib.planning.solve` (compile, solve, stats), :mod:`~cwslib.planning.cws_planner`,
+:mod:`~cwslib.planning.zmp_planner` and :mod:`~cwslib.planning.evaluate`.
+"""
 
 from cwslib.planning.cws_planner import CWSPlannerWeights, plan_cws
 from cwslib.planning.evaluate import PlanEvaluation, evaluate_plan
@@ -9,6 +17,8 @@ from cwslib.planning.footsteps import (
     cinderblock_course,
     cinderblock_footsteps,
     flat_footsteps,
+    rectangle_corners,
+    surface_rotation,
 )
 from cwslib.planning.plan import Plan
 from cwslib.planning.schedule import ContactSchedule, build_schedule
@@ -28,4 +38,6 @@ __all__ = [
     "flat_footsteps",
     "plan_cws",
     "plan_zmp",
+    "rectangle_corners",
+    "surface_rotation",
 ]

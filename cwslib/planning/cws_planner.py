@@ -1,7 +1,8 @@
 """The chapter-4 CWS planner: a convex QP (polytope CoM region) or SOCP (ellipsoidal region).
 
 Decision variables per knot: CoM ``r``, ``rd``, ``rdd``, angular momentum about the origin
-``kO``, ``kOd``, the margin slack ``eps`` (Eq. 4.9) and the CAM bound ``s`` (Eq. 4.19/4.35).
+``kO``, ``kOd``, the margin slack ``eps`` (Eq. 4.9) and the CAM bound ``s`` (Eq. 4.19/4.35);
+the polytope's CAM bound adds 6 auxiliaries per knot (:mod:`cwslib.planning.cam_bound`).
 Every constraint family is one cvxpy expression over all knots (sparse matrices built with
 numpy), so building costs a small fraction of the solve.
 """
@@ -9,9 +10,7 @@ numpy), so building costs a small fraction of the solve.
 from __future__ import annotations
 
 import time
-import warnings
 from dataclasses import dataclass
-from itertools import product
 
 import cvxpy as cp
 import numpy as np
@@ -19,18 +18,23 @@ import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
 from cwslib.errors import SolverError
-from cwslib.geometry import GRAVITY, skew
+from cwslib.geometry import GRAVITY
 from cwslib.margin import disturbance_metric
+from cwslib.planning.cam_bound import SIGNS, cam_ellipsoid_constraints, cam_polytope_constraints
 from cwslib.planning.integration import integration_constraints
-from cwslib.planning.plan import Plan
+from cwslib.planning.plan import Plan, planned_wrench
 from cwslib.planning.schedule import ContactSchedule
+from cwslib.planning.solve import SOLVED, compile_problem, solve_compiled, solve_stats
 from cwslib.solvers import solver_options
 from cwslib.wrench_set import contact_wrench_set
 
-__all__ = ["CWSPlannerWeights", "plan_cws", "margin_rows", "SIGNS"]
+__all__ = ["CWSPlannerWeights", "plan_cws", "margin_rows", "SIGNS", "PLANNER_CLARABEL_OPTIONS"]
 
-#: The 8 sign vectors omega_i of Eq. (4.15).
-SIGNS = np.array(list(product((1.0, -1.0), repeat=3)))
+#: Clarabel options of the plan (over :data:`cwslib.solvers.CLARABEL_OPTIONS`): no iterative
+#: refinement of the KKT solves. Same interior-point iterations and the optimum to the same
+#: tolerances at half the time per iteration (``benchmarks/walking.py``); a solve that does
+#: not reach optimality is repeated with the defaults before the plan is declared infeasible.
+PLANNER_CLARABEL_OPTIONS = {"iterative_refinement_enable": False}
 
 
 @dataclass(frozen=True)
@@ -48,64 +52,27 @@ def margin_rows(
     """Eq. (4.8)-(4.9) rows for every knot: ``Abar w + bbar >= E eps``.
 
     ``Abar`` (R x 6N) holds each knot's facets ``-a_i / sqrt(a_i^T S a_i)`` on its wrench,
-    ``bbar`` the scaled offsets (zero for cones), ``E`` (R x N) maps rows to knots.
+    ``bbar`` the scaled offsets (zero for cones), ``E`` (R x N) maps rows to knots. The
+    H-representation and its scaling are computed once per distinct stance.
     """
-    ids, stances = schedule.contact_set_ids()
     pw = schedule.disturbance_points()
-    blocks = []
-    for u, feet in enumerate(stances):
-        contacts = [c for f in feet for c in f.contacts()]
+    per_knot: dict[int, tuple[NDArray, NDArray]] = {}
+    for knots, contacts in schedule.stances():
         cws = contact_wrench_set(contacts)
-        k0 = int(np.flatnonzero(ids == u)[0])
-        S = disturbance_metric(pw[k0], Q_w)
+        S = disturbance_metric(pw[knots[0]], Q_w)
         scale = np.sqrt(np.einsum("ij,jk,ik->i", cws.A, S, cws.A))
-        blocks.append((-cws.A / scale[:, None], cws.b / scale))
-    Abar = sp.block_diag([blocks[u][0] for u in ids], format="csr")
-    bbar = np.concatenate([blocks[u][1] for u in ids])
-    counts = np.array([len(blocks[u][1]) for u in ids])
-    E = sp.csr_matrix((np.ones(counts.sum()), (np.arange(counts.sum()),
-                                                np.repeat(np.arange(len(ids)), counts))),
-                      shape=(counts.sum(), len(ids)))
+        per_knot.update(dict.fromkeys(knots.tolist(), (-cws.A / scale[:, None], cws.b / scale)))
+    blocks = [per_knot[k] for k in range(schedule.num_knots)]
+    A = np.concatenate([a for a, _ in blocks])
+    bbar = np.concatenate([b for _, b in blocks])
+    knot = np.repeat(np.arange(len(blocks)), [len(b) for _, b in blocks])
+    rows = np.repeat(np.arange(len(A)), 6)
+    cols = (6 * knot[:, None] + np.arange(6)).ravel()
+    Abar = sp.csr_matrix((A.ravel(), (rows, cols)), shape=(len(A), 6 * len(blocks)))
+    Abar.eliminate_zeros()
+    E = sp.csr_matrix((np.ones(len(A)), (np.arange(len(A)), knot)),
+                      shape=(len(A), len(blocks)))
     return Abar, bbar, E
-
-
-def _cam_polytope_rows(c: NDArray, half: NDArray, mass: float) -> tuple[sp.csr_matrix, ...]:
-    """Eq. (4.19): ``omega_i . kO - m (omega_i x v_kj) . rd <= s`` for the 8 box vertices."""
-    N = len(c)
-    corners = np.array(list(product((1.0, -1.0), repeat=3))) * half  # (8, 3)
-    V = c[:, None, :] + corners[None, :, :]  # (N, 8, 3)
-    cross = np.cross(SIGNS[None, :, None, :], V[:, None, :, :])  # (N, 8 signs, 8 verts, 3)
-    rows = np.arange(N * 64).reshape(N, 8, 8)
-    r3 = np.repeat(rows[..., None], 3, axis=-1)
-    cols = np.broadcast_to((3 * np.arange(N))[:, None, None, None] + np.arange(3), r3.shape)
-    M_kO = sp.csr_matrix((np.broadcast_to(SIGNS[None, :, None, :], r3.shape).ravel(),
-                          (r3.ravel(), cols.ravel())), shape=(64 * N, 3 * N))
-    M_rd = sp.csr_matrix(((-mass * cross).ravel(), (r3.ravel(), cols.ravel())),
-                         shape=(64 * N, 3 * N))
-    S = sp.csr_matrix((np.ones(64 * N), (rows.ravel(), np.repeat(np.arange(N), 64))),
-                      shape=(64 * N, N))
-    return M_kO, M_rd, S
-
-
-def _cam_ellipsoid_rows(c: NDArray, semi: NDArray, mass: float) -> tuple[sp.csr_matrix, ...]:
-    """Eq. (4.35): ``s - omega.kO - m (r* x omega).rd >= m |diag(a) skew(omega) rd|``."""
-    N = len(c)
-    rows = np.arange(N * 8).reshape(N, 8)
-    r3 = np.repeat(rows[..., None], 3, axis=-1)
-    cols = np.broadcast_to((3 * np.arange(N))[:, None, None] + np.arange(3), r3.shape)
-    M_kO = sp.csr_matrix((np.broadcast_to(SIGNS[None], r3.shape).ravel(),
-                          (r3.ravel(), cols.ravel())), shape=(8 * N, 3 * N))
-    lin = mass * np.cross(c[:, None, :], SIGNS[None, :, :])  # (N, 8, 3)
-    M_rd = sp.csr_matrix((lin.ravel(), (r3.ravel(), cols.ravel())), shape=(8 * N, 3 * N))
-    S = sp.csr_matrix((np.ones(8 * N), (rows.ravel(), np.repeat(np.arange(N), 8))),
-                      shape=(8 * N, N))
-    B = np.array([mass * np.diag(semi) @ skew(w) for w in SIGNS])  # (8, 3, 3)
-    # X rows (k, i, :) = B_i rd_k: row index 3 * (8 k + i) + a, column 3 k + b
-    kk, ii, aa, bb = np.meshgrid(np.arange(N), np.arange(8), np.arange(3), np.arange(3),
-                                 indexing="ij")
-    Mx = sp.csr_matrix((B[ii, aa, bb].ravel(), ((3 * (8 * kk + ii) + aa).ravel(),
-                                               (3 * kk + bb).ravel())), shape=(24 * N, 3 * N))
-    return M_kO, M_rd, S, Mx
 
 
 def plan_cws(
@@ -159,26 +126,20 @@ def plan_cws(
     c = schedule.region_centers(com_height, height_smoothing)
     problem, var = _build(schedule, mass, c, region, size, weights, Q_w,
                           initial_com, relax=False, min_margin=min_margin)
-    with warnings.catch_warnings():  # cvxpy notes it canonicalizes with SciPy here
-        warnings.filterwarnings("ignore", message="The problem includes expressions")
-        data = problem.get_problem_data(solver)  # canonicalize once; counts the build
+    fast = PLANNER_CLARABEL_OPTIONS if solver.upper() == "CLARABEL" else {}
+    compiled = compile_problem(problem, solver, **fast)
     build = time.perf_counter() - t0
-    t1 = time.perf_counter()
-    try:
-        problem.solve(solver=solver, **solver_options(solver))
-    except cp.error.SolverError as exc:
-        raise SolverError(f"plan_cws[{region}]", "solver error", str(exc)) from exc
-    solve = time.perf_counter() - t1
-    if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+    where = f"plan_cws[{region}]"
+    solve = solve_compiled(compiled, where)
+    if problem.status not in SOLVED and fast:  # a second try with Clarabel's defaults
+        solve += solve_compiled(compile_problem(problem, solver), where)
+    if problem.status not in SOLVED:
         knot = _first_infeasible_knot(schedule, mass, c, region, size, weights,
                                       Q_w, initial_com, solver, min_margin)
-        where = (f"first knot that cannot be satisfied: {knot} (t = {schedule.t[knot]:.2f} s)"
-                 if knot is not None else "could not locate the infeasible knot")
-        raise SolverError(f"plan_cws[{region}]", problem.status, where)
-    stats = {"status": problem.status, "build_time_s": build, "solve_time_s": solve,
-             "n_vars": int(sum(v.size for v in problem.variables())),
-             "n_constraints": int(data[0]["A"].shape[0]),
-             "solver_time_s": problem.solver_stats.solve_time or np.nan}
+        at = (f"first knot that cannot be satisfied: {knot} (t = {schedule.t[knot]:.2f} s)"
+              if knot is not None else "could not locate the infeasible knot")
+        raise SolverError(where, problem.status, at)
+    stats = solve_stats(compiled, sum(v.size for v in var.values()), build, solve)
     return Plan(schedule.t, *(var[k].value for k in ("r", "rd", "rdd", "kO", "kOd")),
                 schedule.disturbance_points(), mass, stats,
                 {"eps": var["eps"].value, "cam_bound": var["s"].value})
@@ -188,7 +149,8 @@ def _build(schedule: ContactSchedule, mass: float, c: NDArray, region: str,
            size: NDArray, weights: CWSPlannerWeights, Q_w: ArrayLike | None,
            initial_com: ArrayLike | None, relax: bool,
            min_margin: float = 0.0) -> tuple[cp.Problem, dict]:
-    """The planner's cvxpy problem; ``relax`` adds a per-knot slack to the margin and region
+    """The planner's cvxpy problem and its decision variables (the CAM bound's auxiliaries
+    left out); ``relax`` adds a per-knot slack ``var["sigma"]`` to the margin and region
     constraints and minimizes it instead (to locate infeasibility)."""
     N = schedule.num_knots
     var = {n: cp.Variable((N, 3), name=n) for n in ("r", "rd", "rdd", "kO", "kOd")}
@@ -197,30 +159,24 @@ def _build(schedule: ContactSchedule, mass: float, c: NDArray, region: str,
     eps, s = var["eps"], var["s"]
     sigma = cp.Variable(N, nonneg=True) if relax else np.zeros(N)
     g = float(-GRAVITY[2])
-    P = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])  # r @ P = (r_y, -r_x, 0)
-    W = cp.hstack([mass * rdd + mass * np.array([0.0, 0.0, g]), kOd + mass * g * (r @ P)])
     Abar, bbar, E = margin_rows(schedule, Q_w)
     r0 = c[0] if initial_com is None else np.asarray(initial_com, dtype=float)
     cons = integration_constraints(r, rd, rdd, schedule.dt, kO, kOd)
     cons += [
-        Abar @ cp.vec(W, order="C") + bbar >= E @ eps,  # (4.9)
+        Abar @ cp.vec(planned_wrench(mass, r, rdd, kOd), order="C") + bbar >= E @ eps,  # (4.9)
         eps >= min_margin - sigma * (mass * g),
         r[0] == r0, rd[0] == 0, rd[N - 1] == 0, rdd[0] == 0,
         kO[0] == 0, kO[N - 1] == 0, kOd[0] == 0,
     ]
     if not relax:  # static end above the final feet (relaxed when locating infeasibility)
         cons.append(r[N - 1] == c[N - 1])
-    kO_v, rd_v = cp.vec(kO, order="C"), cp.vec(rd, order="C")
     if region == "polytope":
         grow = size[None, :] + (sigma[:, None] if relax else 0.0)
         cons += [r <= c + grow, r >= c - grow]  # (4.11)
-        M_kO, M_rd, S = _cam_polytope_rows(c, size, mass)
-        cons.append(M_kO @ kO_v + M_rd @ rd_v <= S @ s)  # (4.19)
+        cons += cam_polytope_constraints(kO, rd, s, c, size, mass)  # (4.19)
     else:
         cons.append(cp.norm((r - c) / size[None, :], 2, axis=1) <= 1 + sigma)  # (4.12)
-        M_kO, M_rd, S, Mx = _cam_ellipsoid_rows(c, size, mass)
-        X = cp.reshape(Mx @ rd_v, (8 * N, 3), order="C")
-        cons.append(cp.SOC(S @ s - M_kO @ kO_v - M_rd @ rd_v, X, axis=1))  # (4.35)
+        cons += cam_ellipsoid_constraints(kO, rd, s, c, size, mass)  # (4.35)
     if relax:
         cost = cp.sum(sigma) + 1e-8 * cp.sum_squares(rdd)
         var["sigma"] = sigma
@@ -244,7 +200,7 @@ def _first_infeasible_knot(schedule: ContactSchedule, mass: float, c: NDArray,
             problem.solve(solver=name, **solver_options(name))
         except cp.error.SolverError:
             continue
-        if problem.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+        if problem.status in SOLVED:
             sigma = var["sigma"].value
             break
     if sigma is None:

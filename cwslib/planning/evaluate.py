@@ -50,11 +50,9 @@ class PlanEvaluation:
 def cws_margins(schedule: ContactSchedule, wrench: NDArray, pw: NDArray,
                 Q_w: ArrayLike | None = None) -> NDArray[np.float64]:
     """Eq. (4.8) at every knot, with the knot's linearized contacts."""
-    ids, stances = schedule.contact_set_ids()
-    out = np.empty(len(ids))
-    for u, feet in enumerate(stances):
-        knots = np.flatnonzero(ids == u)
-        cws = contact_wrench_set([c for f in feet for c in f.contacts()])
+    out = np.empty(schedule.num_knots)
+    for knots, contacts in schedule.stances():
+        cws = contact_wrench_set(contacts)
         S = np.stack([disturbance_metric(pw[k], Q_w) for k in knots])
         out[knots] = margin_from_hrep(cws, wrench[knots], S)
     return out

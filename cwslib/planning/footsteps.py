@@ -16,8 +16,46 @@ from numpy.typing import ArrayLike, NDArray
 
 from cwslib.contact_sets import rectangle_contacts, rpy_to_rotation
 from cwslib.contacts import Contact
+from cwslib.geometry import tangent_basis
 
-__all__ = ["Footstep", "Block", "flat_footsteps", "cinderblock_course", "cinderblock_footsteps"]
+__all__ = [
+    "Footstep",
+    "Block",
+    "surface_rotation",
+    "rectangle_corners",
+    "flat_footsteps",
+    "cinderblock_course",
+    "cinderblock_footsteps",
+]
+
+#: Unit rectangle corners ``(+x +y), (-x +y), (-x -y), (+x -y)`` (polygon order).
+_RECTANGLE = np.array([[1.0, 1.0, 0.0], [-1.0, 1.0, 0.0], [-1.0, -1.0, 0.0], [1.0, -1.0, 0.0]])
+
+
+def surface_rotation(normal: ArrayLike, forward: ArrayLike = (1.0, 0.0, 0.0)) -> NDArray:
+    """Sole frame with z = ``normal`` and x = ``forward`` projected onto the surface: the
+    columns ``(t1, t2, n)`` of :func:`cwslib.geometry.tangent_basis` with ``forward`` as the
+    tangent (so y = z x x)."""
+    return np.stack(tangent_basis(normal, forward), axis=1)
+
+
+_surface_rotation = surface_rotation  # the name experiments/walking.py imports today
+
+
+def rectangle_corners(center: ArrayLike, rotation: ArrayLike, half_length: ArrayLike,
+                      half_width: ArrayLike) -> NDArray[np.float64]:
+    """Corners of the rectangle ``center +- half_length x +- half_width y`` with ``x, y`` the
+    first two columns of ``rotation``, in polygon order ``(+, +), (-, +), (-, -), (+, -)``.
+
+    Broadcasts over leading dimensions: ``center`` (..., 3), ``rotation`` (..., 3, 3), the
+    half sizes (...); returns (..., 4, 3).
+    """
+    c = np.asarray(center, dtype=float)
+    R = np.asarray(rotation, dtype=float)
+    hl, hw = np.broadcast_arrays(np.asarray(half_length, float), np.asarray(half_width, float))
+    half = np.stack([hl, hw, np.zeros_like(hl)], axis=-1)  # (..., 3)
+    local = _RECTANGLE * half[..., None, :]  # (..., 4, 3)
+    return c[..., None, :] + local @ np.swapaxes(R, -1, -2)
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,17 +101,8 @@ class Footstep:
         return list(self._contacts)
 
     def corners(self) -> NDArray[np.float64]:
-        """Corner positions, shape (4, 3)."""
+        """Corner positions (the contacts' points, in their order), shape (4, 3)."""
         return np.array([c.position for c in self.contacts()])
-
-
-def _surface_rotation(normal: ArrayLike, forward: ArrayLike = (1.0, 0.0, 0.0)) -> NDArray:
-    """Sole frame with z = ``normal`` and x = ``forward`` projected onto the surface."""
-    n = np.asarray(normal, dtype=float)
-    n /= np.linalg.norm(n)
-    x = np.asarray(forward, dtype=float) - np.dot(forward, n) * n
-    x /= np.linalg.norm(x)
-    return np.stack([x, np.cross(n, x), n], axis=1)
 
 
 def flat_footsteps(
@@ -126,10 +155,18 @@ class Block:
         return self.rotation[:, 2]
 
     def top_corners(self) -> NDArray[np.float64]:
-        """Corners of the top face, shape (4, 3)."""
-        hx, hy = self.size[0] / 2, self.size[1] / 2
-        local = np.array([[hx, hy, 0], [-hx, hy, 0], [-hx, -hy, 0], [hx, -hy, 0]])
-        return np.asarray(self.top_center) + local @ self.rotation.T
+        """Corners of the top face in polygon order, shape (4, 3)."""
+        return rectangle_corners(self.top_center, self.rotation, self.size[0] / 2,
+                                 self.size[1] / 2)
+
+    def faces(self) -> NDArray[np.float64]:
+        """The six faces ``-x, +x, -y, +y, -z, +z`` (the last is the top face), each a
+        quadrilateral in polygon order, shape (6, 4, 3)."""
+        top = self.top_corners()
+        bottom = top - self.size[2] * self.normal
+        side = [[1, 2], [0, 3], [3, 2], [0, 1]]  # top corners on the -x, +x, -y, +y sides
+        quads = [np.vstack([top[i], bottom[i[::-1]]]) for i in map(np.array, side)]
+        return np.stack([*quads, bottom, top])
 
 
 def cinderblock_course(
@@ -183,7 +220,7 @@ def cinderblock_footsteps(
     for row in range(len(left_col)):
         for side, block in (("right", right_col[row]), ("left", left_col[row])):
             dx, dy = (0.0, 0.0) if offsets is None else offsets[k]
-            R = _surface_rotation(block.normal)
+            R = surface_rotation(block.normal)
             # shift within the tilted top face along the sole's forward / lateral directions
             p = np.asarray(block.top_center) + dx * R[:, 0] + dy * R[:, 1]
             out.append(Footstep(side, p, R, half_length, half_width, mu_blocks, num_edges))

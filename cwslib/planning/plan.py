@@ -4,19 +4,26 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import cvxpy as cp
 import numpy as np
 from numpy.typing import NDArray
 
-from cwslib.geometry import GRAVITY
+from cwslib.geometry import GRAVITY, skew
 
 __all__ = ["Plan", "planned_wrench"]
 
 
-def planned_wrench(mass: float, r: NDArray, rdd: NDArray, kOd: NDArray) -> NDArray:
+def planned_wrench(mass: float, r, rdd, kOd):
     """Contact wrench ``hdot - w_g`` per knot, Eq. (4.5)-(4.6): ``[m rdd - m g;
-    kOd - r x m g]``, shape (N, 6)."""
-    f = mass * (rdd - GRAVITY)
-    return np.hstack([f, kOd - np.cross(r, mass * GRAVITY)])
+    kOd - r x m g]``, shape (N, 6).
+
+    ``r, rdd, kOd`` are (N, 3) arrays, or cvxpy expressions (the planner's constraint): the
+    same formula serves both, ``r x a`` written as ``r @ skew(a)``.
+    """
+    force = mass * (rdd - GRAVITY)
+    torque = kOd - r @ skew(mass * GRAVITY)
+    stack = cp.hstack if isinstance(force, cp.Expression) else np.hstack
+    return stack([force, torque])
 
 
 @dataclass

@@ -46,7 +46,9 @@ class ContactSchedule:
 
     def support_center(self) -> NDArray[np.float64]:
         """Mean of the active soles' centres per knot, shape (N, 3)."""
-        return np.array([np.mean([f.position for f in feet], axis=0) for feet in self.stance])
+        ids, stances = self.contact_set_ids()
+        centres = np.array([np.mean([f.position for f in feet], axis=0) for feet in stances])
+        return centres[ids]
 
     def region_centers(self, com_height: float, smoothing: float = 0.0) -> NDArray[np.float64]:
         """Nominal CoM per knot: the support centre raised by ``com_height``, its height
@@ -64,8 +66,16 @@ class ContactSchedule:
     def disturbance_points(self) -> NDArray[np.float64]:
         """Centre of the support region per knot (mean of the active contact points),
         where chapter 4 applies the disturbance wrench."""
-        return np.array([np.mean([c.position for c in self.contacts(k)], axis=0)
-                         for k in range(self.num_knots)])
+        points = np.empty((self.num_knots, 3))
+        for knots, contacts in self.stances():
+            points[knots] = np.mean([c.position for c in contacts], axis=0)
+        return points
+
+    def stances(self) -> list[tuple[NDArray[np.int64], list[Contact]]]:
+        """Each distinct stance once: the knots that have it and its active contacts."""
+        ids, stances = self.contact_set_ids()
+        return [(np.flatnonzero(ids == u), [c for foot in feet for c in foot.contacts()])
+                for u, feet in enumerate(stances)]
 
     def contact_set_ids(self) -> tuple[NDArray[np.int64], list[tuple[Footstep, ...]]]:
         """Index of each knot's distinct stance, and the distinct stances."""

@@ -10,7 +10,6 @@ centres the CWS planner's region; the centroidal angular momentum is zero, so
 from __future__ import annotations
 
 import time
-import warnings
 
 import cvxpy as cp
 import numpy as np
@@ -21,7 +20,7 @@ from cwslib.geometry import GRAVITY
 from cwslib.planning.integration import integration_constraints
 from cwslib.planning.plan import Plan
 from cwslib.planning.schedule import ContactSchedule
-from cwslib.solvers import solver_options
+from cwslib.planning.solve import SOLVED, compile_problem, solve_compiled, solve_stats
 
 __all__ = ["plan_zmp", "zmp_reference"]
 
@@ -66,23 +65,13 @@ def plan_zmp(
             + acceleration_weight * cp.sum(cp.multiply(w, cp.sum(cp.square(rdd), axis=1)))
             + height_weight * cp.sum(cp.multiply(w, cp.square(r[:, 2] - z_nom))))
     problem = cp.Problem(cp.Minimize(cost), cons)
-    with warnings.catch_warnings():  # cvxpy notes it canonicalizes with SciPy here
-        warnings.filterwarnings("ignore", message="The problem includes expressions")
-        data = problem.get_problem_data(solver)
+    compiled = compile_problem(problem, solver)
     build = time.perf_counter() - t0
-    t1 = time.perf_counter()
-    try:
-        problem.solve(solver=solver, **solver_options(solver))
-    except cp.error.SolverError as exc:
-        raise SolverError("plan_zmp", "solver error", str(exc)) from exc
-    solve = time.perf_counter() - t1
-    if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+    solve = solve_compiled(compiled, "plan_zmp")
+    if problem.status not in SOLVED:
         raise SolverError("plan_zmp", problem.status)
     R, Rd, Rdd = r.value, rd.value, rdd.value
-    stats = {"status": problem.status, "build_time_s": build, "solve_time_s": solve,
-             "n_vars": int(sum(v.size for v in problem.variables())),
-             "n_constraints": int(data[0]["A"].shape[0]),
-             "solver_time_s": problem.solver_stats.solve_time or np.nan}
+    stats = solve_stats(compiled, sum(v.size for v in problem.variables()), build, solve)
     return Plan(schedule.t, R, Rd, Rdd, mass * np.cross(R, Rd), mass * np.cross(R, Rdd),
                 schedule.disturbance_points(), mass, stats,
                 {"zmp": R[:, :2] - (com_height / g) * Rdd[:, :2], "zmp_ref": ref})

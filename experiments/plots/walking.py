@@ -24,6 +24,9 @@ import pandas as pd  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
+from cwslib.contacts import friction_cone_edges  # noqa: E402
+from cwslib.geometry import tangent_basis  # noqa: E402
+from cwslib.planning.footsteps import Block, rectangle_corners, surface_rotation  # noqa: E402
 from experiments.plots.common import draw_available, redraw_main, save_figure  # noqa: E402
 
 __all__ = [
@@ -112,16 +115,12 @@ def double_support_intervals(contacts: pd.DataFrame) -> list[tuple[float, float]
             for a, b in zip(edges[::2], edges[1::2], strict=True)]
 
 
-def _sole_frame(normals: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Sole axes ``(x, y, n)`` per row: x is world x projected on the surface, y = n x x."""
-    n = normals / np.linalg.norm(normals, axis=1, keepdims=True)
-    x = np.array([1.0, 0.0, 0.0]) - n[:, :1] * n
-    x /= np.linalg.norm(x, axis=1, keepdims=True)
-    return x, np.cross(n, x), n
-
-
 def sole_corners(footsteps: pd.DataFrame, lift: float = 0.0) -> np.ndarray:
     """Corners of each sole rectangle, in polygon order.
+
+    The sole frame is :func:`cwslib.planning.footsteps.surface_rotation` of the normal (x is
+    world x projected on the surface, as for the generated footsteps; the table holds no
+    yaw) and the corners :func:`cwslib.planning.footsteps.rectangle_corners`.
 
     Parameters
     ----------
@@ -134,32 +133,14 @@ def sole_corners(footsteps: pd.DataFrame, lift: float = 0.0) -> np.ndarray:
     -------
     ndarray, shape (steps, 4, 3)
     """
-    p = _xyz(footsteps)
-    x, y, n = _sole_frame(_xyz(footsteps, "n"))
-    a = footsteps["half_length"].to_numpy(float)[:, None] * x
-    b = footsteps["half_width"].to_numpy(float)[:, None] * y
-    c = p + lift * n
-    return np.stack([c + a + b, c - a + b, c - a - b, c + a - b], axis=1)
-
-
-def _rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """``Rz(yaw) Ry(pitch) Rx(roll)``."""
-    cr, sr, cp, sp, cy, sy = (np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch),
-                              np.cos(yaw), np.sin(yaw))
-    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
-    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
-    return rz @ ry @ rx
-
-
-_BOX_SIGNS = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
-_BOX_FACES = [[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4], [2, 3, 7, 6], [0, 2, 6, 4],
-              [1, 3, 7, 5]]  # -x, +x, -y, +y, -z, +z
-_TOP_FACE = 5
+    R = np.array([surface_rotation(n) for n in _xyz(footsteps, "n")]).reshape(-1, 3, 3)
+    return rectangle_corners(_xyz(footsteps) + lift * R[:, :, 2], R,
+                             footsteps["half_length"].to_numpy(float),
+                             footsteps["half_width"].to_numpy(float))
 
 
 def block_faces(block: pd.Series) -> np.ndarray:
-    """The six faces of a cinderblock.
+    """The six faces of a cinderblock (:meth:`cwslib.planning.footsteps.Block.faces`).
 
     Parameters
     ----------
@@ -172,11 +153,12 @@ def block_faces(block: pd.Series) -> np.ndarray:
     ndarray, shape (6, 4, 3)
         Faces ``-x, +x, -y, +y, -z, +z`` (the last is the top face).
     """
-    r = _rotation(block["roll"], block["pitch"], block["yaw"])
-    half = 0.5 * np.array([block["sx"], block["sy"], block["sz"]], float)
-    centre = np.array([block["x"], block["y"], block["z"]], float) - r[:, 2] * half[2]
-    corners = centre + (_BOX_SIGNS * half) @ r.T
-    return corners[_BOX_FACES]
+    return Block(tuple(float(block[k]) for k in ("x", "y", "z")),
+                 tuple(float(block[k]) for k in ("roll", "pitch", "yaw")),
+                 tuple(float(block[k]) for k in ("sx", "sy", "sz"))).faces()
+
+
+_TOP_FACE = 5
 
 
 def friction_cone_faces(p: np.ndarray, n: np.ndarray, mu: float, height: float = _CONE_HEIGHT,
@@ -198,7 +180,7 @@ def friction_cone_faces(p: np.ndarray, n: np.ndarray, mu: float, height: float =
     -------
     ndarray, shape (sides, 3, 3)
     """
-    x, y, n = (v[0] for v in _sole_frame(np.asarray(n, float)[None, :]))
+    x, y, n = tangent_basis(n, (1.0, 0.0, 0.0))
     th = np.linspace(0.0, 2.0 * np.pi, sides + 1)
     rim = p + height * (n + mu * (np.cos(th)[:, None] * x + np.sin(th)[:, None] * y))
     return np.stack([np.broadcast_to(p, (sides, 3)), rim[:-1], rim[1:]], axis=1)
@@ -206,19 +188,9 @@ def friction_cone_faces(p: np.ndarray, n: np.ndarray, mu: float, height: float =
 
 def _linearized_edges(contacts: pd.DataFrame) -> list[np.ndarray]:
     """Unit edges of each contact's linearized cone (Eq. 3.2, contact frame from ``t``)."""
-    n = _xyz(contacts, "n")
-    n /= np.linalg.norm(n, axis=1, keepdims=True)
-    t1 = _xyz(contacts, "t")
-    t1 -= np.sum(t1 * n, axis=1, keepdims=True) * n
-    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    t2 = np.cross(n, t1)
-    out = []
-    for i, (m, mu) in enumerate(zip(contacts["num_edges"].astype(int), contacts["mu"],
-                                    strict=True)):
-        th = 2.0 * np.pi * np.arange(m) / m
-        e = n[i] + mu * (np.cos(th)[:, None] * t1[i] + np.sin(th)[:, None] * t2[i])
-        out.append(e / np.linalg.norm(e, axis=1, keepdims=True))
-    return out
+    return [friction_cone_edges(n, mu, int(m), t) for n, t, mu, m in
+            zip(_xyz(contacts, "n"), _xyz(contacts, "t"), contacts["mu"], contacts["num_edges"],
+                strict=True)]
 
 
 def _cone_ratio(forces: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
