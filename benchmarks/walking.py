@@ -74,7 +74,8 @@ def main() -> None:
                 t1, c1 = time.perf_counter(), time.process_time()
                 evaluate_plan(plan, schedule, robot.com_height)
                 t2 = time.perf_counter()
-                rows.append([plan.stats[key] for _, key in COLUMNS] + [t2 - t1, t1 - t0, c1 - c0])
+                stats = [plan.stats.get(key, np.nan) for _, key in COLUMNS]
+                rows.append(stats + [t2 - t1, t1 - t0, c1 - c0])
             med = np.median(np.array(rows, dtype=float), axis=0)
             ref = THESIS.get((ground, planner))
             ref_s = f"{ref[0]:.1f} s, {ref[1]}, {ref[2]}" if ref else "-"
