@@ -33,7 +33,7 @@ from cwslib.planning import (
     plan_cws,
     plan_zmp,
 )
-from cwslib.planning.footsteps import Block, _surface_rotation
+from cwslib.planning.footsteps import Block, surface_rotation
 from cwslib.robots.humanoid import HumanoidParameters, humanoid_parameters
 from experiments.app import run_app
 from experiments.config import Check, nonnegative, positive, positive_definite
@@ -199,7 +199,7 @@ def _explicit(steps: list[FootstepConfig], robot: HumanoidParameters,
               num_edges: int) -> list[Footstep]:
     out = []
     for s in steps:
-        R = _surface_rotation(s.normal, (np.cos(s.yaw), np.sin(s.yaw), 0.0))
+        R = surface_rotation(s.normal, (np.cos(s.yaw), np.sin(s.yaw), 0.0))
         out.append(Footstep(s.side, np.asarray(s.position, float), R, robot.sole_half_length,
                             robot.sole_half_width, s.mu, num_edges))
     return out

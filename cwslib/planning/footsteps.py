@@ -39,7 +39,6 @@ def surface_rotation(normal: ArrayLike, forward: ArrayLike = (1.0, 0.0, 0.0)) ->
     return np.stack(tangent_basis(normal, forward), axis=1)
 
 
-_surface_rotation = surface_rotation  # the name experiments/walking.py imports today
 
 
 def rectangle_corners(center: ArrayLike, rotation: ArrayLike, half_length: ArrayLike,
