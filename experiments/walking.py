@@ -152,6 +152,7 @@ class PlannerConfig:
     margin_weight: float = 10.0
     acceleration_weight: float = 10.0
     min_margin: float = 5.0
+    eq49_grounds: list[str] = field(default_factory=lambda: ["terrain"])
     height_smoothing_s: float = 1.0
     zmp_weight: float = 1.0
     zmp_acceleration_weight: float = 1e-3
@@ -167,6 +168,8 @@ class PlannerConfig:
             ("ellipsoid_semi_axes", lambda: len(self.ellipsoid_semi_axes) == 3
              and min(self.ellipsoid_semi_axes) > 0, "must be three positive semi-axes"),
             *nonnegative(self, "min_margin", "height_smoothing_s"),
+            ("eq49_grounds", lambda: set(self.eq49_grounds) <= set(GROUNDS),
+             f"must be a subset of {list(GROUNDS)}, got {self.eq49_grounds}"),
             ("Q_w", lambda: self.Q_w is None or (np.shape(self.Q_w) == (6, 6)
                                                  and positive_definite(self.Q_w)),
              "must be a symmetric positive definite 6x6 matrix (or null)"),
@@ -226,8 +229,8 @@ def footsteps_for(ground: str, cfg: WalkingConfig, robot: HumanoidParameters
 
 
 def plan_case(ground: str, planner: str, schedule: ContactSchedule, cfg: WalkingConfig,
-              robot: HumanoidParameters) -> Plan:
-    """One planner on one ground."""
+              robot: HumanoidParameters, min_margin: float | None = None) -> Plan:
+    """One planner on one ground (``min_margin`` overrides the configured margin floor)."""
     p = cfg.planner
     Q = None if p.Q_w is None else np.asarray(p.Q_w, dtype=float)
     if planner == "zmp":
@@ -238,8 +241,29 @@ def plan_case(ground: str, planner: str, schedule: ContactSchedule, cfg: Walking
     size = p.polytope_half_size if region == "polytope" else p.ellipsoid_semi_axes
     weights = CWSPlannerWeights(p.cam_weight, p.margin_weight, p.acceleration_weight)
     return plan_cws(schedule, robot.mass, robot.com_height, region, size, weights, Q,
-                    solver=p.solver, min_margin=p.min_margin,
+                    solver=p.solver,
+                    min_margin=p.min_margin if min_margin is None else min_margin,
                     height_smoothing=p.height_smoothing_s)
+
+
+def eq49_metrics(ground: str, schedule: ContactSchedule, cfg: WalkingConfig,
+                 robot: HumanoidParameters, Q: np.ndarray | None) -> dict[str, float]:
+    """The CWS planners with Eq. (4.9) as written (margin slack >= 0, no floor).
+
+    The thesis claims the margin "is always positive" (Fig. 4-11); with the summed objective
+    of Eq. (4.36) some knots can sit on the CWS boundary, which ``planner.min_margin`` avoids.
+    This re-plans with a zero floor and reports the evaluator's margin, so the claim is tested
+    on the thesis's own formulation.
+    """
+    out: dict[str, float] = {}
+    for planner in ("cws_polytope", "cws_ellipsoid"):
+        with stage(f"{ground}/{planner}/eq49"):
+            plan = plan_case(ground, planner, schedule, cfg, robot, min_margin=0.0)
+            ev = evaluate_plan(plan, schedule, robot.com_height, Q)
+        prefix = f"{ground}_eq49.{planner}."
+        out[prefix + "min_margin"] = float(np.min(ev.margin))
+        out[prefix + "knots_below_1e-6_n"] = int(np.sum(ev.margin < 1e-6))
+    return out
 
 
 # ----------------------------------------------------------------------------- tables
@@ -311,12 +335,14 @@ def run(cfg: WalkingConfig, writer: ResultWriter) -> dict:
         if blocks:
             writer.table(f"{ground}_blocks", blocks_table(blocks))
         plans: dict[str, Plan] = {}
+        margins: dict[str, np.ndarray] = {}
         for planner in tqdm(PLANNERS, desc=f"walking/{ground}", disable=None):
             with stage(f"{ground}/{planner}"):
                 plan = plan_case(ground, planner, schedule, cfg, robot)
             with stage(f"{ground}/{planner}/evaluate"):
                 ev = evaluate_plan(plan, schedule, robot.com_height, Q)
             plans[planner] = plan
+            margins[planner] = ev.margin
             writer.table(f"{ground}_{planner}", knot_table(plan, ev))
             worst = int(np.argmin(ev.margin))
             writer.table(f"{ground}_{planner}_worst_forces",
@@ -358,6 +384,11 @@ def run(cfg: WalkingConfig, writer: ResultWriter) -> dict:
         for planner in ("cws_polytope", "cws_ellipsoid"):
             metrics[f"{ground}.{planner}.com_y_std_over_zmp"] = (
                 metrics[f"{ground}.{planner}.com_y_std_m"] / metrics[f"{ground}.zmp.com_y_std_m"])
+            # Fig. 4-6: the margin per knot of the CWS plan against the ZMP plan's
+            metrics[f"{ground}.{planner}.margin_corr_zmp"] = float(
+                np.corrcoef(margins[planner], margins["zmp"])[0, 1])
+        if ground in cfg.planner.eq49_grounds:
+            metrics.update(eq49_metrics(ground, schedule, cfg, robot, Q))
         if ground == "flat":
             metrics["flat.cws_vs_zmp_rms_com_m"] = max(
                 metrics["flat.cws_polytope.rms_com_to_zmp_m"],

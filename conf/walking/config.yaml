@@ -25,6 +25,7 @@ planner:
   margin_weight: 10.0       # c_eps
   acceleration_weight: 10.0 # c_rddot
   min_margin: 5.0           # N; Eq. (4.9) has 0 (see README: a few knots sit at 0 otherwise)
+  eq49_grounds: [terrain]   # also re-plan these grounds with Eq. (4.9) as written (floor 0)
   height_smoothing_s: 1.0   # nominal CoM height profile: mean sole height, smoothed (s)
   zmp_weight: 1.0
   zmp_acceleration_weight: 1.0e-3
