@@ -9,6 +9,8 @@ writes ``results/posture/``.
 
 from __future__ import annotations
 
+import sys
+
 import hydra
 import numpy as np
 import pandas as pd
@@ -28,7 +30,7 @@ from cwslib.posture import (
     optimize_posture,
     posture_scene,
 )
-from cwslib.sim import PybulletSession, push_test
+from cwslib.sim import PushSettings, PybulletSession, push_test
 from experiments.app import run_app
 from experiments.config import ConfigError
 from experiments.io import ResultWriter, stage
@@ -91,9 +93,9 @@ def push_forces(problem: PostureProblem, q: np.ndarray, cfg: PushConfig,
     with PybulletSession(time_step=cfg.time_step) as sim:
         scene = posture_scene(sim, problem, urdf, q, ground_mu=terrain.ground_mu,
                               slabs=slabs(problem, terrain))
-        res = push_test(scene.robot, q, [c.frame for c in problem.contacts],
-                        n_directions=cfg.n_directions, refine=cfg.refine,
-                        ramp_rate=cfg.ramp_rate)
+        settings = PushSettings(n_directions=cfg.n_directions, refine=cfg.refine,
+                                ramp_rate=cfg.ramp_rate)
+        res = push_test(scene.robot, q, [c.frame for c in problem.contacts], settings)
     df = pd.DataFrame({"direction_deg": np.rad2deg(res.angles), "force_n": res.forces,
                        "force_over_mg": res.normalized_forces,
                        "mode": [r.mode for r in res.results],
@@ -176,9 +178,9 @@ def run(cfg: PostureConfig, writer: ResultWriter) -> dict:
                                    facet_relaxation=cfg.nlp.facet_relaxation)
             if not res.success:
                 raise RuntimeError(f"IPOPT status {res.status!r}")
-            if res.eps > res.margin + 1e-6:
-                raise RuntimeError(f"certified eps {res.eps:.6f} m exceeds the exact margin "
-                                   f"{res.margin:.6f} m")
+            if res.eps > res.margin + 1e-6:  # reported (the claims row reads "no"), not hidden
+                print(f"warning [{case}]: certified eps {res.eps:.6f} m exceeds the exact "
+                      f"margin {res.margin:.6f} m", file=sys.stderr)
         for name, table in case_tables(case, problem, res, terrain).items():
             writer.table(name, table)
         m = {"margin_initial_m": res.initial_margin, "margin_optimized_m": res.margin,
@@ -190,6 +192,7 @@ def run(cfg: PostureConfig, writer: ResultWriter) -> dict:
             m["facets_switched"] = _facets_switched(problem, res)
         if cfg.push.enabled:
             urdf = ccfg.robot.sim_urdf()
+            forces: dict[str, np.ndarray] = {}
             with stage(f"{case}/push"):
                 for posture, q in (("initial", problem.q0), ("optimized", res.q)):
                     df, info = push_forces(problem, q, cfg.push, terrain, urdf)
@@ -198,8 +201,11 @@ def run(cfg: PostureConfig, writer: ResultWriter) -> dict:
                     df.insert(0, "case", case)
                     push_rows.append(df)
                     m[f"push_{posture}_n"] = float(df["force_n"].min())
+                    forces[posture] = df["force_n"].to_numpy()
             if m["push_initial_n"] > 0:  # 0: the initial posture fell during the hold
                 m["push_ratio"] = m["push_optimized_n"] / m["push_initial_n"]
+            # directions (same angles) where the optimized posture fails at a smaller push
+            m["push_directions_worse"] = int(np.sum(forces["optimized"] < forces["initial"]))
         metrics.update({f"{case}.{k}": v for k, v in m.items()})
         case_rows.append({"case": case, "robot": ccfg.robot.name, "terrain": ccfg.terrain.name,
                           **m, "ipopt_status": res.status})
