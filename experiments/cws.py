@@ -403,6 +403,9 @@ def run(cfg: CwsConfig, writer: ResultWriter) -> dict:
             ((table["soc_upper"] - table["soc_lower"]) / table["soc_upper"].abs()).max()),
         "sos_soc_above_upper_max": float(
             (table["sos_soc_eps"] - table["soc_upper"]).max(skipna=True)),
+        # informative: the inscribed end is itself a lower bound, so SOS may lie above it
+        "sos_soc_above_lower_max": float(
+            (table["sos_soc_eps"] - table["soc_lower"]).max(skipna=True)),
         "oracle_max_abs_error": float(table["support_margin_abs_error"].max()),
         "frame_invariance_max_rel": float(table["frame_invariance_rel"].max()),
     })

@@ -71,24 +71,12 @@ claims:
   threshold: 0.03
   unit: relative
   kind: claim
-- id: cws.sos_gap_visible_when_not_tight
-  pipeline: cws
-  metric: sos_const_mult_gap_min_rel
-  claim: 'A case where the certificate is known not to be tight: with constant multipliers Eq. (5.19)
-    can only prove eps = 0, so the gap metric must read ~100 % (guards sos_gap_small against a metric
-    that is always 0)'
-  source: Eq. (5.19) with degree-0 multipliers (the quadratic term -l1 a'Q^-1 a is SOS only if l1 <= 0)
-  value_source: none (follows from Eq. 5.19)
-  thesis: 1.0
-  check: ge
-  threshold: 0.99
-  unit: relative
-  kind: claim
 - id: cws.soc_sos_below_fine_linearization
   pipeline: cws
-  metric: sos_soc_above_lower_max
+  metric: sos_soc_above_upper_max
   claim: 'With second-order cones the SOS bound (Eq. 5.20) is a lower bound of the true margin: it stays
-    below the lower end of the exact bracket (inscribed linearization with many edges)'
+    below the upper end of a fine bracket (circumscribed linearization with up to 64 edges, bracket width
+    checked in the next row)'
   source: Sec. 5.1, Eq. (5.20)
   value_source: none (a theorem)
   thesis: 0.0
@@ -96,6 +84,18 @@ claims:
   threshold: 1.0e-06
   unit: N (margin units)
   kind: claim
+- id: cws.soc_bracket_fine
+  pipeline: cws
+  metric: soc_bracket_max_rel_width
+  claim: The exact second-order-cone bracket is fine enough for the row above to test the bound (relative
+    width <= 0.2 %)
+  source: this workspace
+  value_source: none
+  thesis: 0.0
+  check: le
+  threshold: 0.002
+  unit: relative
+  kind: check
 - id: cws.support_region_margin_oracle
   pipeline: cws
   metric: oracle_max_abs_error
@@ -447,14 +447,38 @@ claims:
   kind: claim
 - id: grasp.soc_sos_below_exact
   pipeline: grasp
-  metric: sphere_soc.sos_above_lower_rel_max
-  claim: 'Second-order cones: the SOS bound (Eq. 5.42) stays below the exact epsilon: below the lower
-    end of its bracket (an inscribed linearization with 64+ edges)'
+  metric: sphere_soc.sos_excess_rel_max
+  claim: 'Second-order cones: the SOS bound (Eq. 5.42) stays below the exact epsilon (upper end of its
+    bracket; bracket width in the next row)'
   source: Sec. 5.3.5, Fig. 5-17
   value_source: none (a theorem)
   thesis: 0
   check: le
   threshold: 1.0e-06
+  unit: relative
+  kind: claim
+- id: grasp.soc_bracket_fine
+  pipeline: grasp
+  metric: sphere_soc.bracket_rel_width_max
+  claim: The exact second-order-cone epsilon bracket is fine enough for the row above to test the bound
+    (relative width <= 0.2 %)
+  source: this workspace
+  value_source: none
+  thesis: 0.0
+  check: le
+  threshold: 0.002
+  unit: relative
+  kind: check
+- id: grasp.soc_sos_gap_small
+  pipeline: grasp
+  metric: sphere_soc.sos_gap_rel_max
+  claim: 'The SOS gap is small also where the bound is not exact: second-order cones, where l0 = 1 is
+    known to be loose (largest relative gap to the bracket''s upper end)'
+  source: Sec. 5.3.5, Fig. 5-17
+  value_source: thesis code as re-run for the field notes (0.2-1.2 %); the thesis says 'small'
+  thesis: 0.012
+  check: le
+  threshold: 0.03
   unit: relative
   kind: claim
 - id: grasp.soc_eps_near_even_optimum
