@@ -157,3 +157,48 @@ stages:
       - results/summary.csv:
           cache: false
           persist: true
+# Per-knot, per-iteration and sweep tables as DVC plots, so `dvc plots diff <rev>` compares
+# runs. The HTML renderer loads vega from the internet; offline, use
+# `dvc plots diff HEAD~1 --json` (or `dvc plots show --json`) or the PNG figures in
+# results/*/figures, and `python -m experiments.compare --baseline HEAD~1` for the numbers.
+plots:
+  - walking_flat_margin_per_knot:
+      template: linear
+      title: "Flat ground: CWS margin (Eq. 4.8) per knot"
+      x: t
+      y:
+        results/walking/tables/flat_cws_polytope.csv: margin
+        results/walking/tables/flat_cws_ellipsoid.csv: margin
+        results/walking/tables/flat_zmp.csv: margin
+  - walking_terrain_margin_per_knot:
+      template: linear
+      title: "Cinderblocks: CWS margin (Eq. 4.8) per knot"
+      x: t
+      y:
+        results/walking/tables/terrain_cws_polytope.csv: margin
+        results/walking/tables/terrain_cws_ellipsoid.csv: margin
+        results/walking/tables/terrain_zmp.csv: margin
+  - grasp_epsilon_per_iteration:
+      template: scatter
+      title: "Grasp optimization: exact epsilon per iteration (all cases)"
+      x: iteration
+      y:
+        results/grasp/tables/iterations.csv: exact_eps
+  - grasp_scaling_time_per_sdp:
+      template: scatter
+      title: "Fig. 5-10/5-11 points: time per SDP"
+      x: num_contacts
+      y:
+        results/grasp/tables/scaling.csv: time_per_sdp_s
+  - grasp_scaling_sdp_calls:
+      template: scatter
+      title: "Fig. 5-9 points: SDP calls"
+      x: num_contacts
+      y:
+        results/grasp/tables/scaling.csv: num_sdp
+  - posture_push:
+      template: scatter
+      title: "Push test: failure force per direction"
+      x: direction_deg
+      y:
+        results/posture/tables/push.csv: force_n
