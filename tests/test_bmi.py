@@ -11,9 +11,8 @@ from cwslib.bmi import (
     CONVERGED,
     NOT_CONVERGED,
     BMIProblem,
-    _affine_by_evaluation,
-    _affine_internal,
 )
+from cwslib.bmi.affine import affine_from_canonicalization, affine_from_evaluation
 
 L1, L2 = 1.0, 0.7
 
@@ -240,8 +239,8 @@ def test_coefficient_extraction_matches_evaluation():
     v = prob.variable("v", 4, nonpos=True)
     expr = cp.hstack([2 * X[1, 2] - v[3] + 1, cp.sum(X[:, 0]), 3.0, (X.T @ np.ones(2))[1]])
     offsets = {X.id: 0, v.id: 6}
-    A1, a1 = _affine_internal(expr, offsets, 10)
-    A2, a2 = _affine_by_evaluation(expr, offsets, 10)
+    A1, a1 = affine_from_canonicalization(expr, offsets, 10)
+    A2, a2 = affine_from_evaluation(expr, offsets, 10)
     np.testing.assert_allclose(A1.toarray(), A2.toarray())
     np.testing.assert_allclose(a1, a2)
     expected = np.zeros((4, 10))
