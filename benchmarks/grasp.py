@@ -21,12 +21,9 @@ import warnings
 
 import numpy as np
 
-from cwslib.grasp.optimize import (
-    POLYHEDRON_Q_W,
-    SPHERE_Q_W,
-    bilinear_alternation,
-    binary_search,
-)
+from cwslib.grasp.alternation import bilinear_alternation
+from cwslib.grasp.bisection import binary_search
+from cwslib.grasp.examples import POLYHEDRON_Q_W, SPHERE_Q_W
 from cwslib.grasp.sos_bound import grasp_epsilon_sos
 from cwslib.grasp.synthesis import synthesize_force_closure
 from experiments.grasp import geometries

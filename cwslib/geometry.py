@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "GRAVITY",
     "skew",
+    "skew_expr",
     "wrench_transform",
     "force_to_wrench",
     "gravity_wrench",
@@ -23,6 +26,17 @@ def skew(x: ArrayLike) -> NDArray[np.float64]:
     """Skew-symmetric cross-product matrix, Eq. (3.13): ``skew(x) @ y == cross(x, y)``."""
     x1, x2, x3 = np.asarray(x, dtype=float).reshape(3)
     return np.array([[0.0, -x3, x2], [x3, 0.0, -x1], [-x2, x1, 0.0]])
+
+
+def skew_expr(x: Any) -> Any:
+    """:func:`skew` of a cvxpy 3-vector expression, Eq. (3.13), as a ``cvxpy.bmat``.
+
+    cvxpy is imported on the first call only, so this module needs numpy alone.
+    """
+    import cvxpy as cp
+
+    z = cp.Constant(0.0)
+    return cp.bmat([[z, -x[2], x[1]], [x[2], z, -x[0]], [-x[1], x[0], z]])
 
 
 def wrench_transform(x: ArrayLike, rotation: ArrayLike | None = None) -> NDArray[np.float64]:

@@ -15,6 +15,7 @@ from cwslib.polygon import polygon_from_halfplanes, polygon_signed_distance
 from cwslib.wrench_set import ContactWrenchSet, contact_wrench_set
 
 __all__ = [
+    "Bracket",
     "MarginBracket",
     "cws_margin",
     "margin_from_hrep",
@@ -26,16 +27,17 @@ __all__ = [
 ]
 
 
-class MarginBracket(NamedTuple):
-    """Bounds on the CWS margin of second-order cones: ``lower <= margin <= upper``.
+class Bracket:
+    """``width`` and ``mid`` of a bracket ``lower <= value <= upper`` (a mixin).
 
-    ``lower`` uses the inscribed and ``upper`` the circumscribed linearization with
-    ``num_edges`` edges per second-order cone.
+    Shared by :class:`MarginBracket` and :class:`cwslib.grasp.quality.EpsilonBracket`, whose
+    ``lower`` and ``upper`` are the metrics of the inscribed and circumscribed linearizations
+    of second-order cones.
     """
 
+    __slots__ = ()
     lower: float
     upper: float
-    num_edges: int
 
     @property
     def width(self) -> float:
@@ -46,6 +48,22 @@ class MarginBracket(NamedTuple):
     def mid(self) -> float:
         """Midpoint of the bracket."""
         return 0.5 * (self.lower + self.upper)
+
+
+class _MarginBracketFields(NamedTuple):
+    lower: float
+    upper: float
+    num_edges: int
+
+
+class MarginBracket(Bracket, _MarginBracketFields):
+    """Bounds on the CWS margin of second-order cones: ``lower <= margin <= upper``.
+
+    ``lower`` uses the inscribed and ``upper`` the circumscribed linearization with
+    ``num_edges`` edges per second-order cone. A named tuple ``(lower, upper, num_edges)``.
+    """
+
+    __slots__ = ()
 
 
 def disturbance_metric(disturbance_point: ArrayLike, Q_w: ArrayLike | None = None) -> NDArray:

@@ -353,7 +353,7 @@ def test_supporting_plane_at_an_edge():
 
 @pytest.mark.parametrize("num_facets", [4, 10, 30, 100])
 def test_random_polyhedron_has_exact_facet_count(num_facets):
-    from cwslib.grasp.geometry import random_polyhedron
+    from cwslib.polyhedron import random_polyhedron
 
     poly = random_polyhedron(num_facets, seed=num_facets, radius=0.05)
     hull = ConvexHull(poly.vertices)  # independent count: qhull's simplices, all triangles
@@ -364,7 +364,7 @@ def test_random_polyhedron_has_exact_facet_count(num_facets):
 
 
 def test_surface_mesh_lies_on_the_surface():
-    from cwslib.grasp.geometry import surface_mesh
+    from cwslib.grasp.mesh import surface_mesh
 
     shapes = [Sphere([0.01, 0, 0], 0.04), Ellipsoid(np.zeros(3), [0.1, 0.03, 0.02]),
               Cylinder(np.zeros(3), 0.04, 0.1, band=(-0.03, 0.03)),
@@ -382,3 +382,18 @@ def test_surface_mesh_lies_on_the_surface():
         else:  # every vertex on a facet plane, 8 facets -> 8 triangles
             d = np.abs(V @ g.facet_normals.T - g.facet_offsets).min(axis=1)
             assert np.all(d < 1e-12) and len(T) == 8
+
+
+def test_former_import_paths_reexport_the_shared_classes():
+    import cwslib.grasp
+    import cwslib.grasp.geometry as old
+    import cwslib.polyhedron
+
+    for name in old.__all__:
+        assert getattr(old, name) is not None
+    assert old.ConvexPolyhedron is cwslib.grasp.ConvexPolyhedron
+    assert old.ConvexPolyhedron is cwslib.polyhedron.ConvexPolyhedron
+    assert issubclass(cwslib.polyhedron.ConvexPolyhedron, ContactGeometry)
+    box = cwslib.polyhedron.ConvexPolyhedron.box([1.0, 2.0, 3.0], [0.5, 0.0, 0.0])
+    assert np.allclose(np.sort(box.vertices, axis=0),
+                       np.sort(cwslib.polyhedron.box_corners([1.0, 2.0, 3.0], [0.5, 0, 0]), axis=0))

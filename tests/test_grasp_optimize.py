@@ -2,8 +2,10 @@
 
 The exact metric used for comparison is computed in this file from scratch: qhull on the
 hand-built wrenches [e; (p - c) x e] of the unit-length edges (the convention of Eq. 5.37 and
-of the thesis code), eps = min over facets of -b / sqrt(n^T Q_w^-1 n); the notes.md oracle
-0.345384 anchors it.
+of the thesis code), eps = min over facets of -b / sqrt(n^T Q_w^-1 n). It is anchored by
+0.345384, the metric of 3 contacts at 0/120/240 deg on the unit sphere's equator (mu = 1,
+4 unit-length edges, one pair along +-z, Q_w = I): qhull on those 12 hand-built wrenches gives
+0.3453842 (as in test_grasp_quality.py).
 """
 
 from __future__ import annotations
@@ -16,15 +18,10 @@ from scipy.spatial import ConvexHull
 
 from cwslib.contacts import Contact
 from cwslib.grasp import Sphere, soc_epsilon_bracket
-from cwslib.grasp.optimize import (
-    POLYHEDRON_Q_W,
-    SPHERE_Q_W,
-    TABLE_COLUMNS,
-    bilinear_alternation,
-    binary_search,
-    diamond_polyhedron,
-    pairwise_angles,
-)
+from cwslib.grasp.alternation import bilinear_alternation
+from cwslib.grasp.bisection import binary_search
+from cwslib.grasp.examples import POLYHEDRON_Q_W, SPHERE_Q_W, diamond_polyhedron
+from cwslib.grasp.records import TABLE_COLUMNS, pairwise_angles
 from cwslib.grasp.sos_bound import grasp_epsilon_sos
 from cwslib.grasp.synthesis import synthesize_force_closure
 
@@ -52,7 +49,7 @@ def poor_sphere_grasp(num_edges):
     ]
 
 
-def test_exact_oracle_of_the_notes():
+def test_exact_oracle_of_the_equator_grasp():
     out = []
     for k in range(3):
         t = 2 * np.pi * k / 3
@@ -152,3 +149,12 @@ def test_binary_search_increases_epsilon_on_the_diamond():
     lo, hi = res.bracket
     assert lo == pytest.approx(res.eps_sos[-1])
     assert any(h.trial_eps is not None for h in res.history[1:])
+
+
+def test_former_import_path_reexports_algorithms_1_and_2():
+    import cwslib.grasp.optimize as old
+
+    for name in old.__all__:
+        assert getattr(old, name) is not None
+    assert old.bilinear_alternation is bilinear_alternation
+    assert old.binary_search is binary_search

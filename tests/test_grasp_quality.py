@@ -1,10 +1,14 @@
 """Tests of cwslib.grasp.quality and cwslib.grasp.force_closure (thesis Sec. 5.3, Eq. 5.27-5.41).
 
-Independent oracles: the notes.md values (0.345384, 0.488447, 1/sqrt(6)), the cross-polytope's
-closed form under a diagonal Q_w, HiGHS membership LPs (is eps * u in the hull of the edge
-wrenches?), the support function of the grasp wrench set (eps = min over a^T Q_w^-1 a = 1
-of max_k a^T v_k, and its smooth form for the discs of Eq. 5.38 minimized by SLSQP), and
-hand-built wrenches [e; p x e] from the contacts' public attributes.
+Independent oracles: the equator grasp (3 contacts at 0/120/240 deg, mu = 1, 4 edges with one
+pair along +-z, Q_w = I) whose 12 hand-built wrenches [e; p x e] give, by qhull (min over the
+hull's facets of -offset / |normal|), 0.345384 with unit-length edges and 0.488447 with edges of
+unit normal component; the 6-D cross-polytope's 1/sqrt(6) (its facets s^T w = 1, s in
+{-1, 1}^6, lie at distance 1/sqrt(6)) and its closed form under a diagonal Q_w, HiGHS
+membership LPs (is eps * u in the hull of the edge wrenches?), the support function of the
+grasp wrench set (eps = min over a^T Q_w^-1 a = 1 of max_k a^T v_k, and its smooth form for
+the discs of Eq. 5.38 minimized by SLSQP), and hand-built wrenches [e; p x e] from the
+contacts' public attributes.
 """
 
 from __future__ import annotations
@@ -89,7 +93,7 @@ def fc_grasp(rng, n=4, mu=0.8) -> list[Contact]:
             return g
 
 
-# ----- oracle values (notes.md) -------------------------------------------------------
+# ----- oracle values (qhull on hand-built wrenches, closed forms) ----------------------
 def test_oracle_three_contacts_on_the_equator():
     g = equator_grasp()
     r = epsilon_metric(g)

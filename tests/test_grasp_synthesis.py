@@ -23,7 +23,7 @@ from cwslib.grasp import (
     force_closure_conic,
     grasp_rank_margin,
 )
-from cwslib.grasp.optimize import diamond_polyhedron
+from cwslib.grasp.examples import diamond_polyhedron
 from cwslib.grasp.synthesis import (
     build_force_closure_bmi,
     characteristic_length,

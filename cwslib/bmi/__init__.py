@@ -19,13 +19,7 @@ The problem data are apart from the algorithm:
   randomization, Lemma 3), :func:`solve_bmi`, also :meth:`BMIProblem.solve`;
 * :mod:`cwslib.bmi.result`: the statuses and :class:`BMIResult`.
 
-Examples
---------
->>> prob = BMIProblem()
->>> x, y = prob.variable("x"), prob.variable("y")
->>> prob.add_constraints(prob.product(x, y) == 1, x + y == 2.5)
->>> prob.solve().status
-'converged'
+An example is in the docstring of :class:`BMIProblem`.
 """
 
 from cwslib.bmi.components import LiftedComponent

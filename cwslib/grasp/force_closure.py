@@ -32,10 +32,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import linprog
 
+from cwslib.contact_geometry import ContactGeometry
 from cwslib.contacts import Contact
 from cwslib.errors import SolverError
 from cwslib.geometry import force_to_wrench
-from cwslib.grasp.geometry import ContactGeometry
 from cwslib.grasp.quality import EdgeNormalization, grasp_wrenches, reference_point_of
 from cwslib.solvers import solver_options
 

@@ -24,7 +24,7 @@ Scaling ``Q_w`` by ``k^2`` therefore scales ``eps`` by ``k`` (the ellipsoid for 
 Conventions
 -----------
 * Torque reference point: ``reference_point`` (a point, or a
-  :class:`~cwslib.grasp.geometry.ContactGeometry` whose ``centre`` is used); the world origin
+  :class:`~cwslib.contact_geometry.ContactGeometry` whose ``centre`` is used); the world origin
   when omitted, as in Sec. 5.3.4 ("the disturbance wrench is applied at the origin of the
   world coordinate"), where the object's centre is at the origin.
 * Edges: unit length by default (:attr:`cwslib.contacts.Contact.edges`, as in the thesis
@@ -47,9 +47,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import ConvexHull, QhullError
 
+from cwslib.contact_geometry import ContactGeometry
 from cwslib.contacts import Contact
-from cwslib.grasp.geometry import ContactGeometry
-from cwslib.margin import disturbance_metric
+from cwslib.margin import Bracket, disturbance_metric
 
 __all__ = [
     "EdgeNormalization",
@@ -275,8 +275,10 @@ def epsilon_metric(
 
 
 @dataclass(frozen=True)
-class EpsilonBracket:
+class EpsilonBracket(Bracket):
     """Bounds ``lower <= eps <= upper`` on the epsilon metric of second-order cones.
+
+    ``width`` and ``mid`` as in :class:`cwslib.margin.Bracket`.
 
     Attributes
     ----------
@@ -293,16 +295,6 @@ class EpsilonBracket:
     upper: float
     num_edges: int
     force_closure: bool | None
-
-    @property
-    def width(self) -> float:
-        """``upper - lower``."""
-        return self.upper - self.lower
-
-    @property
-    def mid(self) -> float:
-        """Midpoint of the bracket."""
-        return 0.5 * (self.lower + self.upper)
 
 
 def soc_epsilon_bracket(

@@ -37,8 +37,8 @@ matrices), ``l1`` is a free quadratic; constant multipliers can only certify ``e
 
 * ``"auto"`` (default): ``"one"`` for linearized, ``"bisection"`` for second-order cones;
 * ``"one"``: ``l0 = 1``; Eq. (5.41a) is then linear in ``eps`` and one SDP maximizes it (on
-  random sphere grasps this matched the exact metric to ~1e-7; on the symmetric equator
-  grasp of the notes it is 2.6 % low);
+  random sphere grasps this matched the exact metric to ~1e-7; on the symmetric grasp of 3
+  contacts at 120 deg on the equator it is 2.6 % low);
 * ``"bisection"``: bisection on ``eps`` from 0 with ``l0`` free (``l0 - 1`` SOS), one
   feasibility SDP per step (second-order cones, where ``l0 = 1`` makes Clarabel fail);
 * ``"feasibility"``: the thesis code's start of Algorithm 1: a feasibility SDP at ``eps = 0``
@@ -51,7 +51,7 @@ accepted). Every returned ``eps`` has its own SDP certificate.
 
 The polynomial pieces are built by :func:`linear_cone_terms`, :func:`soc_terms` and
 :func:`add_certificate`, which also accept coefficient *expressions* (affine in decision
-variables), so :mod:`cwslib.grasp.optimize` reuses them with the contact points and cone
+variables), so :mod:`cwslib.grasp.certificate_bmi` reuses them with the contact points and cone
 axes as BMI variables.
 """
 
@@ -67,10 +67,10 @@ import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import sqrtm
 
+from cwslib.contact_geometry import ContactGeometry
 from cwslib.contacts import Contact
 from cwslib.errors import EmptyContactSetError, SolverError
 from cwslib.geometry import force_to_wrench
-from cwslib.grasp.geometry import ContactGeometry
 from cwslib.grasp.quality import (
     epsilon_metric,
     grasp_wrenches,
@@ -305,9 +305,31 @@ class GraspSOSCertificate:
     model: str = "linearized"
 
 
-
 def _numeric(polys: Sequence[Polynomial]) -> list[Polynomial]:
     return [p.value() for p in polys]
+
+
+def _solved_certificate(
+    eps: float,
+    status: str,
+    l0: Polynomial,
+    multipliers: dict[str, Any],
+    num_sdp: int,
+    solve_time_s: float,
+    model: str,
+) -> GraspSOSCertificate:
+    """The certificate with the solved values of the multipliers of :func:`add_certificate`."""
+    return GraspSOSCertificate(
+        eps=eps,
+        status=status,
+        l0=l0,
+        l1=multipliers["l1"].value(),
+        l2=_numeric(multipliers["l2"]),
+        l3=_numeric(multipliers["l3"]),
+        num_sdp=num_sdp,
+        solve_time_s=solve_time_s,
+        model=model,
+    )
 
 
 def _terms(
@@ -431,17 +453,7 @@ def grasp_epsilon_sos(
     t_total += dt
     if st not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
         raise SolverError("grasp_epsilon_sos", st, "maximizing eps with l0 fixed")
-    cert = GraspSOSCertificate(
-        eps=float(eps.value),
-        status=st,
-        l0=l0_fixed,
-        l1=m["l1"].value(),
-        l2=_numeric(m["l2"]),
-        l3=_numeric(m["l3"]),
-        num_sdp=n_sdp,
-        solve_time_s=t_total,
-        model=model,
-    )
+    cert = _solved_certificate(float(eps.value), st, l0_fixed, m, n_sdp, t_total, model)
     if not refine:
         return cert
 
@@ -472,17 +484,7 @@ def _bisection(
     n_sdp, t_total = (0, 0.0) if cert is None else (cert.num_sdp, cert.solve_time_s)
 
     def take(level: float, st: str) -> GraspSOSCertificate:
-        return GraspSOSCertificate(
-            eps=level,
-            status=st,
-            l0=m2["l0"].value(),
-            l1=m2["l1"].value(),
-            l2=_numeric(m2["l2"]),
-            l3=_numeric(m2["l3"]),
-            num_sdp=n_sdp,
-            solve_time_s=t_total,
-            model=model,
-        )
+        return _solved_certificate(level, st, m2["l0"].value(), m2, n_sdp, t_total, model)
 
     if cert is None:
         eps_par.value = lo

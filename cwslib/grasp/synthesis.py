@@ -55,16 +55,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cwslib.bmi import CONVERGED, BMIProblem, BMIResult
+from cwslib.contact_geometry import ContactGeometry
 from cwslib.contacts import Contact, friction_cone_edges
+from cwslib.geometry import skew_expr
 from cwslib.grasp.force_closure import force_closure_conic
-from cwslib.grasp.geometry import (
-    ContactGeometry,
-    ConvexPolyhedron,
-    Cylinder,
-    Ellipsoid,
-    Sphere,
-)
+from cwslib.grasp.quadrics import Cylinder, Ellipsoid, Sphere
 from cwslib.grasp.quality import epsilon_metric, soc_epsilon_bracket
+from cwslib.polyhedron import ConvexPolyhedron
 
 __all__ = [
     "ContactVariables",
@@ -177,36 +174,59 @@ def add_contact_variables(
     (ContactVariables, list of cvxpy constraints)
     """
     centre, L = _frame(geometry, length)
-    i = index
-    cons: list[cp.Constraint] = []
     declared: dict[str, cp.Variable] = {}
-    R = None
-    edges: list[cp.Expression] = []
-    axis: cp.Expression
-    if num_edges is not None:
-        z = prob.variable(f"z{i}", 4)
-        R = prob.variable(f"R{i}", (3, 3))
-        declared.update({f"z{i}": z, f"R{i}": R})
-        Z = prob.bilinear(z, z)
-        Rz = quaternion_rotation(Z)
-        cons += [cp.trace(Z) == 1]  # Eq. (5.31a)
-        cons += [R[a, b] == Rz[a][b] for a in range(3) for b in range(3)]
-        # R^T R = I on the lifted R entries (redundant at rank one, but it keeps the
-        # relaxation from averaging rotations with opposite axes into c = 0)
-        RR = prob.bilinear(cp.vec(R, order="F"), cp.vec(R, order="F"))
-        for a in range(3):
-            for b in range(a, 3):
-                dot = sum(RR[3 * a + k, 3 * b + k] for k in range(3))
-                cons.append(dot == (1.0 if a == b else 0.0))  # c^T c = 1 is Eq. (5.29)
-        axis = R[:, 2]  # Eq. (5.31b)
-        E0 = friction_cone_edges([0.0, 0.0, 1.0], mu, num_edges, [1.0, 0.0, 0.0])
-        edges = [R @ e for e in E0]  # Eq. (5.32)
-    else:
+    axis, R, edges, cons = _cone_variables(prob, index, mu, num_edges, declared)
+    p, region = _region_constraints(prob, geometry, index, axis, centre, L, declared)
+    return ContactVariables(index, p, axis, R, edges, declared), cons + region
+
+
+def _cone_variables(
+    prob: BMIProblem, i: int, mu: float, num_edges: int | None, declared: dict[str, cp.Variable]
+) -> tuple[cp.Expression, cp.Variable | None, list[cp.Expression], list[cp.Constraint]]:
+    """Cone axis ``c`` (unit, Eq. 5.29), and for a linearized cone the rotation and edges.
+
+    Linearized: quaternion ``z`` with ``z^T z = 1`` (Eq. 5.31a), ``R = R(z)`` (declared, tied
+    to the lifted ``z z^T``), ``c = R e_z`` (5.31b), edges ``e_ij = R e0_j`` (5.32). Returns
+    ``(axis, R or None, edges, constraints)``; the declared variables go into ``declared``.
+    """
+    cons: list[cp.Constraint] = []
+    if num_edges is None:
         c = prob.variable(f"c{i}", 3)
         declared[f"c{i}"] = c
-        axis = c
         cons.append(cp.sum(prob.product(c, c)) == 1)  # Eq. (5.29)
+        return c, None, [], cons
+    z = prob.variable(f"z{i}", 4)
+    R = prob.variable(f"R{i}", (3, 3))
+    declared.update({f"z{i}": z, f"R{i}": R})
+    Z = prob.bilinear(z, z)
+    Rz = quaternion_rotation(Z)
+    cons += [cp.trace(Z) == 1]  # Eq. (5.31a)
+    cons += [R[a, b] == Rz[a][b] for a in range(3) for b in range(3)]
+    # R^T R = I on the lifted R entries (redundant at rank one, but it keeps the
+    # relaxation from averaging rotations with opposite axes into c = 0)
+    RR = prob.bilinear(cp.vec(R, order="F"), cp.vec(R, order="F"))
+    for a in range(3):
+        for b in range(a, 3):
+            dot = sum(RR[3 * a + k, 3 * b + k] for k in range(3))
+            cons.append(dot == (1.0 if a == b else 0.0))  # c^T c = 1 is Eq. (5.29)
+    E0 = friction_cone_edges([0.0, 0.0, 1.0], mu, num_edges, [1.0, 0.0, 0.0])
+    return R[:, 2], R, [R @ e for e in E0], cons  # Eq. (5.31b), (5.32)
 
+
+def _region_constraints(
+    prob: BMIProblem,
+    geometry: ContactGeometry,
+    i: int,
+    axis: cp.Expression,
+    centre: NDArray[np.float64],
+    L: float,
+    declared: dict[str, cp.Variable],
+) -> tuple[cp.Expression, list[cp.Constraint]]:
+    """The normalized position ``p'`` on the contact region and the axis as its normal.
+
+    See the module docstring for each geometry (Sec. 5.3.3, Eq. 5.34-5.36 for polyhedra).
+    """
+    cons: list[cp.Constraint] = []
     if isinstance(geometry, Sphere):
         p = prob.variable(f"p{i}", 3)
         declared[f"p{i}"] = p
@@ -244,7 +264,7 @@ def add_contact_variables(
         ]
     else:
         raise TypeError(f"unsupported geometry {type(geometry).__name__}")
-    return ContactVariables(i, p, axis, R, edges, declared), cons
+    return p, cons
 
 
 def contacts_from_solution(
@@ -430,7 +450,7 @@ def build_force_closure_bmi(
         total_force = total_force + f
         total_torque = total_torque + prob.cross(cv.p, f)
         PP = prob.bilinear(cv.p, cv.p)
-        Sx = _skew_expr(cv.p)
+        Sx = skew_expr(cv.p)
         GGt_tl = GGt_tl + np.eye(3)
         GGt_off = GGt_off + Sx
         GGt_br = GGt_br + (cp.trace(PP) * np.eye(3) - PP)
@@ -447,11 +467,6 @@ def build_force_closure_bmi(
     ]
     prob.add_constraints(cons)
     return prob, cvs
-
-
-def _skew_expr(p: cp.Expression) -> cp.Expression:
-    z = cp.Constant(0.0)
-    return cp.bmat([[z, -p[2], p[1]], [p[2], z, -p[0]], [-p[1], p[0], z]])
 
 
 def synthesize_force_closure(

@@ -1,0 +1,241 @@
+"""Algorithm 1 of the thesis: bilinear alternation on the SOS epsilon bound (Sec. 5.3.4).
+
+Maximizes the SOS lower bound of the epsilon metric, Eq. (5.41) (linearized cones, unit-length
+edges) or Eq. (5.42) (second-order cones), over the contact points and cone axes (Fig. 5-14 to
+5-17). Start from a force-closure grasp; ``l0`` is fixed once from its certificate (``l0 = 1``
+for linearized cones, where that is tight; the ``l0`` of a bisection certificate with ``l0``
+free for second-order cones). Then repeat
+
+1. fix ``p_i, c_i, l0``; maximize ``eps`` over ``l1`` and the SOS multipliers ``l2`` (``l3``):
+   an SDP (:func:`cwslib.grasp.sos_bound.grasp_epsilon_sos`);
+2. fix the multipliers ``l0, l2, l3`` of step 1; search ``p_i, c_i, l1`` and ``eps`` subject to
+   (5.41a) / (5.42a), the contact-region constraints, ``eps >= eps_k`` and a trust region
+   ``|p_i' - p_i'^(k)| <= rho``: a BMI (:func:`cwslib.grasp.certificate_bmi.build_certificate_bmi`).
+   The thesis fixes ``eps`` here and only asks for a feasible point ("quality no worse"); this
+   implementation keeps ``eps >= eps_k`` as that requirement and adds ``eps`` to the BMI
+   objective (weight ``objective_weight``) so that the step makes progress.
+
+An iteration is accepted only when the BMI converged and, after projecting the points onto the
+surface, step 1 certifies an SOS bound and the exact metric no smaller than before (up to
+``accept_tol``); otherwise the trust region is halved and step 2 retried. So both recorded
+sequences are non-decreasing by construction.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cwslib.bmi import CONVERGED
+from cwslib.contact_geometry import ContactGeometry
+from cwslib.contacts import Contact
+from cwslib.errors import SolverError
+from cwslib.grasp.certificate_bmi import build_certificate_bmi
+from cwslib.grasp.examples import SPHERE_Q_W
+from cwslib.grasp.records import IterationRecord, OptimizationResult
+from cwslib.grasp.sos_bound import (
+    GraspSOSCertificate,
+    exact_epsilon,
+    grasp_epsilon_sos,
+    whitening,
+)
+from cwslib.grasp.steps import (
+    BMISettings,
+    certify,
+    initial_record,
+    read_contacts,
+    unchanged_record,
+)
+
+__all__ = ["bilinear_alternation"]
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """What stays fixed during a run: the object, the metric, ``l0`` and the settings."""
+
+    geometry: ContactGeometry
+    Q: NDArray[np.float64]
+    Qh: NDArray[np.float64]
+    l0: Any
+    bmi: BMISettings
+    accept_tol: float
+
+
+@dataclass
+class _State:
+    """The incumbent grasp, its certificate and the trust-region radius and weight."""
+
+    contacts: list[Contact]
+    cert: GraspSOSCertificate
+    rho: float
+    weight: float
+
+
+@dataclass
+class _Attempt:
+    """Outcome of one step 2 (and step 1 on its result) at the current trust radius."""
+
+    num_sdp: int
+    status: str
+    trial: float | None = None
+    note: str = ""
+    record: IterationRecord | None = None  # set when accepted
+    cert: GraspSOSCertificate | None = None
+    rho_factor: float = 1.0
+    weight_factor: float = 1.0
+
+
+def _attempt(ctx: _Problem, st: _State, it: int, best: IterationRecord, seed: int) -> _Attempt:
+    """Step 2 at radius ``st.rho``, then step 1 on the projected contacts and the test."""
+    prob, cvs, eps_var = build_certificate_bmi(
+        ctx.geometry, st.contacts, ctx.Qh, st.cert, eps_floor=best.eps_sos, trust_radius=st.rho
+    )
+    prob.maximize(eps_var, weight=st.weight)
+    res = ctx.bmi.solve(prob, seed)
+    out = _Attempt(res.num_sdp, res.status)
+    if res.status != CONVERGED:
+        out.note = f"BMI {res.status} at rho={st.rho:g}, weight={st.weight:g}"
+        out.rho_factor, out.weight_factor = 0.7, 0.5
+        return out
+    out.trial = float(res.x["eps"])
+    new_contacts = read_contacts(ctx.geometry, cvs, st.contacts)
+    try:
+        new_cert = certify(new_contacts, ctx.Q, ctx.geometry, ctx.l0, ctx.bmi.solver)
+    except SolverError as exc:
+        out.note = f"step 1 failed at rho={st.rho:g}: {exc}"
+        out.rho_factor = 0.5
+        return out
+    out.num_sdp += new_cert.num_sdp
+    lo, hi = exact_epsilon(new_contacts, ctx.Q, ctx.geometry)
+    ok_sos = new_cert.eps >= best.eps_sos * (1.0 - ctx.accept_tol)
+    ok_exact = lo >= best.eps_exact * (1.0 - ctx.accept_tol)
+    if ok_sos and ok_exact:
+        out.record = IterationRecord(it, new_contacts, new_cert.eps, lo, hi, True, out.trial)
+        out.cert = new_cert
+        return out
+    out.note = (
+        f"rejected at rho={st.rho:g}: sos {new_cert.eps:.6g} exact {lo:.6g} "
+        f"(incumbent {best.eps_sos:.6g}, {best.eps_exact:.6g})"
+    )
+    out.rho_factor = 0.5
+    return out
+
+
+def _iteration(
+    ctx: _Problem, st: _State, it: int, best: IterationRecord, min_rho: float, seed: int
+) -> IterationRecord:
+    """One iteration: attempts with a shrinking trust region until one is accepted."""
+    n_sdp = 0
+    note = ""
+    status = ""
+    trial = None
+    while st.rho >= min_rho:
+        a = _attempt(ctx, st, it, best, seed)
+        n_sdp += a.num_sdp
+        status = a.status
+        if a.trial is not None:
+            trial = a.trial
+        if a.record is not None and a.cert is not None:
+            st.contacts, st.cert = a.record.contacts, a.cert
+            a.record.bmi_status, a.record.num_sdp, a.record.note = status, n_sdp, note
+            return a.record
+        note = a.note
+        st.rho *= a.rho_factor
+        if a.weight_factor != 1.0:
+            st.weight *= a.weight_factor
+    return unchanged_record(it, best, trial, status, n_sdp, note or "trust region below minimum")
+
+
+def bilinear_alternation(
+    geometry: ContactGeometry,
+    initial: Sequence[Contact],
+    Q_w: ArrayLike | None = None,
+    *,
+    l0: str = "auto",
+    max_iterations: int = 8,
+    trust_radius: float = 0.3,
+    min_trust_radius: float = 0.02,
+    objective_weight: float = 2.0,
+    rtol: float = 1e-3,
+    accept_tol: float = 1e-9,
+    bmi_tol: float = 1e-4,
+    bmi_iterations: int = 30,
+    stall_iterations: int | None = 6,
+    bmi_restarts: int = 0,
+    seed: int = 0,
+    solver: str = "CLARABEL",
+    time_limit_s: float | None = None,
+) -> OptimizationResult:
+    """Algorithm 1: maximize the SOS epsilon bound by alternating an SDP and a BMI.
+
+    Parameters
+    ----------
+    geometry : ContactGeometry
+        A sphere in the thesis' example (any geometry of :mod:`cwslib.grasp.synthesis`).
+    initial : sequence of Contact
+        A force-closure grasp on ``geometry`` (all linearized, or all second-order).
+    Q_w : array_like, optional
+        Disturbance metric (:data:`~cwslib.grasp.examples.SPHERE_Q_W` by default).
+    l0 : {"auto", "one", "feasibility", "bisection"}
+        How ``l0`` is fixed once at the start (:func:`grasp_epsilon_sos`; ``"auto"``: 1 for
+        linearized cones, a bisection certificate's ``l0`` for second-order cones).
+    max_iterations : int
+        Alternation iterations (each one SDP for step 1 plus one BMI for step 2, more when a
+        step is retried with a smaller trust region).
+    trust_radius, min_trust_radius : float
+        Initial and smallest trust-region radius (normalized frame); halved on a step that
+        does not improve both metrics.
+    objective_weight : float
+        Weight of ``-eps`` in the BMI's objective; halved (with the trust radius scaled by
+        0.7) whenever the BMI does not converge, and recovered by 1.5x after an accepted step.
+    rtol : float
+        Stop when an accepted iteration improves the SOS bound by less than ``rtol``
+        (relative).
+    accept_tol : float
+        Relative slack of the monotonicity test of an iteration.
+    bmi_tol, bmi_iterations, bmi_restarts, stall_iterations, seed, solver
+        Settings of :meth:`cwslib.bmi.BMIProblem.solve` (``seed + iteration`` per iteration).
+    time_limit_s : float, optional
+        Stop starting new iterations after this wall time.
+
+    Returns
+    -------
+    OptimizationResult
+        Every iteration's contacts, SOS bound and exact metric
+        (:func:`cwslib.grasp.sos_bound.exact_epsilon`).
+    """
+    t_start = time.perf_counter()
+    Q = np.asarray(SPHERE_Q_W if Q_w is None else Q_w, dtype=float)
+    Qh = whitening(Q)
+    contacts = list(initial)
+    cert = grasp_epsilon_sos(contacts, Q, reference_point=geometry, l0=l0, solver=solver)
+    if not np.isfinite(cert.eps):
+        raise ValueError("the initial grasp has no SOS certificate (not in force closure?)")
+    bmi = BMISettings(bmi_tol, bmi_iterations, bmi_restarts, stall_iterations, solver)
+    # l0 is fixed for the rest of the run (step 1 of every iteration)
+    ctx = _Problem(geometry, Q, Qh, cert.l0, bmi, accept_tol)
+    st = _State(contacts, cert, trust_radius, objective_weight)
+    out = OptimizationResult("bilinear_alternation")
+    out.history.append(initial_record(contacts, cert, Q, geometry, t_start))
+    for it in range(1, max_iterations + 1):
+        if time_limit_s is not None and time.perf_counter() - t_start > time_limit_s:
+            break
+        t_it = time.perf_counter()
+        best = out.history[-1]
+        rec = _iteration(ctx, st, it, best, min_trust_radius, seed + it)
+        rec.time_s = time.perf_counter() - t_it
+        out.history.append(rec)
+        if not rec.accepted:
+            break
+        if rec.eps_sos - best.eps_sos < rtol * max(abs(best.eps_sos), 1e-12):
+            break
+        st.rho = min(trust_radius, 1.5 * st.rho)
+        st.weight = min(objective_weight, 1.5 * st.weight)
+    out.solve_time_s = time.perf_counter() - t_start
+    return out

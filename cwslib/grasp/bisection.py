@@ -1,0 +1,179 @@
+"""Algorithm 2 of the thesis: binary search on the SOS epsilon bound (Sec. 5.3.5, Fig. 5-18-5-20).
+
+Bisection on ``eps``: for a trial ``eps`` a BMI feasibility problem
+(:func:`cwslib.grasp.certificate_bmi.build_certificate_bmi`) searches ``p_i, c_i`` (facets
+included, Eq. 5.34-5.36), ``l0`` (``l0 - 1`` SOS) and ``l1``; converged means the lower end
+moves up, otherwise the upper end moves down. The thesis searches every multiplier jointly
+with the contacts; lifting ``l2_ij x v_ij`` needs one 43 x 43 PSD block per edge (16 for 4
+contacts, Clarabel seconds per SDP), so here the SOS multipliers ``l2_ij`` (``l3_i``) are those
+of the incumbent grasp's certificate (re-computed by one SDP after every accepted step) while
+``l0`` is free: the products left in the BMI are those of the contact kinematics, as in step 2
+of Algorithm 1 (:mod:`cwslib.grasp.alternation`). The lower end starts at the incumbent's
+certified bound (a certificate is at hand) rather than 0; the upper end at ``upper_factor``
+times the incumbent's exact metric.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cwslib.bmi import CONVERGED
+from cwslib.contact_geometry import ContactGeometry
+from cwslib.contacts import Contact
+from cwslib.grasp.certificate_bmi import build_certificate_bmi
+from cwslib.grasp.examples import POLYHEDRON_Q_W
+from cwslib.grasp.records import IterationRecord, OptimizationResult
+from cwslib.grasp.sos_bound import GraspSOSCertificate, exact_epsilon, whitening
+from cwslib.grasp.steps import (
+    BMISettings,
+    certify,
+    initial_record,
+    read_contacts,
+    unchanged_record,
+)
+
+__all__ = ["binary_search"]
+
+
+@dataclass(frozen=True)
+class _Search:
+    """What stays fixed during a run: the object, the metric, the trust region, the settings."""
+
+    geometry: ContactGeometry
+    Q: NDArray[np.float64]
+    Qh: NDArray[np.float64]
+    trust_radius: float | None
+    bmi: BMISettings
+
+
+@dataclass
+class _Level:
+    """Outcome of the BMI at one trial level ``mid``."""
+
+    record: IterationRecord
+    cert: GraspSOSCertificate | None  # the re-certified grasp when accepted
+
+
+def _test_level(
+    ctx: _Search,
+    contacts: list[Contact],
+    cert: GraspSOSCertificate,
+    best: IterationRecord,
+    mid: float,
+    step: int,
+    seed: int,
+) -> _Level:
+    """The feasibility BMI at ``eps = mid``; accepted if its grasp re-certifies no worse."""
+    geometry, Q = ctx.geometry, ctx.Q
+    prob, cvs, _ = build_certificate_bmi(
+        geometry, contacts, ctx.Qh, cert, eps=mid, free_l0=True, trust_radius=ctx.trust_radius
+    )
+    res = ctx.bmi.solve(prob, seed)
+    n_sdp = res.num_sdp
+    if res.status != CONVERGED:
+        note = f"BMI {res.status}"
+        return _Level(unchanged_record(step, best, mid, res.status, n_sdp, note), None)
+    new_contacts = read_contacts(geometry, cvs, contacts)
+    new_cert = certify(new_contacts, Q, geometry, "one", ctx.bmi.solver)
+    n_sdp += new_cert.num_sdp
+    elo, ehi = exact_epsilon(new_contacts, Q, geometry)
+    if new_cert.eps >= best.eps_sos and elo >= best.eps_exact:
+        note = ""
+        if new_cert.eps < mid:
+            note = f"BMI converged at {mid:.6g}, re-certified {new_cert.eps:.6g}"
+        rec = IterationRecord(
+            step, new_contacts, new_cert.eps, elo, ehi, True, mid, res.status, n_sdp, 0.0, note
+        )
+        return _Level(rec, new_cert)
+    note = f"converged but not better (sos {new_cert.eps:.6g}, exact {elo:.6g})"
+    return _Level(unchanged_record(step, best, mid, res.status, n_sdp, note), None)
+
+
+def binary_search(
+    geometry: ContactGeometry,
+    initial: Sequence[Contact],
+    Q_w: ArrayLike | None = None,
+    *,
+    upper: float | None = None,
+    upper_factor: float = 2.0,
+    max_steps: int = 8,
+    rtol: float = 0.02,
+    trust_radius: float | None = None,
+    bmi_tol: float = 1e-4,
+    bmi_iterations: int = 30,
+    bmi_restarts: int = 0,
+    stall_iterations: int | None = 6,
+    seed: int = 0,
+    solver: str = "CLARABEL",
+    time_limit_s: float | None = None,
+) -> OptimizationResult:
+    """Algorithm 2: bisection on ``eps`` with a BMI feasibility problem per step.
+
+    Parameters
+    ----------
+    geometry : ContactGeometry
+        The diamond polyhedron in the thesis' example
+        (:func:`~cwslib.grasp.examples.diamond_polyhedron`).
+    initial : sequence of Contact
+        A force-closure grasp (its certificate supplies the fixed SOS multipliers).
+    Q_w : array_like, optional
+        Disturbance metric (:data:`~cwslib.grasp.examples.POLYHEDRON_Q_W` by default).
+    upper : float, optional
+        Initial upper end of the bisection (``upper_factor`` times the initial exact metric
+        by default).
+    max_steps : int
+        Bisection steps.
+    rtol : float
+        Stop when ``upper - lower < rtol * upper``.
+    trust_radius : float, optional
+        Optional trust region (normalized frame); None lets contacts move to any facet.
+    bmi_tol, bmi_iterations, bmi_restarts, stall_iterations, seed, solver
+        Settings of :meth:`cwslib.bmi.BMIProblem.solve` (``seed + step`` per step). A
+        non-converged BMI lowers the upper end; since that proves nothing, the upper end is
+        reset to ``upper_factor`` times the lower end whenever a certified level passes it.
+    time_limit_s : float, optional
+        Stop starting new steps after this wall time.
+
+    Returns
+    -------
+    OptimizationResult
+        ``history[k].trial_eps`` is the level tested at step ``k``; ``bracket`` the final
+        ``(lower, upper)``.
+    """
+    t_start = time.perf_counter()
+    Q = np.asarray(POLYHEDRON_Q_W if Q_w is None else Q_w, dtype=float)
+    Qh = whitening(Q)
+    contacts = list(initial)
+    bmi = BMISettings(bmi_tol, bmi_iterations, bmi_restarts, stall_iterations, solver)
+    ctx = _Search(geometry, Q, Qh, trust_radius, bmi)
+    cert = certify(contacts, Q, geometry, "one", solver)
+    out = OptimizationResult("binary_search")
+    rec = initial_record(contacts, cert, Q, geometry, t_start)
+    out.history.append(rec)
+    lo = cert.eps
+    hi = upper if upper is not None else upper_factor * max(rec.eps_exact, lo)
+    for step in range(1, max_steps + 1):
+        if hi - lo < rtol * hi:
+            break
+        if time_limit_s is not None and time.perf_counter() - t_start > time_limit_s:
+            break
+        t_it = time.perf_counter()
+        mid = 0.5 * (lo + hi)
+        level = _test_level(ctx, contacts, cert, out.history[-1], mid, step, seed + step)
+        if level.cert is not None:
+            lo = max(lo, level.cert.eps)  # the re-certified bound (l0 = 1), not mid
+            if lo >= hi:  # a BMI failure above is no proof: search higher
+                hi = upper_factor * lo
+            contacts, cert = level.record.contacts, level.cert
+        else:
+            hi = mid
+        level.record.time_s = time.perf_counter() - t_it
+        out.history.append(level.record)
+    out.bracket = (lo, hi)
+    out.solve_time_s = time.perf_counter() - t_start
+    return out

@@ -1,0 +1,172 @@
+"""The certificate BMI of Eq. (5.41a) / (5.42a) in the contacts (thesis Sec. 5.3.4-5.3.5).
+
+With the SOS multipliers ``l2`` (``l3``) of a certificate fixed, Eq. (5.41a) (linearized cones,
+unit-length edges) or Eq. (5.42a) (second-order cones) is bilinear in the contact points
+``p_i`` and cone axes ``c_i`` (through the wrenches ``[e; L p' x e]`` of the normalized frame
+``p = centre + L p'``) and in ``l0 eps``. :func:`build_certificate_bmi` poses it as a
+:class:`cwslib.bmi.BMIProblem`, the step 2 of Algorithm 1
+(:mod:`cwslib.grasp.alternation`, ``eps`` a variable) and the feasibility problem of
+Algorithm 2 (:mod:`cwslib.grasp.bisection`, ``eps`` fixed, ``l0`` free). Conventions are
+those of :mod:`cwslib.grasp.sos_bound` (whitened wrench frame, torques about the object's
+centre); the contacts are parametrized as in :mod:`cwslib.grasp.synthesis`
+(:func:`~cwslib.grasp.synthesis.add_contact_variables`: quaternion cones, surface equations,
+Eq. 5.34-5.36 for polyhedra).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import cvxpy as cp
+import numpy as np
+from numpy.typing import NDArray
+
+from cwslib.bmi import BMIProblem
+from cwslib.contact_geometry import ContactGeometry
+from cwslib.contacts import Contact
+from cwslib.geometry import skew_expr
+from cwslib.grasp.sos_bound import (
+    NVARS,
+    GraspSOSCertificate,
+    add_certificate,
+    linear_form,
+    quadratic_form,
+)
+from cwslib.grasp.synthesis import (
+    ContactVariables,
+    add_contact_variables,
+    characteristic_length,
+)
+from cwslib.sos import Polynomial, SOSProgram
+
+__all__ = ["build_certificate_bmi"]
+
+
+def _edge_terms(
+    prob: BMIProblem, cv: ContactVariables, Qh: NDArray[np.float64], L: float
+) -> list[Polynomial]:
+    """``v~_ij^T a~ + b`` with ``v~_ij = Q_w^(1/2) [e_ij; L p' x e_ij]`` (Eq. 5.41a)."""
+    terms = []
+    for e in cv.edges:
+        v = Qh @ cp.hstack([e, L * prob.cross(cv.p, e)])
+        terms.append(linear_form(v))
+    return terms
+
+
+def _soc_terms(
+    prob: BMIProblem, cv: ContactVariables, Qh: NDArray[np.float64], L: float, mu: float
+) -> tuple[list[cp.Constraint], Polynomial, Polynomial]:
+    """``g_i`` (declared), ``a~^T g_i + b`` and the quadratic term of Eq. (5.42a).
+
+    ``g = Q_w^(1/2) [c; L p' x c]``; the quadratic term is
+    ``[a~; b]^T [[(1 + mu^2) g g^T - mu^2 H H^T, g], [g^T, 1]] [a~; b]`` with the lifted
+    ``g g^T`` and ``H H^T = Q_w^(1/2) [[I, -L S], [L S, L^2 (tr(P) I - P)]] Q_w^(1/2)``,
+    ``S = skew(p')``, ``P = p' p'^T`` (``H (I - c c^T) H^T = H H^T - g g^T`` for unit ``c``).
+    """
+    i = cv.index
+    g = prob.variable(f"g{i}", 6)
+    cv.declared[f"g{i}"] = g
+    cons = [g == Qh @ cp.hstack([cv.axis, L * prob.cross(cv.p, cv.axis)])]
+    lin = linear_form(g)
+    GG = prob.bilinear(g, g)
+    PP = prob.bilinear(cv.p, cv.p)
+    S = skew_expr(cv.p)
+    eye = np.eye(3)
+    GGt = cp.bmat([[eye, -L * S], [L * S, L**2 * (cp.trace(PP) * eye - PP)]])
+    HH = Qh @ GGt @ Qh
+    M6 = (1.0 + mu * mu) * GG - mu * mu * HH
+    M6 = 0.5 * (M6 + M6.T)
+    M = cp.bmat(
+        [
+            [M6, cp.reshape(g, (6, 1), order="F")],
+            [cp.reshape(g, (1, 6), order="F"), np.ones((1, 1))],
+        ]
+    )
+    return cons, lin, quadratic_form(M)
+
+
+def build_certificate_bmi(
+    geometry: ContactGeometry,
+    reference: Sequence[Contact],
+    Qh: NDArray[np.float64],
+    certificate: GraspSOSCertificate,
+    *,
+    eps: float | None = None,
+    eps_floor: float | None = None,
+    free_l0: bool = False,
+    trust_radius: float | None = None,
+    length: float | None = None,
+) -> tuple[BMIProblem, list[ContactVariables], cp.Variable | None]:
+    """The BMI of Eq. (5.41a) / (5.42a) in the contacts with the SOS multipliers fixed.
+
+    Parameters
+    ----------
+    geometry : ContactGeometry
+    reference : sequence of Contact
+        The incumbent grasp (number of contacts, ``mu``, cone model, trust-region centre).
+    Qh : ndarray
+        ``Q_w^(1/2)`` (:func:`cwslib.grasp.sos_bound.whitening`).
+    certificate : GraspSOSCertificate
+        Supplies the fixed ``l2`` (``l3``) and, unless ``free_l0``, ``l0``.
+    eps : float, optional
+        Fixed level (Algorithm 2). When None, ``eps`` is a BMI variable (returned) with
+        ``eps >= eps_floor`` (Algorithm 1, step 2).
+    free_l0 : bool
+        ``l0 = 1 + SOS`` free (needs a fixed ``eps``) instead of the certificate's.
+    trust_radius : float, optional
+        ``|p_i' - p_i'^ref| <= trust_radius`` in the normalized frame.
+    length : float, optional
+        ``L`` of the normalized frame.
+
+    Returns
+    -------
+    (BMIProblem, list of ContactVariables, eps variable or None)
+    """
+    reference = list(reference)
+    centre = np.asarray(geometry.centre, float)
+    L = characteristic_length(geometry) if length is None else float(length)
+    mu = reference[0].mu
+    ne = reference[0].num_edges
+    prob = BMIProblem()
+    prog = SOSProgram(NVARS)
+    cons: list[cp.Constraint] = []
+    cvs: list[ContactVariables] = []
+    lin_terms: list[Polynomial] = []
+    quad_terms: list[Polynomial] = []
+    for i, ref in enumerate(reference):
+        cv, ci = add_contact_variables(prob, geometry, i, mu, ne, length=L)
+        cons += ci
+        if trust_radius is not None:
+            p_ref = (ref.position - centre) / L
+            cons.append(cp.norm(cv.p - p_ref, 2) <= trust_radius)
+        if ne is not None:
+            lin_terms += _edge_terms(prob, cv, Qh, L)
+        else:
+            cg, lin, quad = _soc_terms(prob, cv, Qh, L, mu)
+            cons += cg
+            lin_terms.append(lin)
+            quad_terms.append(quad)
+        cvs.append(cv)
+    eps_var: cp.Variable | None = None
+    if eps is None:
+        if free_l0:
+            raise ValueError("free_l0 needs a fixed eps (l0 eps would be bilinear)")
+        eps_var = prob.variable("eps")
+        level: Any = eps_var
+        if eps_floor is not None:
+            cons.append(eps_var >= eps_floor)
+    else:
+        level = float(eps)
+    add_certificate(
+        prog,
+        level,
+        None if free_l0 else certificate.l0,
+        lin_terms,
+        quad_terms,
+        l2=certificate.l2,
+        l3=certificate.l3 if quad_terms else None,
+        l0_floor=1.0,
+    )
+    prob.add_constraints(cons, prog.constraints)
+    return prob, cvs, eps_var

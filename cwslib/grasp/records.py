@@ -1,0 +1,180 @@
+"""Records of the grasp optimizations, Algorithms 1 and 2 (thesis Sec. 5.3.4-5.3.5).
+
+Every iteration of :func:`cwslib.grasp.alternation.bilinear_alternation` and
+:func:`cwslib.grasp.bisection.binary_search` is an :class:`IterationRecord` (the incumbent
+contacts, its SOS bound and exact metric); :class:`OptimizationResult` holds the history and
+gives the table rows ``iteration, contact, px, py, pz, nx, ny, nz, tx, ty, tz, mu, num_edges,
+sos_eps, exact_eps`` (:data:`TABLE_COLUMNS`). :func:`pairwise_angles` and :func:`facets_of`
+describe a grasp in the reports.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cwslib.contacts import Contact
+from cwslib.polyhedron import ConvexPolyhedron
+
+__all__ = [
+    "TABLE_COLUMNS",
+    "IterationRecord",
+    "OptimizationResult",
+    "pairwise_angles",
+    "facets_of",
+]
+
+TABLE_COLUMNS = (
+    "iteration",
+    "contact",
+    "px",
+    "py",
+    "pz",
+    "nx",
+    "ny",
+    "nz",
+    "tx",
+    "ty",
+    "tz",
+    "mu",
+    "num_edges",
+    "sos_eps",
+    "exact_eps",
+)
+"""Columns of :meth:`OptimizationResult.table_rows`."""
+
+
+def pairwise_angles(contacts: Sequence[Contact], centre: ArrayLike) -> NDArray[np.float64]:
+    """Angles (degrees) between the contacts' directions from ``centre``, pairs ``i < j``."""
+    c = np.asarray(centre, float)
+    U = np.array([(k.position - c) / np.linalg.norm(k.position - c) for k in contacts])
+    out = []
+    for i in range(len(U)):
+        for j in range(i + 1, len(U)):
+            out.append(math.degrees(math.acos(float(np.clip(U[i] @ U[j], -1.0, 1.0)))))
+    return np.array(out)
+
+
+@dataclass
+class IterationRecord:
+    """One iteration of Algorithm 1 or 2.
+
+    Attributes
+    ----------
+    iteration : int
+        0 for the initial grasp.
+    contacts : list of Contact
+        The incumbent grasp after the iteration.
+    eps_sos : float
+        Certified SOS lower bound of the incumbent (Eq. 5.41 / 5.42).
+    eps_exact : float
+        Exact metric (linearized) or the lower end of the second-order bracket.
+    eps_exact_upper : float
+        Equal to ``eps_exact`` (linearized) or the bracket's upper end.
+    accepted : bool
+        Whether the iteration changed the incumbent.
+    trial_eps : float or None
+        Binary search: the ``eps`` tested; alternation: the BMI's ``eps``.
+    bmi_status : str
+        Status of the iteration's BMI (``""`` for iteration 0).
+    num_sdp : int
+        SDPs solved in the iteration (BMI and certificates).
+    time_s : float
+        Wall time of the iteration.
+    note : str
+    """
+
+    iteration: int
+    contacts: list[Contact]
+    eps_sos: float
+    eps_exact: float
+    eps_exact_upper: float
+    accepted: bool
+    trial_eps: float | None = None
+    bmi_status: str = ""
+    num_sdp: int = 0
+    time_s: float = 0.0
+    note: str = ""
+
+
+@dataclass
+class OptimizationResult:
+    """History of :func:`bilinear_alternation` or :func:`binary_search`.
+
+    Attributes
+    ----------
+    method : str
+        ``"bilinear_alternation"`` or ``"binary_search"``.
+    history : list of IterationRecord
+        Iteration 0 is the initial grasp.
+    solve_time_s : float
+    bracket : tuple of float or None
+        Final ``(lower, upper)`` of the binary search.
+    """
+
+    method: str
+    history: list[IterationRecord] = field(default_factory=list)
+    solve_time_s: float = 0.0
+    bracket: tuple[float, float] | None = None
+
+    @property
+    def contacts(self) -> list[Contact]:
+        """The final (best) grasp."""
+        return self.history[-1].contacts
+
+    @property
+    def eps_sos(self) -> list[float]:
+        """SOS bound of the incumbent after each iteration."""
+        return [h.eps_sos for h in self.history]
+
+    @property
+    def eps_exact(self) -> list[float]:
+        """Exact metric of the incumbent after each iteration."""
+        return [h.eps_exact for h in self.history]
+
+    @property
+    def num_sdp(self) -> int:
+        """SDPs solved in total."""
+        return sum(h.num_sdp for h in self.history)
+
+    def table_rows(self, accepted_only: bool = False) -> list[dict[str, Any]]:
+        """One row per iteration and contact, keys :data:`TABLE_COLUMNS`.
+
+        ``num_edges`` is None (an empty CSV cell) for a second-order cone; ``exact_eps`` is the
+        bracket's lower end.
+        """
+        rows = []
+        for h in self.history:
+            if accepted_only and h.iteration > 0 and not h.accepted:
+                continue
+            for k, c in enumerate(h.contacts):
+                rows.append(
+                    {
+                        "iteration": h.iteration,
+                        "contact": k,
+                        "px": float(c.position[0]),
+                        "py": float(c.position[1]),
+                        "pz": float(c.position[2]),
+                        "nx": float(c.normal[0]),
+                        "ny": float(c.normal[1]),
+                        "nz": float(c.normal[2]),
+                        "tx": float(c.tangent[0]),
+                        "ty": float(c.tangent[1]),
+                        "tz": float(c.tangent[2]),
+                        "mu": float(c.mu),
+                        "num_edges": None if c.num_edges is None else int(c.num_edges),
+                        "sos_eps": h.eps_sos,
+                        "exact_eps": h.eps_exact,
+                    }
+                )
+        return rows
+
+
+def facets_of(geometry: ConvexPolyhedron, contacts: Sequence[Contact]) -> list[int]:
+    """Facet index of each contact (:meth:`ConvexPolyhedron.facet_index`)."""
+    return [geometry.facet_index(c.position) for c in contacts]
