@@ -74,6 +74,7 @@ class BMIProblem:
     so ``expr.value`` of any product expression is its true value at ``x``.
     """
 
+    # Algorithm 4 lives apart from the problem data: prob.solve(...) is solve_bmi(prob, ...)
     solve = solve_bmi
 
     def __init__(self) -> None:
