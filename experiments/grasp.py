@@ -27,19 +27,18 @@ from tqdm import tqdm
 
 from cwslib.contact_sets import contacts_table_rows
 from cwslib.contacts import Contact
-from cwslib.grasp.geometry import Cylinder, Ellipsoid, Sphere, surface_mesh
-from cwslib.grasp.optimize import (
+from cwslib.grasp.alternation import bilinear_alternation
+from cwslib.grasp.bisection import binary_search
+from cwslib.grasp.examples import (
     CYLINDER_Q_W,
     ELLIPSOID_Q_W,
     POLYHEDRON_Q_W,
     SPHERE_Q_W,
-    OptimizationResult,
-    bilinear_alternation,
-    binary_search,
     diamond_polyhedron,
-    facets_of,
-    pairwise_angles,
 )
+from cwslib.grasp.mesh import surface_mesh
+from cwslib.grasp.quadrics import Cylinder, Ellipsoid, Sphere
+from cwslib.grasp.records import OptimizationResult, facets_of, pairwise_angles
 from cwslib.grasp.synthesis import synthesize_force_closure
 from experiments.app import run_app
 from experiments.config import Check, ConfigError, at_least, positive

@@ -32,8 +32,8 @@ import numpy as np
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig, OmegaConf
 
-from cwslib.grasp.geometry import random_polyhedron
 from cwslib.grasp.synthesis import synthesize_force_closure
+from cwslib.polyhedron import random_polyhedron
 from experiments.app import resolve_out_dir, validated_config
 from experiments.config import Check, ConfigError, at_least, nonnegative, positive
 from experiments.io import atomic_write_text

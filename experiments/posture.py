@@ -19,8 +19,8 @@ from omegaconf import DictConfig
 from tqdm import tqdm
 
 from cwslib.contact_sets import contacts_table_rows
-from cwslib.grasp.geometry import ConvexPolyhedron
 from cwslib.margin import support_region
+from cwslib.polyhedron import ConvexPolyhedron
 from cwslib.posture import (
     PostureProblem,
     PostureResult,

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from cwslib.contacts import friction_cone_edges
 from cwslib.geometry import GRAVITY
-from cwslib.grasp.geometry import ConvexPolyhedron
+from cwslib.polyhedron import ConvexPolyhedron
 from cwslib.posture.problem import PostureProblem
 from cwslib.posture.surfaces import PlanarSurface, PostureContact, shortest_arc_rotation
 from cwslib.robots import CasadiKinematics, has_free_flyer

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from cwslib.grasp.geometry import ConvexPolyhedron
+from cwslib.polyhedron import ConvexPolyhedron
 from cwslib.posture.problem import PostureProblem
 from cwslib.sim import (
     PybulletSession,

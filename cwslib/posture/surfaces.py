@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cwslib.geometry import tangent_basis
-from cwslib.grasp.geometry import ConvexPolyhedron
+from cwslib.polyhedron import ConvexPolyhedron
 
 __all__ = [
     "PlanarSurface",
