@@ -75,8 +75,8 @@ claims:
   pipeline: cws
   metric: sos_soc_above_upper_max
   claim: 'With second-order cones the SOS bound (Eq. 5.20) is a lower bound of the true margin: it stays
-    below the upper end of a fine bracket (circumscribed linearization with up to 64 edges, bracket width
-    checked in the next row)'
+    below the upper (circumscribed) end of the exact bracket (the next check row tests it against the
+    lower end)'
   source: Sec. 5.1, Eq. (5.20)
   value_source: none (a theorem)
   thesis: 0.0
@@ -84,17 +84,18 @@ claims:
   threshold: 1.0e-06
   unit: N (margin units)
   kind: claim
-- id: cws.soc_bracket_fine
+- id: cws.soc_sos_below_lower_end
   pipeline: cws
-  metric: soc_bracket_max_rel_width
-  claim: The exact second-order-cone bracket is fine enough for the row above to test the bound (relative
-    width <= 0.2 %)
-  source: this workspace
+  metric: sos_soc_above_lower_max
+  claim: The second-order-cone SOS bound lies below the lower (inscribed) end of the exact bracket, so
+    it is proven below the true margin, not only below the upper end (a bound above the lower end would
+    be inconclusive, not wrong)
+  source: this workspace (Eq. 5.20 checked against the bracket)
   value_source: none
   thesis: 0.0
   check: le
-  threshold: 0.002
-  unit: relative
+  threshold: 1.0e-06
+  unit: N (margin units)
   kind: check
 - id: cws.support_region_margin_oracle
   pipeline: cws
@@ -449,7 +450,7 @@ claims:
   pipeline: grasp
   metric: sphere_soc.sos_excess_rel_max
   claim: 'Second-order cones: the SOS bound (Eq. 5.42) stays below the exact epsilon (upper end of its
-    bracket; bracket width in the next row)'
+    bracket; the lower end in the check row)'
   source: Sec. 5.3.5, Fig. 5-17
   value_source: none (a theorem)
   thesis: 0
@@ -457,16 +458,16 @@ claims:
   threshold: 1.0e-06
   unit: relative
   kind: claim
-- id: grasp.soc_bracket_fine
+- id: grasp.soc_sos_below_lower_end
   pipeline: grasp
-  metric: sphere_soc.bracket_rel_width_max
-  claim: The exact second-order-cone epsilon bracket is fine enough for the row above to test the bound
-    (relative width <= 0.2 %)
-  source: this workspace
+  metric: sphere_soc.sos_above_lower_rel_max
+  claim: 'Second-order cones: the SOS bound lies below the lower end of the exact epsilon bracket, so
+    it is proven below the true epsilon (above it would be inconclusive, not wrong)'
+  source: this workspace (Eq. 5.42 checked against the bracket)
   value_source: none
   thesis: 0.0
   check: le
-  threshold: 0.002
+  threshold: 1.0e-06
   unit: relative
   kind: check
 - id: grasp.soc_sos_gap_small

@@ -2,6 +2,5 @@
 # Thesis scale (default).
 table:
   num_random_sets: 20
-  soc_max_edges: 64
-  soc_rtol: 1.0e-3
+  soc_max_edges: 32
   sos_refine_soc: true
