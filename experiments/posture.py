@@ -43,7 +43,7 @@ from experiments.posture_config import (
 )
 
 __all__ = ["CASES", "CaseConfig", "PostureConfig", "RobotConfig", "TerrainConfig", "build_problem",
-           "case_tables", "push_forces", "run", "slabs"]
+           "case_tables", "joint_rows", "push_forces", "run", "slabs"]
 
 
 #: Cases of the pipeline, in order (metric prefixes).
@@ -127,16 +127,27 @@ def skeleton_rows(model: pin.Model, q: np.ndarray, posture: str,
     return rows
 
 
+def joint_rows(model: pin.Model, q: np.ndarray, posture: str) -> list[dict]:
+    """The configuration ``q`` as rows ``posture, joint, index, q``: one row per coordinate of
+    pinocchio's ``q`` (``index`` its position), ``joint`` the pinocchio joint name (the free
+    flyer ``root_joint`` has 7 rows: x, y, z, qx, qy, qz, qw). Read back by
+    :func:`experiments.plots.robot_render.configurations`."""
+    return [{"posture": posture, "joint": model.names[j], "index": i, "q": float(q[i])}
+            for j in range(1, model.njoints)
+            for i in range(model.idx_qs[j], model.idx_qs[j] + model.nqs[j])]
+
+
 def case_tables(case: str, problem: PostureProblem, res: PostureResult,
                 terrain: TerrainSpec) -> dict[str, pd.DataFrame]:
     """The tables of one case (initial and optimized posture)."""
-    skel, contacts, support, com = [], [], [], []
+    skel, joints, contacts, support, com = [], [], [], [], []
     q0 = problem.q0
     for posture, q, cs, eps, margin in (
         ("initial", q0, problem.contacts_at(q0), res.initial_eps, res.initial_margin),
         ("optimized", res.q, res.contacts, res.eps, res.margin),
     ):
         skel += skeleton_rows(problem.model, q, posture, tuple(c.frame for c in problem.contacts))
+        joints += joint_rows(problem.model, q, posture)
         contacts += contacts_table_rows(cs, posture=posture)
         poly = support_region(cs, problem.mass)
         support += [{"posture": posture, "vertex": i, "x": v[0], "y": v[1]}
@@ -146,7 +157,8 @@ def case_tables(case: str, problem: PostureProblem, res: PostureResult,
                     "certified_eps_m": eps})
     terrain = [{"body": name, "vertex": i, "x": v[0], "y": v[1], "z": v[2]}
                for name, V, _ in _terrain(problem, terrain) for i, v in enumerate(V)]
-    return {f"{case}_skeleton": pd.DataFrame(skel), f"{case}_contacts": pd.DataFrame(contacts),
+    return {f"{case}_skeleton": pd.DataFrame(skel), f"{case}_joints": pd.DataFrame(joints),
+            f"{case}_contacts": pd.DataFrame(contacts),
             f"{case}_support": pd.DataFrame(support), f"{case}_com": pd.DataFrame(com),
             f"{case}_terrain": pd.DataFrame(terrain, columns=["body", "vertex", "x", "y", "z"])}
 
