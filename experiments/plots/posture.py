@@ -9,6 +9,10 @@ Tables read (written by :mod:`experiments.posture`), per case ``humanoid`` / ``q
   frame (and contact frame); ``parent`` is the index of the parent row (``-1`` for the root).
   The index is the ``index`` column when present, else ``joint`` when it is numeric, else the
   0-based row position within the posture. A parent that is not found is not drawn.
+* ``<case>_joints.csv`` (optional): ``posture,joint,index,q``, the configuration ``q``
+  (pinocchio order, free-flyer base first); with it and the robot named in ``cases.csv`` the
+  robot is rendered from its URDF meshes (:mod:`experiments.plots.render`), else drawn as its
+  skeleton.
 * ``<case>_contacts.csv``: ``posture`` and the common per-contact columns
   ``contact,px,py,pz,nx,ny,nz,tx,ty,tz,mu,num_edges,max_force`` (``max_force`` empty for an
   unbounded friction cone); the figures read ``posture,contact,px..nz,mu,max_force``.
@@ -16,28 +20,42 @@ Tables read (written by :mod:`experiments.posture`), per case ``humanoid`` / ``q
 * ``<case>_com.csv``: ``posture,x,y,z,margin_m,certified_eps_m``.
 * ``<case>_terrain.csv`` (optional): ``body,vertex,x,y,z``, convex terrain bodies; the ground
   plane ``z = 0`` is implicit.
+* ``cases.csv`` (optional): ``case,robot,..``, the robot of each case (titles, meshes).
 * ``push.csv``: ``case,posture,direction_deg,force_n,mode``, the push-test failure force.
 """
 
 from __future__ import annotations
 
 import logging
+import textwrap
 from collections.abc import Callable
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from scipy.spatial import ConvexHull, QhullError
 
 from experiments.plots.common import (
     draw_available,
-    equal_axes_3d,
     optional_table,
     read_table,
     redraw_main,
     save_figure,
+)
+from experiments.plots.posture_scene import (
+    PostureView,
+    draw_panel,
+    legend_handles,
+    skeleton_segments,
+)
+from experiments.plots.render import (
+    Camera,
+    configurations,
+    robot_scene,
+    robot_urdf,
+    side_camera,
+    view_camera,
 )
 
 __all__ = [
@@ -57,15 +75,21 @@ log = logging.getLogger(__name__)
 
 CASES = ("humanoid", "quadruped")
 POSTURES = ("initial", "optimized")
-_TITLES = {
-    "humanoid": "Fig. 5-25: Atlas posture, CoM projection and static support region",
-    "quadruped": "Fig. 5-26: Little Dog on stepping stones",
-}
+_FIGURE = {"humanoid": "Fig. 5-25", "quadruped": "Fig. 5-26"}
+_STAND_IN = {"humanoid": "Atlas", "quadruped": "Little Dog"}
+_ROBOT_NAMES = {"talos": "TALOS", "solo12": "Solo-12", "go1": "Unitree Go1"}
+_WHAT = {"humanoid": "postures, CoM projection (red dots) and static support region (blue)",
+         "quadruped": "on stepping stones: support region (blue), CoM projection (red dots), "
+                      "contact facet normals (red arrows)"}
 _NAMES = {"humanoid": "fig5_25_humanoid_postures", "quadruped": "fig5_26_quadruped_postures"}
+_PANEL_TITLES = {"view": "", "top": "top view (x-y)", "side": "side view from -y (x-z)",
+                 "front": "front view from +x (y-z)"}
+_VIEW_ANGLES = {"humanoid": (22.0, -55.0), "quadruped": (28.0, -60.0)}  # elevation, azimuth
+_VIEW_PIXELS = 1000  # the perspective image, cropped to the scene
+_SIDE_PIXELS = 640  # pixels along the largest side of the scene box, telephoto views
 _POSTURE_STYLE = {"initial": {"color": "0.45", "ls": "--"},
                   "optimized": {"color": "tab:blue", "ls": "-"}}
 _MODE_MARKERS = ("o", "s", "^", "D", "v", "P", "X")
-_NORMAL_FRACTION = 0.08  # normal arrows, as a fraction of the scene size
 
 
 # ----------------------------------------------------------------------------- tables
@@ -75,7 +99,14 @@ def _of(df: pd.DataFrame | None, posture: str) -> pd.DataFrame:
     return df[df["posture"].astype(str) == posture].reset_index(drop=True)
 
 
-# ----------------------------------------------------------------------------- geometry
+def _robot(tables: Path, case: str) -> str | None:
+    cases = optional_table(tables, "cases")
+    if cases is None or "robot" not in cases:
+        return None
+    row = cases[cases["case"].astype(str) == case]
+    return None if row.empty else str(row["robot"].iloc[0])
+
+
 def hull_faces(points: np.ndarray) -> list[np.ndarray]:
     """Faces (vertex arrays) of the convex hull of ``points`` (n, 3).
 
@@ -98,139 +129,126 @@ def hull_faces(points: np.ndarray) -> list[np.ndarray]:
     return [P[s] for s in hull.simplices]
 
 
-def skeleton_segments(skeleton: pd.DataFrame) -> np.ndarray:
-    """Segments (m, 2, 3) from every skeleton row to its parent row (one posture)."""
-    if skeleton.empty:
-        return np.zeros((0, 2, 3))
-    if "index" in skeleton:
-        keys = skeleton["index"].to_numpy()
-    else:
-        joint = pd.to_numeric(skeleton["joint"], errors="coerce")
-        keys = joint.to_numpy() if joint.notna().all() else np.arange(len(skeleton))
-    pos = {int(k): i for i, k in enumerate(keys)}
-    xyz = skeleton[["x", "y", "z"]].to_numpy(float)
-    segs = [(xyz[i], xyz[pos[int(p)]])
-            for i, p in enumerate(skeleton["parent"].to_numpy())
-            if pd.notna(p) and int(p) >= 0 and int(p) in pos and pos[int(p)] != i]
-    return np.array(segs).reshape(-1, 2, 3)
-
-
 def _cm(value) -> str:
     v = pd.to_numeric(pd.Series([value]), errors="coerce").iloc[0]
     return "n/a" if pd.isna(v) else f"{100.0 * v:.1f} cm"
 
 
-# ----------------------------------------------------------------------------- drawing
-def _scene_points(skeleton, contacts, support, com, terrain) -> np.ndarray:
-    pts = [np.zeros((1, 3))]
-    if not skeleton.empty:
-        pts.append(skeleton[["x", "y", "z"]].to_numpy(float))
-    if not contacts.empty:
-        pts.append(contacts[["px", "py", "pz"]].to_numpy(float))
-    if not support.empty:
-        pts.append(np.c_[support[["x", "y"]].to_numpy(float), np.zeros(len(support))])
-    if not com.empty:
-        pts.append(com[["x", "y", "z"]].to_numpy(float))
-    if terrain is not None and not terrain.empty:
-        pts.append(terrain[["x", "y", "z"]].to_numpy(float))
-    P = np.vstack(pts)
-    return P[np.isfinite(P).all(axis=1)]
-
-
-def _draw_posture(ax, skeleton: pd.DataFrame, contacts: pd.DataFrame, support: pd.DataFrame,
-                  com: pd.DataFrame, terrain: pd.DataFrame | None) -> None:
-    """One 3-D panel: ground, terrain, support region, stick figure, contacts, CoM."""
-    P = _scene_points(skeleton, contacts, support, com, terrain)
+# ----------------------------------------------------------------------------- rendering
+def _bounds(views: list[PostureView]) -> tuple[np.ndarray, np.ndarray, float]:
+    """Box around every posture (padded for the meshes around the joint frames), and its
+    largest side."""
+    P = np.vstack([v.points() for v in views])
     lo, hi = P.min(axis=0), P.max(axis=0)
     size = float(np.max(hi - lo)) or 1.0
-    # ground z = 0
-    g = 0.05 * size
-    ground = np.array([[lo[0] - g, lo[1] - g, 0], [hi[0] + g, lo[1] - g, 0],
-                       [hi[0] + g, hi[1] + g, 0], [lo[0] - g, hi[1] + g, 0]])
-    ax.add_collection3d(Poly3DCollection([ground], fc="0.92", ec="0.8", lw=0.5, alpha=0.5))
-    # terrain bodies
-    if terrain is not None and not terrain.empty:
-        for i, (_, body) in enumerate(terrain.groupby("body", sort=False)):
-            faces = hull_faces(body[["x", "y", "z"]].to_numpy(float))
-            if faces:
-                ax.add_collection3d(Poly3DCollection(
-                    faces, fc="tan", ec="0.55", lw=0.3, alpha=0.45,
-                    label="terrain" if i == 0 else None))
-    # support region on the ground
-    if len(support) >= 3:
-        poly = np.c_[support[["x", "y"]].to_numpy(float), np.full(len(support), 1e-3 * size)]
-        ax.add_collection3d(Poly3DCollection([poly], fc="tab:blue", ec="tab:blue", lw=1.5,
-                                             alpha=0.3))
-        closed = np.vstack([poly, poly[:1]])
-        ax.plot(*closed.T, color="tab:blue", lw=1.5, label="static support region")
-    # stick figure
-    segs = skeleton_segments(skeleton)
-    for i, (a, b) in enumerate(segs):
-        ax.plot(*np.c_[a, b], color="k", lw=2.0, label="robot" if i == 0 else None)
-    if not skeleton.empty:
-        ax.scatter(*skeleton[["x", "y", "z"]].to_numpy(float).T, color="k", s=6)
-    # contacts with normals
-    if not contacts.empty:
-        C = contacts[["px", "py", "pz"]].to_numpy(float)
-        N = contacts[["nx", "ny", "nz"]].to_numpy(float)
-        N = N / np.maximum(np.linalg.norm(N, axis=1, keepdims=True), 1e-12)
-        bounded = (pd.to_numeric(contacts["max_force"], errors="coerce").notna().to_numpy()
-                   if "max_force" in contacts else np.zeros(len(C), bool))
-        if (~bounded).any():
-            ax.scatter(*C[~bounded].T, color="tab:green", s=18, depthshade=False,
-                       label="contact (friction cone)")
-        if bounded.any():
-            ax.scatter(*C[bounded].T, color="tab:orange", s=24, marker="s", depthshade=False,
-                       label="contact (bounded force)")
-        ax.quiver(*C.T, *(_NORMAL_FRACTION * size * N).T, color="tab:green", lw=1.0)
-    # CoM and its vertical projection
-    if not com.empty:
-        c = com[["x", "y", "z"]].to_numpy(float)[0]
-        ax.scatter(*c, color="tab:red", marker="*", s=90, depthshade=False, label="CoM")
-        ax.plot([c[0], c[0]], [c[1], c[1]], [c[2], 0.0], color="tab:red", ls=":", lw=1.0)
-        ax.scatter(c[0], c[1], 0.0, color="tab:red", s=30, depthshade=False,
-                   label="CoM ground projection")
-    equal_axes_3d(ax, P, pad=0.05)
-    ax.set(xlabel="x (m)", ylabel="y (m)", zlabel="z (m)")
+    pad = 0.08 * size
+    return lo - pad, hi + pad, size
+
+
+def _cameras(case: str, lo: np.ndarray, hi: np.ndarray) -> dict[str, Camera]:
+    elevation, azimuth = _VIEW_ANGLES.get(case, (25.0, -60.0))
+    ppm = _SIDE_PIXELS / float(np.max(hi - lo))
+    return {"view": view_camera(lo, hi, elevation, azimuth, width=_VIEW_PIXELS),
+            "top": side_camera(lo, hi, "z", ppm), "side": side_camera(lo, hi, "y", ppm),
+            "front": side_camera(lo, hi, "x", ppm)}
+
+
+def _render(urdf: Path | None, configs: dict[str, np.ndarray] | None, terrain, lo, hi,
+            cameras: dict[str, Camera]) -> dict[tuple[str, str], np.ndarray]:
+    """``(posture, panel) -> image``; empty when the robot cannot be rendered (no joints
+    table, unknown robot, no pybullet), so that the panels fall back to the skeleton."""
+    if urdf is None or not configs:
+        return {}
+    try:
+        with robot_scene(urdf, terrain, (lo[0], hi[0], lo[1], hi[1])) as scene:
+            out = {}
+            for posture, q in configs.items():
+                scene.set_configuration(q)
+                out.update({(posture, k): scene.render(c) for k, c in cameras.items()})
+            return out
+    except (ImportError, ValueError, RuntimeError) as exc:  # pybullet missing, q mismatch
+        log.warning("robot not rendered (%s): skeleton only", exc)
+        return {}
+
+
+# ----------------------------------------------------------------------------- figures
+def _caption(case: str, views: dict[str, PostureView], meshes: bool) -> str:
+    robot = ("Robot rendered from its URDF meshes (pybullet TinyRenderer) at the configuration "
+             "of the joints table" if meshes else "Robot drawn as its skeleton (no joints "
+             "table)")
+    lines = [f"{robot}; skeleton, contacts with friction cones and facet normals, static "
+             "support region (ground) and CoM projection overlaid. Top view: the dashed "
+             "circle around the CoM projection has the margin as radius. Side/front/top "
+             "views: telephoto (near-orthographic) cameras, axes in m."]
+    for posture, v in views.items():
+        if v.contacts.empty:
+            continue
+        N = v.contacts[["nx", "ny", "nz"]].to_numpy(float)
+        tilt = np.degrees(np.arccos(np.clip(N[:, 2] / np.linalg.norm(N, axis=1), -1, 1)))
+        cone = np.degrees(np.arctan(v.contacts["mu"].to_numpy(float)))
+        if np.any(tilt > 1.0):
+            steep = int(np.sum(tilt > cone + 1e-9))
+            angles, counts = np.unique(np.round(tilt).astype(int), return_counts=True)
+            tilts = ", ".join(f"{c} x {a}°" for a, c in sorted(zip(angles, counts, strict=True),
+                                                                key=lambda ac: -ac[0]))
+            lines.append(f"{posture}: contact normals tilted from the vertical by {tilts}; "
+                         f"{steep} of {len(tilt)} steeper than their friction cone (atan μ = "
+                         f"{', '.join(sorted({f'{c:.1f}°' for c in cone}))})")
+    return "\n".join(textwrap.fill(line, 190) for line in lines)
 
 
 def plot_postures(case: str, tables: Path, figures: Path) -> Path:
-    """Initial and optimized posture of ``case`` side by side (Fig. 5-25 / 5-26)."""
+    """Initial and optimized posture of ``case``, one row each (Fig. 5-25 / 5-26): the robot
+    in perspective, and top, side and front views."""
     tables, figures = Path(tables), Path(figures)
     skel, cont = read_table(tables, f"{case}_skeleton"), read_table(tables, f"{case}_contacts")
     sup, com = read_table(tables, f"{case}_support"), read_table(tables, f"{case}_com")
     terrain = optional_table(tables, f"{case}_terrain")
+    joints = optional_table(tables, f"{case}_joints")
     present = set(skel["posture"].astype(str))
     postures = [p for p in POSTURES if p in present] or sorted(present)
-    fig = plt.figure(figsize=(6.5 * max(len(postures), 1), 6.8))
-    handles, labels = [], []
-    for k, posture in enumerate(postures):
-        ax = fig.add_subplot(1, len(postures), k + 1, projection="3d")
-        c = _of(com, posture)
-        _draw_posture(ax, _of(skel, posture), _of(cont, posture), _of(sup, posture), c,
-                      terrain)
-        if c.empty:
-            ax.set_title(posture)
-        else:
-            ax.set_title(f"{posture}: margin {_cm(c['margin_m'].iloc[0])}, "
-                         f"certified $\\epsilon$ {_cm(c['certified_eps_m'].iloc[0])}",
-                         fontsize=10)
-        if k == 0:
-            handles, labels = ax.get_legend_handles_labels()
-    if handles:
-        fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
-    fig.suptitle(_TITLES.get(case, case))
-    fig.subplots_adjust(left=0.0, right=1.0, bottom=0.1, top=0.92, wspace=0.05)
-    return save_figure(fig, figures, _NAMES.get(case, f"{case}_postures"))
+    views = {p: PostureView(_of(skel, p), _of(cont, p), _of(sup, p), _of(com, p), terrain)
+             for p in postures}
+    lo, hi, size = _bounds(list(views.values()))
+    cameras = _cameras(case, lo, hi)
+    robot = _robot(tables, case)
+    configs = None if joints is None else configurations(joints)
+    images = _render(robot_urdf(robot) if robot else None, configs, terrain, lo, hi, cameras)
+    height = 4.6 * len(postures) + 1.9
+    fig = plt.figure(figsize=(19, height))
+    grid = fig.add_gridspec(len(postures), 4, width_ratios=[1.3, 1, 1, 1], wspace=0.16,
+                            hspace=0.16, left=0.01, right=0.99, top=1 - 1.25 / height,
+                            bottom=0.65 / height)
+    for r, (posture, v) in enumerate(views.items()):
+        for k, panel in enumerate(cameras):
+            ax = fig.add_subplot(grid[r, k])
+            draw_panel(ax, cameras[panel], v, images.get((posture, panel)),
+                       "view" if panel == "view" else "top" if panel == "top" else "side",
+                       size, (lo, hi))
+            title = _PANEL_TITLES[panel]
+            if panel == "view" and not v.com.empty:
+                title = (f"{posture}: margin {_cm(v.com['margin_m'].iloc[0])}, certified "
+                         f"$\\epsilon$ {_cm(v.com['certified_eps_m'].iloc[0])}")
+            ax.set_title(title, fontsize=10 if panel == "view" else 9)
+    bounded = any(v.bounded().any() for v in views.values())
+    fig.legend(handles=legend_handles(bool(images), bounded), loc="lower center", ncol=6,
+               fontsize=8, bbox_to_anchor=(0.5, 0.0))
+    name = _ROBOT_NAMES.get(robot or "", robot or case)
+    fig.suptitle(f"{_FIGURE[case] if case in _FIGURE else case}: {name} "
+                 f"(stand-in for {_STAND_IN.get(case, case)}), {_WHAT.get(case, 'postures')}",
+                 fontsize=13, y=1 - 0.12 / height, va="top")
+    fig.text(0.5, 1 - 0.5 / height, _caption(case, views, bool(images)), ha="center",
+             va="top", fontsize=8, color="0.25")
+    return save_figure(fig, figures, _NAMES.get(case, f"{case}_postures"), dpi=100)
 
 
 def plot_fig5_25(tables: Path, figures: Path) -> Path:
-    """Fig. 5-25: the humanoid (Atlas) postures."""
+    """Fig. 5-25: the humanoid (TALOS, stand-in for Atlas) postures."""
     return plot_postures("humanoid", tables, figures)
 
 
 def plot_fig5_26(tables: Path, figures: Path) -> Path:
-    """Fig. 5-26: the quadruped (Little Dog) postures on stepping stones."""
+    """Fig. 5-26: the quadruped (Solo-12, stand-in for Little Dog) on stepping stones."""
     return plot_postures("quadruped", tables, figures)
 
 
@@ -261,7 +279,10 @@ def plot_push_polar(tables: Path, figures: Path) -> Path:
                 sel = (gm == m).to_numpy()
                 ax.scatter(th[sel], f[sel], marker=marker[m], s=22, color=style["color"],
                            zorder=3)
-        ax.set_title(f"{case}: push failure force (N)", fontsize=10, pad=14)
+        robot = _robot(tables, case)
+        name = (f" ({_ROBOT_NAMES.get(robot, robot)}, stand-in for {_STAND_IN[case]})"
+                if robot and case in _STAND_IN else "")
+        ax.set_title(f"{case}{name}:\npush failure force (N)", fontsize=10, pad=14)
         ax.set_rlim(0, 1.1 * cap)
         ax.legend(loc="upper right", bbox_to_anchor=(1.25, 1.12), fontsize=8)
     for ax in axes[0][len(cases):]:
