@@ -24,6 +24,7 @@ __all__ = [
     "Camera",
     "RobotScene",
     "configurations",
+    "hull_triangles",
     "look_at",
     "robot_scene",
     "robot_urdf",
@@ -173,7 +174,7 @@ def side_camera(lo: np.ndarray, hi: np.ndarray, axis: str, pixels_per_m: float =
 
 
 # ----------------------------------------------------------------------------- scene
-def _outward_triangles(V: np.ndarray) -> np.ndarray | None:
+def hull_triangles(V: np.ndarray) -> np.ndarray | None:
     """Triangles (m, 3) of the convex hull of ``V``, wound counter-clockwise seen from
     outside; None when ``V`` spans no volume."""
     from scipy.spatial import ConvexHull, QhullError
@@ -211,7 +212,7 @@ class RobotScene:
         if terrain is not None and not terrain.empty:
             for _, body in terrain.groupby("body", sort=False):
                 V = body[["x", "y", "z"]].to_numpy(float)
-                tri = _outward_triangles(V)
+                tri = hull_triangles(V)
                 if tri is None:
                     continue
                 # unshared vertices with their face normal: flat shading shows every facet
