@@ -18,15 +18,18 @@ Friction cones are drawn outside the object, apex at the contact (forces push in
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.ticker import FuncFormatter, MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
 from cwslib.contacts import friction_cone_edges
 from cwslib.geometry import tangent_basis
+from cwslib.grasp.optimize import POLYHEDRON_Q_W, SPHERE_Q_W
 from experiments.plots.common import (
     draw_available,
     equal_axes_3d,
@@ -39,6 +42,7 @@ __all__ = [
     "FIGURES",
     "GRID_OBJECTS",
     "cone_segments",
+    "contact_changes",
     "draw_grasp",
     "plot_fig5_8",
     "plot_fig5_9",
@@ -78,9 +82,23 @@ def cone_segments(row: pd.Series, length: float, n_soc: int = 16) -> np.ndarray:
     return np.stack([np.broadcast_to(p, E.shape), p - length * E], axis=1)
 
 
+def _mm_axes(ax) -> None:  # noqa: ANN001 - Axes3D
+    """Ticks in millimetres on the three axes (the objects are a few centimetres)."""
+    mm = FuncFormatter(lambda v, _: f"{1e3 * v:.0f}")
+    for axis, name in ((ax.xaxis, "x"), (ax.yaxis, "y"), (ax.zaxis, "z")):
+        axis.set_major_locator(MaxNLocator(4))
+        axis.set_major_formatter(mm)
+        axis.set_tick_params(labelsize=6, pad=0)
+        axis.set_label_text(f"{name} (mm)", fontsize=7)
+        axis.labelpad = -4
+
+
 def draw_grasp(ax, tri: np.ndarray, contacts: pd.DataFrame, title: str = "",
-               highlight: list[int] | None = None) -> None:  # noqa: ANN001 - Axes3D
-    """Object surface, contacts (red) and friction cones on a 3-D axis."""
+               highlight: list[int] | None = None,
+               before: pd.DataFrame | None = None) -> None:  # noqa: ANN001 - Axes3D
+    """Object surface, contacts (red) and friction cones on a 3-D axis with mm ticks;
+    ``before``: earlier contacts (same ``contact`` ids) drawn hollow, with an arrow to where
+    each moved."""
     size = float(np.max(tri.reshape(-1, 3).max(0) - tri.reshape(-1, 3).min(0)))
     faces = [t for t in tri]
     colours = ["tab:orange" if highlight and k in highlight else "lightsteelblue"
@@ -92,12 +110,38 @@ def draw_grasp(ax, tri: np.ndarray, contacts: pd.DataFrame, title: str = "",
     if segs:
         ax.add_collection3d(Line3DCollection(np.concatenate(segs), colors="tab:green", lw=1))
         ax.scatter(*P.T, color="tab:red", s=18, depthshade=False)
+    if before is not None and not before.empty:
+        B = before.set_index("contact").loc[contacts["contact"], ["px", "py", "pz"]]
+        B = B.to_numpy(float)
+        ax.scatter(*B.T, facecolors="none", edgecolors="k", s=22, depthshade=False)
+        moved = np.linalg.norm(P - B, axis=1) > 1e-4
+        if moved.any():
+            ax.quiver(*B[moved].T, *(P - B)[moved].T, color="k", lw=1.6,
+                      arrow_length_ratio=0.3)
     ends = np.concatenate([tri.reshape(-1, 3)] + [s.reshape(-1, 3) for s in segs])
     equal_axes_3d(ax, ends)
     ax.set_title(title, fontsize=9)
-    ax.set_xticks([])
-    ax.set_yticks([])
-    ax.set_zticks([])
+    _mm_axes(ax)
+
+
+def contact_changes(first: pd.DataFrame, last: pd.DataFrame,
+                    tri: np.ndarray | None = None) -> str:
+    """What changed between two iterations' contacts: each contact's displacement (mm) and,
+    when ``tri`` is a polyhedron mesh, whether any contact changed facet."""
+    a = first.set_index("contact").sort_index()
+    b = last.set_index("contact").sort_index()
+    d = 1e3 * np.linalg.norm(b[["px", "py", "pz"]].to_numpy(float)
+                             - a[["px", "py", "pz"]].to_numpy(float), axis=1)
+    if np.all(d < 0.1):
+        text = "no contact moved (all < 0.1 mm)"
+    else:
+        text = "contacts moved " + ", ".join(f"{v:.1f}" for v in d) + " mm"
+    if tri is not None:
+        na, nb = a[["nx", "ny", "nz"]].to_numpy(float), b[["nx", "ny", "nz"]].to_numpy(float)
+        switched = int(np.sum(np.einsum("ij,ij->i", na, nb) < 1 - 1e-9))
+        text += ("; every contact stays on its initial facet" if switched == 0
+                 else f"; {switched} contact(s) changed facet")
+    return text
 
 
 def _iteration(df: pd.DataFrame, which: str) -> pd.DataFrame:
@@ -128,7 +172,8 @@ def plot_fig5_8(tables: Path, figures: Path) -> Path:
             tri = _mesh(tables, obj)
             if path.exists():
                 df = pd.read_csv(path)
-                title = f"{obj}, {_CONE_LABEL[cone]}\neps = {df['exact_eps'].iloc[0]:.3g}"
+                eps = df["exact_eps"].iloc[0]
+                title = f"{obj}, {_CONE_LABEL[cone]}\nexact $\\epsilon$ = {eps:.3g}"
                 draw_grasp(ax, tri, df, title)
             else:
                 draw_grasp(ax, tri, pd.DataFrame(columns=["px", "py", "pz"]),
@@ -201,19 +246,37 @@ def plot_fig5_11(tables: Path, figures: Path) -> Path:
 
 def plot_alternation(tables: Path, figures: Path, case: str, obj: str, name: str,
                      titles: tuple[str, str]) -> Path:
-    """Initial and optimized grasp of an optimization case side by side."""
+    """Initial and optimized grasp of an optimization case side by side; the optimized panel
+    shows the initial contacts hollow with arrows, and says what changed."""
     df = read_table(tables, f"{case}_contacts")
     tri = _mesh(tables, obj)
-    fig = plt.figure(figsize=(10, 4.8))
-    for k, which in enumerate(("first", "last")):
+    first, last = _iteration(df, "first"), _iteration(df, "last")
+    view = _view_of(last) if obj == "sphere" else _view_outward(last)
+    fig = plt.figure(figsize=(10, 5.2))
+    for k, d in enumerate((first, last)):
         ax = fig.add_subplot(1, 2, k + 1, projection="3d")
-        d = _iteration(df, which)
         hl = _facet_triangles(tri, d) if obj == "polyhedron" else None
-        draw_grasp(ax, tri, d, f"{titles[k]}\nexact eps = {d['exact_eps'].iloc[0]:.4g}, "
-                   f"SOS bound = {d['sos_eps'].iloc[0]:.4g}", highlight=hl)
-        ax.view_init(*_view_of(d) if obj == "sphere" else (25, -60))
-    fig.tight_layout()
+        draw_grasp(ax, tri, d, f"{titles[k]}\nexact $\\epsilon$ = {d['exact_eps'].iloc[0]:.4g}, "
+                   f"SOS bound = {d['sos_eps'].iloc[0]:.4g}", highlight=hl,
+                   before=first if k == 1 else None)
+        ax.view_init(*view)
+    change = contact_changes(first, last, tri if obj == "polyhedron" else None)
+    note = (f"Initial (iteration {int(first['iteration'].iloc[0])}) to optimized (iteration "
+            f"{int(last['iteration'].iloc[0])}): {change}. Right: the initial contacts hollow, "
+            "black arrows to the optimized ones"
+            + ("; the contact facets shaded." if obj == "polyhedron" else "."))
+    fig.text(0.5, 0.015, textwrap.fill(note, 150), ha="center", va="bottom", fontsize=8)
+    fig.subplots_adjust(left=0.0, right=1.0, top=0.88, bottom=0.1, wspace=0.05)
     return save_figure(fig, figures, name)
+
+
+def _view_outward(contacts: pd.DataFrame) -> tuple[float, float]:
+    """(elevation, azimuth) looking at the contacts along their mean outward normal (the
+    table's normals point inward), raised by 25 and turned by 35 degrees (a 3/4 view)."""
+    n = -contacts[["nx", "ny", "nz"]].to_numpy(float).mean(axis=0)
+    if np.linalg.norm(n[:2]) < 1e-9:
+        return 25.0, -60.0
+    return 25.0, float(np.degrees(np.arctan2(n[1], n[0]))) - 35.0
 
 
 def _view_of(contacts: pd.DataFrame) -> tuple[float, float]:
@@ -226,27 +289,65 @@ def _view_of(contacts: pd.DataFrame) -> tuple[float, float]:
         np.degrees(np.arctan2(n[1], n[0])))
 
 
+def _q_w_label(Q_w: np.ndarray) -> str:
+    """Y label naming the metric: the largest eps whose ball ``w^T Q_w w <= eps^2`` lies in
+    the grasp's wrench set (Eq. 5.39)."""
+    d = ", ".join(f"{v:g}" for v in np.diag(Q_w))
+    return ("$\\epsilon$-ball metric $\\epsilon$ (Eq. 5.39): the largest ball\n"
+            "$w^T Q_w w \\leq \\epsilon^2$ inside the grasp's wrench set,\n"
+            f"$Q_w$ = diag({d})")
+
+
+def _binary_search_title(d: pd.DataFrame) -> str:
+    t = d[d["iteration"] > 0]
+    acc = t["accepted"].astype(bool)
+    steps = ", ".join(str(int(i)) for i in t["iteration"][acc]) or "none"
+    return (f"Fig. 5-20: diamond grasp, $\\epsilon$ per binary-search step: {acc.sum()} of "
+            f"{len(t)} trial levels accepted (step {steps}); incumbent $\\epsilon$ "
+            f"{d['exact_eps'].iloc[0]:.4g} → {d['exact_eps'].iloc[-1]:.4g}")
+
+
 def plot_epsilon_history(tables: Path, figures: Path, case: str, name: str,
-                         title: str) -> Path:
-    """SOS lower bound and exact epsilon of the incumbent per iteration (Fig. 5-16, 5-20);
-    binary-search trial levels are marked (filled: accepted)."""
+                         title: str | None = None, Q_w: np.ndarray | None = None) -> Path:
+    """SOS lower bound and exact epsilon of the incumbent per iteration (Fig. 5-16, 5-20),
+    and their gap on a log scale; binary-search trial levels are marked (filled: accepted).
+    A gap below zero (the SOS bound above the exact value, within solver tolerance) is
+    drawn hollow at its absolute value."""
     it = read_table(tables, "iterations")
     d = it[it["case"] == case].sort_values("iteration")
-    fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(d["iteration"], d["exact_eps"], "o-", label="exact epsilon (qhull)")
+    fig, (ax, gx) = plt.subplots(1, 2, figsize=(11, 4.4), width_ratios=[1.5, 1])
+    ax.plot(d["iteration"], d["exact_eps"], "o-", label="exact $\\epsilon$ (qhull, Appendix)")
     if (d["exact_eps_upper"] - d["exact_eps"]).abs().max() > 1e-12:
         ax.fill_between(d["iteration"], d["exact_eps"], d["exact_eps_upper"], alpha=0.2,
                         label="exact bracket (second-order cones)")
-    ax.plot(d["iteration"], d["sos_eps"], "s--", label="SOS lower bound")
+    ax.plot(d["iteration"], d["sos_eps"], "s--", label="SOS lower bound, Eq. (5.41)-(5.42)")
     if case == "polyhedron":
         t = d[d["iteration"] > 0]
         acc = t["accepted"].astype(bool)
         ax.scatter(t["iteration"][acc], t["trial_eps"][acc], marker="^", color="tab:green",
-                   label="trial eps (BMI converged)")
+                   label="trial level (BMI converged: accepted)")
         ax.scatter(t["iteration"][~acc], t["trial_eps"][~acc], marker="v",
-                   facecolors="none", edgecolors="tab:red", label="trial eps (rejected)")
-    ax.set(xlabel="iteration", ylabel="epsilon", title=title)
+                   facecolors="none", edgecolors="tab:red",
+                   label="trial level (BMI not converged: rejected)")
+    ax.set_xlabel("iteration")
+    ax.set_ylabel(_q_w_label(Q_w) if Q_w is not None else "epsilon", fontsize=8)
     ax.legend(fontsize=8)
+    gap = (d["exact_eps"] - d["sos_eps"]).to_numpy(float)
+    x = d["iteration"].to_numpy()
+    floor = 1e-12
+    below = gap >= 0
+    if below.any():
+        gx.semilogy(x[below], np.maximum(gap[below], floor), "o", color="tab:purple",
+                    label="exact - SOS (bound below)")
+    if (~below).any():
+        gx.semilogy(x[~below], np.maximum(-gap[~below], floor), "o", mfc="none",
+                    color="tab:red", label="SOS - exact (bound above, tolerance)")
+    gx.set(xlabel="iteration", ylabel="|exact $\\epsilon$ - SOS bound|",
+           yscale="log", title=f"gap: max {np.max(np.abs(gap)):.2g} "
+           f"(relative {np.max(np.abs(gap) / np.abs(d['exact_eps'].to_numpy(float))):.2g})")
+    gx.grid(alpha=0.3, which="both")
+    gx.legend(fontsize=8)
+    fig.suptitle(title or _binary_search_title(d), fontsize=10)
     fig.tight_layout()
     return save_figure(fig, figures, name)
 
@@ -262,7 +363,9 @@ FIGURES = {
         ["sphere_lin_contacts", "meshes"]),
     "fig5_16": (lambda t, f: plot_epsilon_history(
         t, f, "sphere_lin", "fig5_16_sphere_epsilon",
-        "Fig. 5-16: epsilon per bilinear-alternation iteration"), ["iterations"]),
+        "Fig. 5-16: sphere grasp (linearized cones), $\\epsilon$-ball metric per "
+        "bilinear-alternation iteration: SOS lower bound vs exact", SPHERE_Q_W),
+        ["iterations"]),
     "fig5_17": (lambda t, f: plot_alternation(
         t, f, "sphere_soc", "sphere", "fig5_17_sphere_soc_alternation",
         ("Fig. 5-17a: initial, second-order cones", "Fig. 5-17b: optimized")),
@@ -272,8 +375,8 @@ FIGURES = {
         ("Fig. 5-18: initial contacts (facets shaded)", "Fig. 5-19: optimized contacts")),
         ["polyhedron_contacts", "meshes"]),
     "fig5_20": (lambda t, f: plot_epsilon_history(
-        t, f, "polyhedron", "fig5_20_polyhedron_epsilon",
-        "Fig. 5-20: epsilon per binary-search step"), ["iterations"]),
+        t, f, "polyhedron", "fig5_20_polyhedron_epsilon", None, POLYHEDRON_Q_W),
+        ["iterations"]),
 }
 
 
