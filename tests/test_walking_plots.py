@@ -166,6 +166,14 @@ def test_block_top_face_is_centred_and_tilted():
     assert np.allclose(faces[-2].mean(axis=0), [0.4, -0.4, 0.2] - 0.146 * normal)
 
 
+def test_zmp_height_overshoot_finds_the_peak_and_the_level_after_it():
+    t = np.linspace(0.0, 10.0, 101)
+    z = np.where(t < 5, 1.0 + 0.08 * t, np.maximum(1.2, 1.4 - 0.1 * (t - 5)))
+    tp, zmax, settled = wp.zmp_height_overshoot(pd.DataFrame({"t": t, "com_z": z}))
+    assert (tp, zmax) == (t[50], z[50])
+    assert settled == pytest.approx(1.2)
+
+
 def test_friction_cone_half_angle():
     p, n = np.array([0.1, 0.2, 0.3]), np.array([0.0, 0.6, 0.8])
     tri = wp.friction_cone_faces(p, n, 0.4, height=0.1, sides=8)

@@ -50,6 +50,8 @@ __all__ = [
     "plot_fig4_15",
     "plot_fig4_16",
     "plot_all",
+    "zmp_height_overshoot",
+    "HUMAN_CAM",
 ]
 
 log = logging.getLogger(__name__)
@@ -65,6 +67,11 @@ _SIDE_COLOR = {"left": "tab:green", "right": "tab:purple"}
 _DOUBLE_SUPPORT_CONTACTS = 8  # four sole corners per foot, both feet down
 _MARGIN_LABEL = r"CWS margin $\epsilon$ (N)"
 _CAM_LABEL = r"normalized CAM $\|k_G\| / (M V H)$"
+#: Human walking, each axis of the normalized CAM (Popovic, Hofmann & Herr, ICRA 2004).
+HUMAN_CAM = 0.02
+_HUMAN_LABEL = (r"human walking: $|k_G| / (M V H) < 0.02$ per axis (Popovic, Hofmann & Herr, "
+                "ICRA 2004;\nsame normalization as Herr & Popovic 2008, the thesis's Fig. 4-3); "
+                "our curves are the Euclidean norm, at least each axis")
 _CONE_HEIGHT = 0.12  # m, friction cones drawn at the sole corners
 _ARROW_LENGTH = 0.25  # m, the largest contact force in a force figure
 _DPI = 120
@@ -401,15 +408,28 @@ def plot_fig4_7(tables: Path, figures: Path) -> Path:
     return _save(fig, figures, "fig4_7_flat_com_xyz")
 
 
+def _human_band(ax: plt.Axes, top: float) -> None:
+    """The human range ``+-HUMAN_CAM`` of the cited study, shaded; y from below the band to
+    ``top`` (the largest value drawn)."""
+    ax.axhspan(-HUMAN_CAM, HUMAN_CAM, color="tab:green", alpha=0.18, lw=0, zorder=0.5,
+               label=_HUMAN_LABEL)
+    for y in (-HUMAN_CAM, HUMAN_CAM):
+        ax.axhline(y, color="tab:green", lw=0.8, ls="--", zorder=0.6)
+    ax.set_ylim(-1.25 * HUMAN_CAM, 1.05 * max(top, HUMAN_CAM))
+
+
 def plot_fig4_8(tables: Path, figures: Path) -> Path:
-    """Fig. 4-8: flat-ground normalized centroidal angular momentum (CWS plans)."""
-    fig, ax = plt.subplots(figsize=(10, 4), layout="constrained")
+    """Fig. 4-8: flat-ground normalized centroidal angular momentum (CWS plans), with the
+    human band (:data:`HUMAN_CAM`)."""
+    fig, ax = plt.subplots(figsize=(10, 4.6), layout="constrained")
+    plans = _plans(tables, "flat", _CWS)
     _shade_double_support(ax, _csv(tables, "flat_contacts"))
-    _lines_over_time(ax, _plans(tables, "flat", _CWS), "normalized_cam")
+    _human_band(ax, max(float(df["normalized_cam"].max()) for df in plans.values()))
+    _lines_over_time(ax, plans, "normalized_cam")
     ax.set(xlabel="t (s)", ylabel=_CAM_LABEL,
            title="Fig. 4-8: normalized centroidal angular momentum, flat ground\n"
                  "(M robot mass, V mean walking speed, H CoM height)")
-    _legend_below(fig, ax, ncol=3)
+    _legend_below(fig, ax, ncol=2)
     return _save(fig, figures, "fig4_8_flat_cam")
 
 
@@ -510,6 +530,28 @@ def plot_fig4_13(tables: Path, figures: Path) -> Path:
     return _save(fig, figures, "fig4_13_terrain_com_xy")
 
 
+def zmp_height_overshoot(zmp: pd.DataFrame) -> tuple[float, float, float]:
+    """``(t, z_max, z_settled)``: the ZMP plan's highest CoM point and the height at which it
+    next settles (the first knot after the peak whose step is below 0.1 mm)."""
+    z, t = zmp["com_z"].to_numpy(float), zmp["t"].to_numpy(float)
+    k = int(np.argmax(z))
+    flat = np.flatnonzero(np.abs(np.diff(z[k:])) < 1e-4)
+    settled = float(z[k + flat[0]]) if flat.size else float(z[-1])
+    return float(t[k]), float(z[k]), settled
+
+
+def _note_overshoot(ax: plt.Axes, zmp: pd.DataFrame, cws: pd.DataFrame) -> None:
+    """Annotate the ZMP baseline's CoM-height overshoot on a z panel."""
+    t, zmax, settled = zmp_height_overshoot(zmp)
+    z_cws = float(np.interp(t, cws["t"], cws["com_z"]))
+    ax.annotate(f"ZMP baseline overshoot: CoM z {zmax:.3f} m at t = {t:.1f} s,\n"
+                f"+{zmax - settled:.2f} m over the {settled:.3f} m it settles at,\n"
+                f"+{zmax - z_cws:.2f} m over this CWS plan (the ZMP plan's height\n"
+                "tracks the nominal profile: mean sole height + H)",
+                (t, zmax), xytext=(0.02, 0.97), textcoords="axes fraction", va="top",
+                fontsize=7, arrowprops={"arrowstyle": "->", "color": "0.3", "lw": 0.8})
+
+
 def plot_fig4_14(tables: Path, figures: Path) -> Path:
     """Fig. 4-14: terrain CoM x, y, z over time; (a) polytope, (b) ellipsoid, each with ZMP."""
     plans = _plans(tables, "terrain")
@@ -519,6 +561,7 @@ def plot_fig4_14(tables: Path, figures: Path) -> Path:
         _com_xyz(axes[:, j], {p: plans[p], "zmp": plans["zmp"]})
         axes[0, j].set_title(f"({tag}) {_STYLE[p]['label']}")
         axes[0, j].legend(fontsize=8)
+        _note_overshoot(axes[2, j], plans["zmp"], plans[p])
     fig.suptitle("Fig. 4-14: CoM trajectory in x, y, z on the terrain course")
     return _save(fig, figures, "fig4_14_terrain_com_xyz")
 
@@ -546,11 +589,16 @@ def plot_fig4_16(tables: Path, figures: Path) -> Path:
     for ax, (p, df), tag in zip(axes, _plans(tables, "terrain", _CWS).items(), "ab",
                                 strict=True):
         _shade_double_support(ax, contacts)
+        _human_band(ax, float(df["normalized_cam"].max()))
         ax.plot(df["t"], df["normalized_cam"], lw=1.3, **_STYLE[p])
-        ax.set(xlabel="t (s)", title=f"({tag}) {_STYLE[p]['label']}")
-        ax.legend(fontsize=8, loc="upper right")
+        ax.set(xlabel="t (s)", title=f"({tag}) {_STYLE[p]['label']}, "
+                                     f"max {df['normalized_cam'].max():.2f}")
     axes[0].set_ylabel(_CAM_LABEL)
-    fig.suptitle("Fig. 4-16: normalized centroidal angular momentum on the terrain course")
+    h, lab = axes[0].get_legend_handles_labels()
+    h1, lab1 = axes[1].get_legend_handles_labels()
+    fig.legend(h + h1[-1:], lab + lab1[-1:], loc="outside lower center", ncol=2, fontsize=8)
+    fig.suptitle("Fig. 4-16: normalized centroidal angular momentum on the terrain course "
+                 "(the human band is flat-ground walking)")
     return _save(fig, figures, "fig4_16_terrain_cam")
 
 
