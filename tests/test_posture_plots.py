@@ -160,3 +160,55 @@ def test_module_entry_point(run_pipeline, tmp_path: Path):
     assert r.returncode == 0, r.stderr[-3000:]
     assert QUADRUPED in r.stdout
     assert (tmp_path / "figures" / f"{QUADRUPED}.png").exists()
+
+
+# ----------------------------------------------------------------------------- meshes
+def test_camera_projection_centres_the_target_and_maps_the_plane_in_metres():
+    from experiments.plots.render import side_camera, view_camera
+
+    lo, hi = np.array([-0.3, -0.2, 0.0]), np.array([0.3, 0.2, 0.4])
+    cam = view_camera(lo, hi, 25.0, -60.0, width=400)
+    np.testing.assert_allclose(cam.project(np.array([cam.target])), [[200.0, 200.0]])
+    side = side_camera(lo, hi, "y")
+    pts = np.array([[0.1, 0.0, 0.3], [-0.2, 0.0, 0.05]])  # on the target plane y = 0
+    np.testing.assert_allclose(side.plane(pts), pts[:, [0, 2]], atol=1e-9)
+    x0, x1, z0, z1 = side.extent()
+    assert (x0, x1) == pytest.approx((-0.35, 0.35)) and (z0, z1) == pytest.approx((-0.05, 0.45))
+
+
+def _solo_joints(tables: Path) -> None:
+    pin = pytest.importorskip("pinocchio")
+    from experiments.posture import joint_rows
+    from experiments.view import robot_models
+
+    model, _, _ = robot_models("solo12")
+    rows = []
+    for posture, dx in (("initial", 0.0), ("optimized", 0.05)):
+        q = pin.neutral(model)
+        q[:3] = [dx, 0.0, 0.3]
+        rows += joint_rows(model, q, posture)
+    pd.DataFrame(rows).to_csv(tables / "quadruped_joints.csv", index=False)
+    pd.DataFrame([{"case": "quadruped", "robot": "solo12"}]).to_csv(tables / "cases.csv",
+                                                                     index=False)
+
+
+def test_robot_rendered_from_its_meshes(tmp_path: Path):
+    pytest.importorskip("pybullet")
+    from experiments.plots.render import configurations, robot_scene, robot_urdf, side_camera
+
+    tables = tmp_path / "tables"
+    write_tables(tables, ("quadruped",), push=False)
+    _solo_joints(tables)
+    q = configurations(pd.read_csv(tables / "quadruped_joints.csv"))["initial"]
+    cam = side_camera(np.array([-0.4, -0.3, 0.0]), np.array([0.4, 0.3, 0.5]), "z")
+    with robot_scene(robot_urdf("solo12"), None, (-1.0, 1.0, -1.0, 1.0)) as scene:
+        empty = scene.render(cam)  # the robot at its URDF origin, half under the ground
+        scene.set_configuration(q)
+        image = scene.render(cam)
+    assert image.shape == (cam.height, cam.width, 3)
+    ground = np.array([237, 237, 237])
+    robot = np.abs(image.astype(int) - ground).sum(axis=2) > 30
+    assert 0.05 < robot.mean() < 0.5  # the body seen from above: 12 % of this view
+    assert (image != empty).any()  # q moved the robot
+    (out,) = pp.plot_all(tables, tmp_path / "figures")
+    assert out.stat().st_size > MIN_PNG_BYTES

@@ -54,6 +54,18 @@ def plot_fig3_4(tables: Path, figures: Path) -> Path:
     return save_figure(fig, figures, "fig3_4_cws_slice_support_region")
 
 
+#: Units of the Q_w-norm of the chapter-3 runs (Q_w = I: forces in N and torques in N m
+#: are added as numbers).
+_QW_UNIT = r" ($Q_w = I$: N, N$\cdot$m)"
+
+
+def _offset_label(i: int) -> str:
+    """Axis ``i`` of the wrench, as an offset from the desired wrench."""
+    name, unit = _AXES[i].rsplit(" ", 1)
+    comp = name.strip("$")
+    return rf"${comp} - (\dot h - w_g)_{comp[-1]}$ {unit}"
+
+
 def plot_fig3_5(tables: Path, figures: Path) -> Path:
     """Fig. 3-5: the contacts, and a 2-D slice of the CWS with the margin ellipse."""
     slc = read_table(tables, "fig3_5_slice")
@@ -70,7 +82,8 @@ def plot_fig3_5(tables: Path, figures: Path) -> Path:
     ax.scatter(*P[~bounded].T, color="tab:blue", label="foot contacts (cones)")
     ax.scatter(*P[bounded].T, color="tab:red", label="hand contact (bounded polytope)")
     ax.quiver(*P.T, *(0.15 * N).T, color="k", lw=0.8)
-    ax.set(xlabel="x", ylabel="y", zlabel="z", title="Non-coplanar contacts")
+    ax.set(xlabel="x (m)", ylabel="y (m)", zlabel="z (m)",
+           title="Non-coplanar contacts (arrows: normals, 0.15 m)")
     ax.legend(fontsize=7, loc="upper left")
     ax2 = fig.add_subplot(1, 3, 2)
     bs = read_table(tables, "fig3_5_binding_slice")
@@ -79,14 +92,16 @@ def plot_fig3_5(tables: Path, figures: Path) -> Path:
     ax2.plot(bc["s"], bc["t"], color="tab:orange", label=r"margin ball, radius $\epsilon$")
     ax2.plot(0, 0, "k*", ms=10, label=r"desired wrench $\dot h - w_g$")
     ax2.set_aspect("equal")
-    ax2.set(xlabel=r"$u_1$: towards the binding facet ($\|w\|_{Q_w}$)",
-            ylabel=r"$u_2$: next facet ($\|w\|_{Q_w}$)", title="Plane of the binding facets")
+    eps = float(np.hypot(bc["s"], bc["t"]).max())
+    ax2.set(xlabel=r"$u_1$: towards the binding facet, $\|w\|_{Q_w}$" + _QW_UNIT,
+            ylabel=r"$u_2$: next facet, $\|w\|_{Q_w}$" + _QW_UNIT,
+            title=f"Plane of the binding facets: margin $\\epsilon$ = {eps:.1f} (N, N$\\cdot$m)")
     ax2.legend(fontsize=7, loc="lower left")
     ax3 = fig.add_subplot(1, 3, 3)
     _region(ax3, slc, "s", "t", label="CWS slice")
     ax3.plot(*_closed(ell, "s", "t"), color="tab:orange", label="margin ellipsoid (section)")
     ax3.plot(0, 0, "k*", ms=10)
-    ax3.set(xlabel=f"{_AXES[axes[0]]} offset", ylabel=f"{_AXES[axes[1]]} offset",
+    ax3.set(xlabel=_offset_label(axes[0]), ylabel=_offset_label(axes[1]),
             title="Plane of two wrench axes")
     ax3.legend(fontsize=7, loc="lower left")
     fig.suptitle("Fig. 3-5: contact wrench set margin")
