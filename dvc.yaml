@@ -118,6 +118,8 @@ stages:
       - experiments/config.py
       - experiments/io.py
       - experiments/plots/__init__.py
+      - experiments/plots/posture_scene.py
+      - experiments/plots/render.py
       - experiments/plots/posture.py
       - experiments/plots/common.py
     params:
