@@ -100,9 +100,7 @@ def scalar_label(declared: Sequence[DeclaredVariable], g: int) -> str:
     raise IndexError(g)
 
 
-def product_components(
-    products: Sequence[LiftedProduct], nscalar: int
-) -> list[NDArray[np.int64]]:
+def product_components(products: Sequence[LiftedProduct], nscalar: int) -> list[NDArray[np.int64]]:
     """Scalar indices of each connected component ``I_k`` of the product graph (Eq. A.21).
 
     Only variables in some product belong to a component; components are ordered by their
@@ -112,9 +110,7 @@ def product_components(
         pairs = np.vstack([p.pairs for p in products])
     else:
         pairs = np.zeros((0, 2), dtype=np.int64)
-    adj = sp.coo_matrix(
-        (np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(nscalar, nscalar)
-    )
+    adj = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(nscalar, nscalar))
     _, labels = connected_components(adj, directed=False)
     involved = np.unique(pairs)
     comp_labels = list(dict.fromkeys(labels[involved].tolist()))  # by first index

@@ -62,6 +62,10 @@ class BMIResult:
     psd_sizes : list of int
         Side of every PSD constraint of the SDP (lifted blocks and the user's LMIs), the
         size measure of Fig. 5-9 to 5-11.
+    solver_times_s : list of float
+        The solver's own time of each SDP (``solver_stats.solve_time``; ``nan`` when the solver
+        does not report it), aligned with ``sdp_times_s``: the rest of ``sdp_times_s`` is
+        cvxpy's parameter update and unpacking.
     """
 
     status: str
@@ -79,6 +83,7 @@ class BMIResult:
     objective: float | None = None
     message: str = ""
     psd_sizes: list[int] = field(default_factory=list)
+    solver_times_s: list[float] = field(default_factory=list)
 
     @property
     def converged(self) -> bool:

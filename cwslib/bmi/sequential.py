@@ -92,6 +92,7 @@ class _Run:
         self.t_hist: list[float] = []
         self.gap_hist: list[float] = []
         self.sdp_times: list[float] = []
+        self.solver_times: list[float] = []
         self.iterations: list[int] = []
         self.notes: list[str] = []
 
@@ -108,6 +109,9 @@ class _Run:
         except cp.error.SolverError as err:
             status = f"solver_error: {err}"
         self.sdp_times.append(time.perf_counter() - t0)
+        stats = self.sdp.solver_stats
+        own = getattr(stats, "solve_time", None) if stats is not None else None
+        self.solver_times.append(float("nan") if own is None else float(own))
         return status
 
     def measure(self, ws: Sequence[NDArray[np.float64]]) -> tuple[float, float]:
@@ -149,6 +153,7 @@ class _Run:
             sdp_times_s=self.sdp_times,
             compile_time_s=self.compile_time,
             message=message,
+            solver_times_s=self.solver_times,
             psd_sizes=[
                 int(c.args[0].shape[0])
                 for c in self.sdp.constraints

@@ -37,7 +37,7 @@ from cwslib.contacts import Contact
 from cwslib.errors import SolverError
 from cwslib.grasp.certificate_bmi import build_certificate_bmi
 from cwslib.grasp.examples import SPHERE_Q_W
-from cwslib.grasp.records import IterationRecord, OptimizationResult
+from cwslib.grasp.records import IterationRecord, OptimizationResult, SDPTimings
 from cwslib.grasp.sos_bound import (
     GraspSOSCertificate,
     exact_epsilon,
@@ -65,6 +65,8 @@ class _Problem:
     l0: Any
     bmi: BMISettings
     accept_tol: float
+    step2: str
+    stats: SDPTimings
 
 
 @dataclass
@@ -93,17 +95,37 @@ class _Attempt:
 
 def _attempt(ctx: _Problem, st: _State, it: int, best: IterationRecord, seed: int) -> _Attempt:
     """Step 2 at radius ``st.rho``, then step 1 on the projected contacts and the test."""
-    prob, cvs, eps_var = build_certificate_bmi(
-        ctx.geometry, st.contacts, ctx.Qh, st.cert, eps_floor=best.eps_sos, trust_radius=st.rho
-    )
-    prob.maximize(eps_var, weight=st.weight)
+    t_build = time.perf_counter()
+    if ctx.step2 == "feasibility":  # the thesis' step 2: eps fixed at eps_k, l0 and l1 free
+        prob, cvs, eps_var = build_certificate_bmi(
+            ctx.geometry,
+            st.contacts,
+            ctx.Qh,
+            st.cert,
+            eps=best.eps_sos,
+            free_l0=True,
+            trust_radius=st.rho,
+        )
+    else:
+        prob, cvs, eps_var = build_certificate_bmi(
+            ctx.geometry,
+            st.contacts,
+            ctx.Qh,
+            st.cert,
+            eps_floor=best.eps_sos,
+            trust_radius=st.rho,
+        )
+        prob.maximize(eps_var, weight=st.weight)
+    prob.compile()
+    build_s = time.perf_counter() - t_build
     res = ctx.bmi.solve(prob, seed)
+    ctx.stats.add_bmi(res, build_s)
     out = _Attempt(res.num_sdp, res.status)
     if res.status != CONVERGED:
         out.note = f"BMI {res.status} at rho={st.rho:g}, weight={st.weight:g}"
         out.rho_factor, out.weight_factor = 0.7, 0.5
         return out
-    out.trial = float(res.x["eps"])
+    out.trial = float(res.x["eps"]) if eps_var is not None else best.eps_sos
     new_contacts = read_contacts(ctx.geometry, cvs, st.contacts)
     try:
         new_cert = certify(new_contacts, ctx.Q, ctx.geometry, ctx.l0, ctx.bmi.solver)
@@ -111,6 +133,7 @@ def _attempt(ctx: _Problem, st: _State, it: int, best: IterationRecord, seed: in
         out.note = f"step 1 failed at rho={st.rho:g}: {exc}"
         out.rho_factor = 0.5
         return out
+    ctx.stats.add_certificate(new_cert)
     out.num_sdp += new_cert.num_sdp
     lo, hi = exact_epsilon(new_contacts, ctx.Q, ctx.geometry)
     ok_sos = new_cert.eps >= best.eps_sos * (1.0 - ctx.accept_tol)
@@ -171,6 +194,7 @@ def bilinear_alternation(
     seed: int = 0,
     solver: str = "CLARABEL",
     time_limit_s: float | None = None,
+    step2: str = "maximize",
 ) -> OptimizationResult:
     """Algorithm 1: maximize the SOS epsilon bound by alternating an SDP and a BMI.
 
@@ -203,6 +227,10 @@ def bilinear_alternation(
         Settings of :meth:`cwslib.bmi.BMIProblem.solve` (``seed + iteration`` per iteration).
     time_limit_s : float, optional
         Stop starting new iterations after this wall time.
+    step2 : {"maximize", "feasibility"}
+        ``"maximize"``: step 2 with ``eps >= eps_k`` a variable maximized (this
+        implementation's modification); ``"feasibility"``: the thesis' step 2, ``eps`` fixed
+        at ``eps_k`` and ``l0``, ``l1`` free, any feasible grasp accepted by the BMI.
 
     Returns
     -------
@@ -217,11 +245,14 @@ def bilinear_alternation(
     cert = grasp_epsilon_sos(contacts, Q, reference_point=geometry, l0=l0, solver=solver)
     if not np.isfinite(cert.eps):
         raise ValueError("the initial grasp has no SOS certificate (not in force closure?)")
+    if step2 not in ("maximize", "feasibility"):
+        raise ValueError(f"step2 must be 'maximize' or 'feasibility', got {step2!r}")
     bmi = BMISettings(bmi_tol, bmi_iterations, bmi_restarts, stall_iterations, solver)
+    out = OptimizationResult("bilinear_alternation", variant=step2)
+    out.timings.add_certificate(cert)
     # l0 is fixed for the rest of the run (step 1 of every iteration)
-    ctx = _Problem(geometry, Q, Qh, cert.l0, bmi, accept_tol)
+    ctx = _Problem(geometry, Q, Qh, cert.l0, bmi, accept_tol, step2, out.timings)
     st = _State(contacts, cert, trust_radius, objective_weight)
-    out = OptimizationResult("bilinear_alternation")
     out.history.append(initial_record(contacts, cert, Q, geometry, t_start))
     for it in range(1, max_iterations + 1):
         if time_limit_s is not None and time.perf_counter() - t_start > time_limit_s:

@@ -27,7 +27,7 @@ from cwslib.contact_geometry import ContactGeometry
 from cwslib.contacts import Contact
 from cwslib.grasp.certificate_bmi import build_certificate_bmi
 from cwslib.grasp.examples import POLYHEDRON_Q_W
-from cwslib.grasp.records import IterationRecord, OptimizationResult
+from cwslib.grasp.records import IterationRecord, OptimizationResult, SDPTimings
 from cwslib.grasp.sos_bound import GraspSOSCertificate, exact_epsilon, whitening
 from cwslib.grasp.steps import (
     BMISettings,
@@ -49,6 +49,8 @@ class _Search:
     Qh: NDArray[np.float64]
     trust_radius: float | None
     bmi: BMISettings
+    multipliers: str
+    stats: SDPTimings
 
 
 @dataclass
@@ -70,16 +72,28 @@ def _test_level(
 ) -> _Level:
     """The feasibility BMI at ``eps = mid``; accepted if its grasp re-certifies no worse."""
     geometry, Q = ctx.geometry, ctx.Q
+    t_build = time.perf_counter()
     prob, cvs, _ = build_certificate_bmi(
-        geometry, contacts, ctx.Qh, cert, eps=mid, free_l0=True, trust_radius=ctx.trust_radius
+        geometry,
+        contacts,
+        ctx.Qh,
+        cert,
+        eps=mid,
+        free_l0=True,
+        trust_radius=ctx.trust_radius,
+        multipliers=ctx.multipliers,
     )
+    prob.compile()
+    build_s = time.perf_counter() - t_build
     res = ctx.bmi.solve(prob, seed)
+    ctx.stats.add_bmi(res, build_s)
     n_sdp = res.num_sdp
     if res.status != CONVERGED:
         note = f"BMI {res.status}"
         return _Level(unchanged_record(step, best, mid, res.status, n_sdp, note), None)
     new_contacts = read_contacts(geometry, cvs, contacts)
     new_cert = certify(new_contacts, Q, geometry, "one", ctx.bmi.solver)
+    ctx.stats.add_certificate(new_cert)
     n_sdp += new_cert.num_sdp
     elo, ehi = exact_epsilon(new_contacts, Q, geometry)
     if new_cert.eps >= best.eps_sos and elo >= best.eps_exact:
@@ -111,6 +125,8 @@ def binary_search(
     seed: int = 0,
     solver: str = "CLARABEL",
     time_limit_s: float | None = None,
+    variant: str = "joint",
+    multipliers: str = "scaled_diagonal",
 ) -> OptimizationResult:
     """Algorithm 2: bisection on ``eps`` with a BMI feasibility problem per step.
 
@@ -138,6 +154,13 @@ def binary_search(
         reset to ``upper_factor`` times the lower end whenever a certified level passes it.
     time_limit_s : float, optional
         Stop starting new steps after this wall time.
+    variant : {"joint", "reduced"}
+        ``"joint"``: the thesis' Algorithm 2, the multipliers ``l2_ij`` searched together with
+        the contacts (``multipliers``); ``"reduced"``: ``l2_ij`` held at the incumbent's
+        certificate (only ``l0``, ``l1`` and the contacts searched).
+    multipliers : {"scaled_diagonal", "full"}
+        The family of ``l2_ij`` of the joint search
+        (:data:`cwslib.grasp.certificate_bmi.MULTIPLIER_MODES`).
 
     Returns
     -------
@@ -149,10 +172,14 @@ def binary_search(
     Q = np.asarray(POLYHEDRON_Q_W if Q_w is None else Q_w, dtype=float)
     Qh = whitening(Q)
     contacts = list(initial)
+    if variant not in ("joint", "reduced"):
+        raise ValueError(f"variant must be 'joint' or 'reduced', got {variant!r}")
     bmi = BMISettings(bmi_tol, bmi_iterations, bmi_restarts, stall_iterations, solver)
-    ctx = _Search(geometry, Q, Qh, trust_radius, bmi)
+    out = OptimizationResult("binary_search", variant=variant)
+    mode = multipliers if variant == "joint" else "fixed"
+    ctx = _Search(geometry, Q, Qh, trust_radius, bmi, mode, out.timings)
     cert = certify(contacts, Q, geometry, "one", solver)
-    out = OptimizationResult("binary_search")
+    out.timings.add_certificate(cert)
     rec = initial_record(contacts, cert, Q, geometry, t_start)
     out.history.append(rec)
     lo = cert.eps
@@ -165,6 +192,8 @@ def binary_search(
         t_it = time.perf_counter()
         mid = 0.5 * (lo + hi)
         level = _test_level(ctx, contacts, cert, out.history[-1], mid, step, seed + step)
+        out.levels_tried += 1
+        out.levels_converged += level.record.bmi_status == CONVERGED
         if level.cert is not None:
             lo = max(lo, level.cert.eps)  # the re-certified bound (l0 = 1), not mid
             if lo >= hi:  # a BMI failure above is no proof: search higher

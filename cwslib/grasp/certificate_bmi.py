@@ -40,7 +40,19 @@ from cwslib.grasp.synthesis import (
 )
 from cwslib.sos import Polynomial, SOSProgram
 
-__all__ = ["build_certificate_bmi"]
+__all__ = ["MULTIPLIER_MODES", "build_certificate_bmi", "edge_multiplier_products"]
+
+MULTIPLIER_MODES = ("fixed", "scaled_diagonal", "full")
+"""How the edge multipliers ``l2_ij`` enter the certificate BMI (:func:`build_certificate_bmi`).
+
+* ``"fixed"``: the incumbent certificate's ``l2_ij`` (step 2 of Algorithm 1; the *reduced*
+  Algorithm 2);
+* ``"scaled_diagonal"``: ``l2_ij = s_ij l2_ij^ref + m^T diag(d_ij) m`` (``s, d >= 0``,
+  ``m = [1; a~; b]``), searched jointly with the contacts: the products ``s_ij v~_ij`` and
+  ``d_ij v~_ij`` are lifted, one 16 x 16 PSD block per edge;
+* ``"full"``: ``l2_ij = s_ij l2_ij^ref + m^T Q_ij m`` with a full PSD Gram ``Q_ij`` (the thesis'
+  joint search, Algorithm 2): one 44 x 44 block per edge.
+"""
 
 
 def _edge_terms(
@@ -52,6 +64,48 @@ def _edge_terms(
         v = Qh @ cp.hstack([e, L * prob.cross(cv.p, e)])
         terms.append(linear_form(v))
     return terms
+
+
+def _gram_entries(
+    prob: BMIProblem, name: str, mode: str
+) -> tuple[list[tuple[cp.Expression, Polynomial]], list[cp.Constraint]]:
+    """Entries ``q`` of a Gram matrix of ``m = [1; a~; b]`` with the monomial ``m_k m_l`` each.
+
+    Diagonal (``q >= 0``) or full symmetric (``Q >= 0``); returns ``[(q_kl, (2 - d_kl) m_k
+    m_l)]`` and the constraints making ``m^T Q m`` SOS.
+    """
+    n = NVARS + 1
+
+    def mono(k: int, j: int) -> Polynomial:  # m^T E m, E = e_k e_j^T + e_j e_k^T
+        q = np.zeros((n, n))
+        q[k, j] = q[j, k] = 1.0
+        return Polynomial.quadratic(q[1:, 1:], 2.0 * q[0, 1:], q[0, 0])
+
+    if mode == "scaled_diagonal":
+        d = prob.variable(f"{name}_d", n, nonneg=True)
+        return [(d[k], mono(k, k)) for k in range(n)], []
+    pairs = [(k, j) for k in range(n) for j in range(k, n)]
+    q = prob.variable(f"{name}_q", len(pairs))
+    idx = {kl: t for t, kl in enumerate(pairs)}
+    Q = cp.bmat([[q[idx[min(k, j), max(k, j)]] for j in range(n)] for k in range(n)])
+    return [(q[idx[kl]], mono(*kl)) for kl in pairs], [Q >> 0]
+
+
+def edge_multiplier_products(
+    prob: BMIProblem, v: cp.Variable, l2_ref: Polynomial, name: str, mode: str
+) -> tuple[Polynomial, list[cp.Constraint]]:
+    """``l2 (v~^T a~ + b)`` with ``l2 = s l2_ref + m^T Q m`` searched jointly with ``v~``.
+
+    ``v`` is the declared whitened edge wrench; every product of a multiplier coefficient with
+    an entry of ``v`` is a lifted BMI product (Algorithm 2: "the product of ``l_i(a, b)`` and
+    ``c_i, p_i``", Sec. 5.3.4). Returns the polynomial and the SOS constraints on ``l2``.
+    """
+    s = prob.variable(f"{name}_s", nonneg=True)
+    total = l2_ref * linear_form(prob.product(s, v), s)
+    entries, cons = _gram_entries(prob, name, mode)
+    for q, mono in entries:
+        total = total + mono * linear_form(prob.product(q, v), q)
+    return total, cons
 
 
 def _soc_terms(
@@ -97,6 +151,7 @@ def build_certificate_bmi(
     free_l0: bool = False,
     trust_radius: float | None = None,
     length: float | None = None,
+    multipliers: str = "fixed",
 ) -> tuple[BMIProblem, list[ContactVariables], cp.Variable | None]:
     """The BMI of Eq. (5.41a) / (5.42a) in the contacts with the SOS multipliers fixed.
 
@@ -118,12 +173,20 @@ def build_certificate_bmi(
         ``|p_i' - p_i'^ref| <= trust_radius`` in the normalized frame.
     length : float, optional
         ``L`` of the normalized frame.
+    multipliers : {"fixed", "scaled_diagonal", "full"}
+        How ``l2_ij`` enters (:data:`MULTIPLIER_MODES`); anything but ``"fixed"`` needs
+        linearized cones and a fixed ``eps`` (Algorithm 2's joint search).
 
     Returns
     -------
     (BMIProblem, list of ContactVariables, eps variable or None)
     """
     reference = list(reference)
+    if multipliers not in MULTIPLIER_MODES:
+        raise ValueError(f"multipliers must be one of {MULTIPLIER_MODES}, got {multipliers!r}")
+    joint = multipliers != "fixed"
+    if joint and (eps is None or reference[0].num_edges is None):
+        raise ValueError("joint multipliers need linearized cones and a fixed eps")
     centre = np.asarray(geometry.centre, float)
     L = characteristic_length(geometry) if length is None else float(length)
     mu = reference[0].mu
@@ -134,13 +197,25 @@ def build_certificate_bmi(
     cvs: list[ContactVariables] = []
     lin_terms: list[Polynomial] = []
     quad_terms: list[Polynomial] = []
+    products: list[Polynomial] = []
     for i, ref in enumerate(reference):
         cv, ci = add_contact_variables(prob, geometry, i, mu, ne, length=L)
         cons += ci
         if trust_radius is not None:
             p_ref = (ref.position - centre) / L
             cons.append(cp.norm(cv.p - p_ref, 2) <= trust_radius)
-        if ne is not None:
+        if joint:
+            for j, e in enumerate(cv.edges):
+                v = prob.variable(f"v{i}_{j}", 6)
+                cv.declared[f"v{i}_{j}"] = v
+                cons.append(v == Qh @ cp.hstack([e, L * prob.cross(cv.p, e)]))
+                k = i * ne + j
+                term, ck = edge_multiplier_products(
+                    prob, v, certificate.l2[k], f"l2_{k}", multipliers
+                )
+                products.append(term)
+                cons += ck
+        elif ne is not None:
             lin_terms += _edge_terms(prob, cv, Qh, L)
         else:
             cg, lin, quad = _soc_terms(prob, cv, Qh, L, mu)
@@ -167,6 +242,7 @@ def build_certificate_bmi(
         l2=certificate.l2,
         l3=certificate.l3 if quad_terms else None,
         l0_floor=1.0,
+        products=products,
     )
     prob.add_constraints(cons, prog.constraints)
     return prob, cvs, eps_var

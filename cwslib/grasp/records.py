@@ -23,6 +23,7 @@ from cwslib.polyhedron import ConvexPolyhedron
 
 __all__ = [
     "TABLE_COLUMNS",
+    "SDPTimings",
     "IterationRecord",
     "OptimizationResult",
     "pairwise_angles",
@@ -103,6 +104,63 @@ class IterationRecord:
 
 
 @dataclass
+class SDPTimings:
+    """Where the time of a grasp optimization goes, summed over its SDPs.
+
+    Attributes
+    ----------
+    build_s : float
+        Building the problems in Python (cvxpy expressions of the BMIs and SOS programs).
+    canonicalize_s : float
+        cvxpy canonicalization (once per BMI: its re-solves only update Parameters).
+    solve_s : float
+        Wall time of the solves (parameter update, solver, unpacking).
+    solver_s : float
+        The solver's own time (Clarabel's ``solve_time``), part of ``solve_s``.
+    num_sdp : int
+        SDPs solved.
+    max_psd_bmi : int
+        Side of the largest PSD constraint of the BMIs' SDPs (0 without a BMI).
+    """
+
+    build_s: float = 0.0
+    canonicalize_s: float = 0.0
+    solve_s: float = 0.0
+    solver_s: float = 0.0
+    num_sdp: int = 0
+    max_psd_bmi: int = 0
+
+    def add_bmi(self, res: Any, build_s: float) -> None:
+        """Account a :class:`cwslib.bmi.BMIResult` and the time its problem took to build."""
+        self.build_s += build_s
+        self.canonicalize_s += res.compile_time_s
+        self.solve_s += float(np.sum(res.sdp_times_s))
+        self.solver_s += float(np.nansum(res.solver_times_s))
+        self.num_sdp += len(res.sdp_times_s)
+        self.max_psd_bmi = max([self.max_psd_bmi, *res.psd_sizes])
+
+    def add_certificate(self, cert: Any) -> None:
+        """Account a :class:`cwslib.grasp.sos_bound.GraspSOSCertificate`."""
+        self.build_s += cert.build_time_s
+        self.canonicalize_s += cert.canonicalize_time_s
+        self.solve_s += cert.solve_time_s - cert.canonicalize_time_s
+        self.solver_s += cert.solver_time_s
+        self.num_sdp += cert.num_sdp
+
+    def per_sdp(self) -> dict[str, float]:
+        """The split per SDP (``nan`` without SDPs)."""
+        n = self.num_sdp if self.num_sdp else float("nan")
+        total = self.build_s + self.canonicalize_s + self.solve_s
+        return {
+            "time_per_sdp_s": total / n,
+            "build_time_per_sdp_s": self.build_s / n,
+            "canonicalize_time_per_sdp_s": self.canonicalize_s / n,
+            "solve_time_per_sdp_s": self.solve_s / n,
+            "solver_time_per_sdp_s": self.solver_s / n,
+        }
+
+
+@dataclass
 class OptimizationResult:
     """History of :func:`bilinear_alternation` or :func:`binary_search`.
 
@@ -115,12 +173,22 @@ class OptimizationResult:
     solve_time_s : float
     bracket : tuple of float or None
         Final ``(lower, upper)`` of the binary search.
+    timings : SDPTimings
+        Build / canonicalize / solve split over every SDP of the run.
+    levels_tried, levels_converged : int
+        Binary search: levels whose BMI was solved, and those where it converged.
+    variant : str
+        Binary search: ``"joint"`` (Algorithm 2) or ``"reduced"``.
     """
 
     method: str
     history: list[IterationRecord] = field(default_factory=list)
     solve_time_s: float = 0.0
     bracket: tuple[float, float] | None = None
+    timings: SDPTimings = field(default_factory=SDPTimings)
+    levels_tried: int = 0
+    levels_converged: int = 0
+    variant: str = ""
 
     @property
     def contacts(self) -> list[Contact]:

@@ -57,6 +57,7 @@ axes as BMI variables.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -215,6 +216,7 @@ def add_certificate(
     l3: Sequence[Polynomial] | None = None,
     l0_floor: float = 1.0,
     name: str = "",
+    products: Sequence[Polynomial] = (),
 ) -> dict[str, Any]:
     """Add Eq. (5.41a-c) / (5.42a-c) to ``prog`` and return the multipliers.
 
@@ -238,6 +240,10 @@ def add_certificate(
         ``l0 - l0_floor`` must be SOS when ``l0`` is created here.
     name : str
         Prefix of the Gram matrices' names.
+    products : sequence of Polynomial
+        Products ``l2_ij (v~_ij^T a~ + b)`` formed elsewhere (the joint search of Algorithm 2,
+        :mod:`cwslib.grasp.certificate_bmi`, where multipliers and wrenches are both decision
+        variables), subtracted from (5.41a) like the terms of ``linear_terms``.
 
     Returns
     -------
@@ -260,6 +266,8 @@ def add_certificate(
         m = l2[k] if l2 is not None else prog.sos_polynomial(2, f"{name}l2_{k}")
         l2_out.append(m)
         main = main - m * g
+    for prod in products:
+        main = main - prod
     for k, q in enumerate(quadratic_terms):
         m = l3[k] if l3 is not None else prog.sos_polynomial(2, f"{name}l3_{k}")
         l3_out.append(m)
@@ -292,6 +300,13 @@ class GraspSOSCertificate:
         Solver wall time (canonicalization included).
     model : str
         ``"linearized"`` (Eq. 5.41) or ``"second_order"`` (Eq. 5.42).
+    build_time_s : float
+        The rest of the call's wall time: building the SOS programs in Python (and the exact
+        bracket that caps a bisection).
+    canonicalize_time_s : float
+        ``solve_time_s`` minus the solver's own time: cvxpy canonicalization and unpacking.
+    solver_time_s : float
+        The solver's own time (Clarabel's ``solve_time``) over the ``num_sdp`` SDPs.
     """
 
     eps: float
@@ -303,6 +318,9 @@ class GraspSOSCertificate:
     num_sdp: int = 0
     solve_time_s: float = 0.0
     model: str = "linearized"
+    build_time_s: float = 0.0
+    canonicalize_time_s: float = 0.0
+    solver_time_s: float = 0.0
 
 
 def _numeric(polys: Sequence[Polynomial]) -> list[Polynomial]:
@@ -368,7 +386,39 @@ def exact_epsilon(
     return br.lower, br.upper
 
 
+_SOLVER_CLOCK = [0.0]  # the solver's own time of the SDPs of the running grasp_epsilon_sos
+
+
+def _solve_timed(prob: cp.Problem, solver: str) -> tuple[str, float]:
+    """:func:`cwslib.sos.solve_sdp`, adding the solver's own time to ``_SOLVER_CLOCK``."""
+    st, dt = solve_sdp(prob, solver)
+    stats = prob.solver_stats
+    own = getattr(stats, "solve_time", None) if stats is not None else None
+    _SOLVER_CLOCK[0] += float(own) if own is not None else 0.0
+    return st, dt
+
+
 def grasp_epsilon_sos(
+    contacts: Sequence[Contact],
+    Q_w: ArrayLike | None = None,
+    **kwargs: Any,
+) -> GraspSOSCertificate:
+    """SOS lower bound of the grasp epsilon metric, Eq. (5.41) or (5.42).
+
+    Keyword arguments as :func:`_epsilon_sos` (``reference_point``, ``l0``, ``l0_floor``,
+    ``refine``, ``refine_rtol``, ``max_refine``, ``solver``); the returned certificate also
+    splits its time into build / canonicalize / solver (:class:`GraspSOSCertificate`).
+    """
+    t0 = time.perf_counter()
+    _SOLVER_CLOCK[0] = 0.0
+    cert = _epsilon_sos(contacts, Q_w, **kwargs)
+    cert.solver_time_s = _SOLVER_CLOCK[0]
+    cert.canonicalize_time_s = max(cert.solve_time_s - cert.solver_time_s, 0.0)
+    cert.build_time_s = max(time.perf_counter() - t0 - cert.solve_time_s, 0.0)
+    return cert
+
+
+def _epsilon_sos(
     contacts: Sequence[Contact],
     Q_w: ArrayLike | None = None,
     *,
@@ -434,7 +484,7 @@ def grasp_epsilon_sos(
             prog0 = SOSProgram(NVARS)
             m0 = add_certificate(prog0, 0.0, None, lin, quad, l0_floor=l0_floor)
             prob0 = cp.Problem(cp.Minimize(0), prog0.constraints)
-            st, dt = solve_sdp(prob0, solver)
+            st, dt = _solve_timed(prob0, solver)
             n_sdp, t_total = 1, dt
             if st not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
                 raise SolverError("grasp_epsilon_sos", st, "feasibility solve for l0 at eps = 0")
@@ -448,7 +498,7 @@ def grasp_epsilon_sos(
     eps = cp.Variable(name="eps")
     m = add_certificate(prog, eps, l0_fixed, lin, quad)
     prob = cp.Problem(cp.Maximize(eps), [*prog.constraints, eps <= 1e3])
-    st, dt = solve_sdp(prob, solver)
+    st, dt = _solve_timed(prob, solver)
     n_sdp += 1
     t_total += dt
     if st not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
@@ -488,7 +538,7 @@ def _bisection(
 
     if cert is None:
         eps_par.value = lo
-        st, dt = solve_sdp(feas, solver)
+        st, dt = _solve_timed(feas, solver)
         n_sdp, t_total = 1, dt
         if st != cp.OPTIMAL:
             return GraspSOSCertificate(
@@ -506,7 +556,7 @@ def _bisection(
     steps = 0
     while hi - lo > rtol * max(abs(hi), 1e-9) and steps < max_steps:
         eps_par.value = 0.5 * (lo + hi)
-        st, dt = solve_sdp(feas, solver)
+        st, dt = _solve_timed(feas, solver)
         n_sdp += 1
         t_total += dt
         steps += 1
