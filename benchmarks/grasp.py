@@ -5,9 +5,15 @@
 ``python -m experiments.grasp``:
 
 * the 3-contact sphere bilinear alternation (Algorithm 1, linearized cones; thesis 172 s with
-  MOSEK on an Intel i7; target here 20 s);
-* the 4-contact diamond binary search (Algorithm 2; thesis about an hour; target 5 min);
-* one SOS certificate SDP (Eq. 5.41) and one force-closure synthesis per geometry.
+  MOSEK on an Intel i7; target here 10 s, issue 11);
+* the 4-contact diamond binary search (Algorithm 2, ``--variant joint`` or ``reduced``; thesis
+  about an hour; target 6 min);
+* one SOS certificate SDP (Eq. 5.41) and one force-closure synthesis per geometry (polyhedron
+  target 2 s).
+
+For every optimization the time per SDP is split into build (cvxpy expressions), canonicalize
+(cvxpy, with unpacking), solve (wall of the solves) and Clarabel's own solve time
+(:class:`cwslib.grasp.records.SDPTimings`).
 
 Clarabel with ``qdldl`` (:mod:`cwslib.solvers`) on this machine. Timings are printed, never
 asserted.
@@ -29,12 +35,22 @@ from cwslib.grasp.synthesis import synthesize_force_closure
 from experiments.grasp import geometries
 
 THESIS = {"sphere alternation": "172 s (MOSEK, i7)", "diamond binary search": "~1 h (MOSEK, i7)"}
-TARGET = {"sphere alternation": "20 s", "diamond binary search": "300 s"}
+TARGET = {"sphere alternation": "10 s", "diamond binary search": "360 s",
+          "synthesis polyhedron": "2 s"}
 
 
 def _row(name: str, times: list[float], detail: str) -> None:
     print(f"{name:<28}{np.median(times):>10.2f}{TARGET.get(name, '-'):>9}   "
           f"{THESIS.get(name, '-'):<20}{detail}")
+
+
+def _split(res: object) -> None:
+    per = res.timings.per_sdp()
+    print(f"{'':<28}per SDP: total {per['time_per_sdp_s']:.3f} s = build "
+          f"{per['build_time_per_sdp_s']:.3f} + canonicalize "
+          f"{per['canonicalize_time_per_sdp_s']:.3f}"
+          f" + solve {per['solve_time_per_sdp_s']:.3f} (Clarabel's own "
+          f"{per['solver_time_per_sdp_s']:.3f}) over {res.timings.num_sdp} SDPs")
 
 
 def main() -> None:
@@ -43,6 +59,7 @@ def main() -> None:
     ap.add_argument("--binary-search-steps", type=int, default=8)
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--skip-binary-search", action="store_true")
+    ap.add_argument("--variant", choices=("joint", "reduced"), default="joint")
     args = ap.parse_args()
     warnings.filterwarnings("ignore")
     geo = geometries()
@@ -72,16 +89,18 @@ def main() -> None:
     _row("sphere alternation", times,
          f"{len(alt.history) - 1} iterations, {alt.num_sdp} SDPs, eps "
          f"{alt.eps_exact[0]:.4f} -> {alt.eps_exact[-1]:.4f}")
+    _split(alt)
     if not args.skip_binary_search:
         diamond = geo["polyhedron"][0]
         times = []
         for _ in range(args.repeats):
             bs = binary_search(diamond, starts["polyhedron"], POLYHEDRON_Q_W,
-                               max_steps=args.binary_search_steps)
+                               max_steps=args.binary_search_steps, variant=args.variant)
             times.append(bs.solve_time_s)
         _row("diamond binary search", times,
              f"{len(bs.history) - 1} steps, {bs.num_sdp} SDPs, eps "
              f"{bs.eps_exact[0]:.4f} -> {bs.eps_exact[-1]:.4f}")
+        _split(bs)
     print("\nwall s: median over repeats; the optimizations start from the synthesized grasps "
           "(seeds 0, 1, 2), as the pipeline does.")
 

@@ -28,7 +28,9 @@ from tqdm import tqdm
 from cwslib.contact_sets import contacts_table_rows
 from cwslib.contacts import Contact
 from cwslib.grasp.alternation import bilinear_alternation
+from cwslib.grasp.best_grasp import best_sphere_grasp, even_sphere_grasp, sphere_grasp
 from cwslib.grasp.bisection import binary_search
+from cwslib.grasp.certificate_bmi import build_certificate_bmi
 from cwslib.grasp.examples import (
     CYLINDER_Q_W,
     ELLIPSOID_Q_W,
@@ -39,11 +41,13 @@ from cwslib.grasp.examples import (
 from cwslib.grasp.mesh import surface_mesh
 from cwslib.grasp.quadrics import Cylinder, Ellipsoid, Sphere
 from cwslib.grasp.records import OptimizationResult, facets_of, pairwise_angles
+from cwslib.grasp.sos_bound import exact_epsilon, grasp_epsilon_sos, whitening
 from cwslib.grasp.synthesis import synthesize_force_closure
 from experiments.app import run_app
 from experiments.config import Check, ConfigError, at_least, positive
 from experiments.grasp_scaling import point_path, sweep_grid
 from experiments.io import ResultWriter, stage
+from experiments.trends import fit_trend, loglog_slope, relative_trend
 
 __all__ = ["GraspConfig", "run"]
 
@@ -68,9 +72,26 @@ class OptimizationConfig:
     soc_alternation_iterations: int = 4
     soc_time_limit_s: float = 120.0
     binary_search_steps: int = 8
+    #: start of the linearized sphere case ``sphere_lin``: ``fc`` (a non-degenerate
+    #: force-closure grasp, :func:`sphere_fc_start`) or ``degenerate`` (the synthesized one)
+    sphere_start: str = "fc"
+    #: also run the other start (case ``sphere_lin_<other>``) and the thesis' step 2 without
+    #: the ``eps >= eps_k`` modification (case ``sphere_lin_feasibility``)
+    extra_sphere_cases: bool = True
+    #: Algorithm 2 on the diamond: ``joint`` (multipliers and contacts together) or ``reduced``
+    binary_search_variant: str = "joint"
+    joint_multipliers: str = "scaled_diagonal"
+    #: Nelder-Mead starts of the independent best-grasp search (``sphere_lin.eps_even_optimum``)
+    best_grasp_starts: int = 2
 
     def checks(self) -> list[Check]:
         return [*at_least(self, 1, "alternation_iterations"),
+                ("sphere_start", lambda: self.sphere_start in ("fc", "degenerate"),
+                 f"fc or degenerate, got {self.sphere_start}"),
+                ("binary_search_variant", lambda: self.binary_search_variant in
+                 ("joint", "reduced"), f"joint or reduced, got {self.binary_search_variant}"),
+                ("joint_multipliers", lambda: self.joint_multipliers in
+                 ("scaled_diagonal", "full"), f"got {self.joint_multipliers}"),
                 ("soc_alternation_iterations", lambda: self.soc_alternation_iterations >= 0,
                  "must be >= 0 (0 skips Fig. 5-17)"),
                 *positive(self, "soc_time_limit_s"),
@@ -175,7 +196,25 @@ def _alternation_metrics(prefix: str, res: OptimizationResult, centre: np.ndarra
         f"{prefix}.accepted_iterations": len(hist) - 1,
         f"{prefix}.num_sdp": int(res.num_sdp),
         f"{prefix}.wall_time_s": float(res.solve_time_s),
+        f"{prefix}.sos_above_lower_rel_max": float(np.max((sos - exact) / np.abs(exact))),
+        **timing_metrics(prefix, res),
     }
+
+
+def timing_metrics(prefix: str, res: OptimizationResult) -> dict:
+    """``<case>.time_per_sdp_s`` (build + canonicalize + solve over the SDPs solved) and its
+    split: ``build_``, ``canonicalize_`` (cvxpy, with unpacking), ``solve_`` (wall of the
+    solves) and ``solver_`` (Clarabel's own) ``time_per_sdp_s``."""
+    return {f"{prefix}.{k}": float(v) for k, v in res.timings.per_sdp().items()}
+
+
+def sphere_fc_start(sphere: Sphere, mu: float, num_edges: int | None) -> list[Contact]:
+    """A non-degenerate force-closure start for Algorithm 1 on the sphere: contacts at
+    azimuths 0, 100, 215 deg and elevations 0, 25, -20 deg (pairwise 95-140 deg apart), cones
+    twisted 0.3, 0.1, 0.5 rad about their normals."""
+    deg = np.radians
+    return sphere_grasp(sphere, [(0.0, 0.0, 0.3), (deg(100), deg(25), 0.1),
+                                 (deg(215), deg(-20), 0.5)], mu, num_edges)
 
 
 def find_point(points_dir: str | Path, sweep: str, num_contacts: int, num_facets: int,
@@ -229,6 +268,7 @@ def scaling_metrics(df: pd.DataFrame) -> dict:
             out["scaling.contacts_sdp_calls_ratio"] = float(calls.max() / calls.min())
         out["scaling.contacts_max_psd_size"] = int(c["max_psd_size"].max())
         out["scaling.contacts_max_psd_size_min"] = int(c["max_psd_size"].min())
+        out.update(_contacts_trends(c))
     f = df[df["sweep"] == "facets"]
     if f["num_facets"].nunique() >= 2:
         t = f.groupby("num_facets")["time_per_sdp_s"].mean()
@@ -240,6 +280,45 @@ def scaling_metrics(df: pd.DataFrame) -> dict:
             out["scaling.facets_sdp_calls_ratio"] = float(calls.max() / calls.min())
         out["scaling.facets_psd_sizes_constant"] = bool(f["max_psd_size"].nunique() == 1
                                                         and f["num_psd"].nunique() == 1)
+        ok = f[f["success"]]
+        if ok["num_facets"].nunique() >= 2:
+            out.update(_ci("scaling.facets_total_time_rel_trend",
+                           relative_trend(ok["num_facets"], ok["sdp_time_total_s"])))
+            if "wall_time_s" in ok:
+                out.update(_ci("scaling.facets_wall_time_rel_trend",
+                               relative_trend(ok["num_facets"], ok["wall_time_s"])))
+    return out
+
+
+def _ci(key: str, trend: object) -> dict:
+    return {key: float(trend.value), f"{key}_ci_low": float(trend.ci_low),
+            f"{key}_ci_high": float(trend.ci_high)}
+
+
+def _contacts_trends(c: pd.DataFrame) -> dict:
+    """Fig. 5-9 / 5-10 as slopes with 95 % intervals over every successful random start
+    (:mod:`experiments.trends`): SDP calls (relative trend), time per SDP and total time
+    (``sdp_time_total_s``, the SDPs' wall time; log-log slopes); the number of PSD blocks
+    against a least-squares line."""
+    out: dict = {}
+    n_psd = c.groupby("num_contacts")["num_psd"].max()
+    a, b = np.polyfit(n_psd.index.to_numpy(float), n_psd.to_numpy(float), 1)
+    out["scaling.contacts_num_psd_linear_resid"] = int(np.max(np.abs(np.rint(
+        n_psd.to_numpy(float) - (a * n_psd.index.to_numpy(float) + b)))))
+    out["scaling.contacts_num_psd_per_contact"] = float(a)
+    ok = c[c["success"]]
+    if ok["num_contacts"].nunique() >= 2:
+        n = ok["num_contacts"]
+        out.update(_ci("scaling.contacts_sdp_calls_rel_trend", relative_trend(n, ok["num_sdp"])))
+        out.update(_ci("scaling.contacts_time_per_sdp_loglog_slope",
+                       loglog_slope(n, ok["time_per_sdp_s"])))
+        out.update(_ci("scaling.contacts_total_time_loglog_slope",
+                       loglog_slope(n, ok["sdp_time_total_s"])))
+        if "wall_time_s" in ok:
+            out.update(_ci("scaling.contacts_wall_time_loglog_slope",
+                           loglog_slope(n, ok["wall_time_s"])))
+        out["scaling.contacts_time_per_sdp_slope_s"] = float(
+            fit_trend(n, ok["time_per_sdp_s"]).value)
     return out
 
 
@@ -292,35 +371,113 @@ def _binary_search_metrics(diamond: object, res: OptimizationResult) -> dict:
         "polyhedron.accepted_steps": len(hist) - 1,
         "polyhedron.num_sdp": int(res.num_sdp),
         "polyhedron.wall_time_s": float(res.solve_time_s),
+        "polyhedron.algorithm": res.variant,
+        "polyhedron.levels_tried": int(res.levels_tried),
+        "polyhedron.levels_converged": int(res.levels_converged),
+        "polyhedron.contact_resultant_final_over_initial": float(
+            contact_resultant(hist[-1].contacts) / contact_resultant(hist[0].contacts)),
+        **timing_metrics("polyhedron", res),
     }
+
+
+def contact_resultant(contacts: list[Contact], centre: np.ndarray | None = None) -> float:
+    """Length of the mean unit vector from ``centre`` to the contacts (0 when evenly spread,
+    1 when all in one direction; Fig. 5-19)."""
+    c = np.zeros(3) if centre is None else np.asarray(centre, float)
+    U = np.array([(k.position - c) / np.linalg.norm(k.position - c) for k in contacts])
+    return float(np.linalg.norm(U.mean(axis=0)))
+
+
+def psd_ratio_joint_over_alternation(diamond: object, contacts: list[Contact],
+                                     multipliers: str) -> dict:
+    """Largest lifted PSD block (Eq. A.21) of the joint Algorithm-2 BMI over that of the
+    alternation's contact step (step 2 of Algorithm 1), both built on the diamond's start."""
+    cert = grasp_epsilon_sos(contacts, POLYHEDRON_Q_W, reference_point=diamond, l0="one")
+    Qh = whitening(POLYHEDRON_Q_W)
+    alt, _, _ = build_certificate_bmi(diamond, contacts, Qh, cert, eps_floor=cert.eps)
+    joint, _, _ = build_certificate_bmi(diamond, contacts, Qh, cert, eps=cert.eps,
+                                        free_l0=True, multipliers=multipliers)
+    a, j = max(alt.psd_block_sizes), max(joint.psd_block_sizes)
+    return {"polyhedron.max_psd_alternation": int(a), "polyhedron.max_psd_joint": int(j),
+            "polyhedron.max_psd_joint_over_alternation": float(j / a)}
+
+
+def _sphere_cases(cfg: OptimizationConfig, found: dict[str, list[Contact]],
+                  sphere: Sphere) -> list[tuple[str, list[Contact], int, float | None, str]]:
+    """``(case, start, iterations, time limit, step 2)`` of Algorithm 1 on the sphere."""
+    starts = {"fc": sphere_fc_start(sphere, 1.0, 4)}
+    if "sphere_lin" in found:
+        starts["degenerate"] = found["sphere_lin"]
+    cases = []
+    if cfg.sphere_start in starts:
+        cases.append(("sphere_lin", starts[cfg.sphere_start], cfg.alternation_iterations, None,
+                      "maximize"))
+    if cfg.extra_sphere_cases:
+        for name, start in starts.items():
+            if name != cfg.sphere_start:
+                cases.append((f"sphere_lin_{name}", start, cfg.alternation_iterations, None,
+                              "maximize"))
+        cases.append(("sphere_lin_feasibility", starts["fc"], cfg.alternation_iterations,
+                      None, "feasibility"))
+    if "sphere_soc" in found and cfg.soc_alternation_iterations > 0:
+        cases.append(("sphere_soc", found["sphere_soc"], cfg.soc_alternation_iterations,
+                      cfg.soc_time_limit_s, "maximize"))
+    return cases
+
+
+def optimum_metrics(cfg: OptimizationConfig, sphere: Sphere) -> dict:
+    """The best 3-contact sphere grasps, computed outside the SOS machinery
+    (:func:`cwslib.grasp.best_grasp.best_sphere_grasp` for linearized cones; the evenly spaced
+    equator grasp's bracket lower end for second-order cones, each evaluation of which costs
+    seconds)."""
+    best = best_sphere_grasp(sphere, 3, 1.0, 4, SPHERE_Q_W, starts=cfg.best_grasp_starts)
+    soc_lo, _ = exact_epsilon(even_sphere_grasp(sphere, 3, 1.0, None), SPHERE_Q_W, sphere)
+    return {"sphere_lin.eps_even_optimum": best.eps, "sphere_lin.eps_even_grasp": best.eps_even,
+            "sphere_lin.eps_optimum_evaluations": best.evaluations,
+            "sphere_soc.eps_even_optimum": float(soc_lo)}
+
+
+def diamond_rows(diamond: object, res: OptimizationResult) -> list[dict]:
+    """:func:`history_rows` with the ``facet`` index of each contact."""
+    rows = []
+    for h in res.history:
+        if h.iteration == 0 or h.accepted:
+            facets = facets_of(diamond, h.contacts)
+            for row in grasp_rows(h.contacts, h.iteration, h.eps_sos, h.eps_exact):
+                rows.append({**row, "facet": facets[int(row["contact"])]})
+    return rows
 
 
 def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
                   writer: ResultWriter, metrics: dict) -> None:
     """Algorithm 1 on the sphere (both cone models, Fig. 5-14 to 5-17) and Algorithm 2 on
-    the diamond (Fig. 5-18 to 5-20), from the synthesized grasps: contact tables, metrics and
-    ``iterations.csv``."""
+    the diamond (Fig. 5-18 to 5-20): contact tables, metrics and ``iterations.csv``."""
     sphere = geometries()["sphere"][0]
     results: dict[str, OptimizationResult] = {}
-    for cone, iterations, time_limit in (("lin", cfg.alternation_iterations, None),
-                                         ("soc", cfg.soc_alternation_iterations,
-                                          cfg.soc_time_limit_s)):
-        case = f"sphere_{cone}"
-        if case in found and iterations > 0:
-            with stage(f"{case}/alternation"):
-                results[case] = bilinear_alternation(sphere, found[case], SPHERE_Q_W,
-                                                     max_iterations=iterations,
-                                                     time_limit_s=time_limit)
-            metrics.update(_alternation_metrics(case, results[case], sphere.centre))
+    with stage("sphere/optimum"):
+        metrics.update(optimum_metrics(cfg, sphere))
+    for case, start, iterations, time_limit, step2 in _sphere_cases(cfg, found, sphere):
+        with stage(f"{case}/alternation"):
+            results[case] = bilinear_alternation(sphere, start, SPHERE_Q_W,
+                                                 max_iterations=iterations,
+                                                 time_limit_s=time_limit, step2=step2)
+        metrics.update(_alternation_metrics(case, results[case], sphere.centre))
+    if "sphere_lin" in results:
+        metrics["sphere_lin.start"] = cfg.sphere_start
     if "polyhedron_lin" in found:
         diamond = geometries()["polyhedron"][0]
         with stage("polyhedron/binary_search"):
             results["polyhedron"] = binary_search(diamond, found["polyhedron_lin"],
                                                   POLYHEDRON_Q_W,
-                                                  max_steps=cfg.binary_search_steps)
+                                                  max_steps=cfg.binary_search_steps,
+                                                  variant=cfg.binary_search_variant,
+                                                  multipliers=cfg.joint_multipliers)
         metrics.update(_binary_search_metrics(diamond, results["polyhedron"]))
+        metrics.update(psd_ratio_joint_over_alternation(diamond, found["polyhedron_lin"],
+                                                        cfg.joint_multipliers))
     for case, res in results.items():
-        writer.table(f"{case}_contacts", pd.DataFrame(history_rows(res)))
+        rows = diamond_rows(diamond, res) if case == "polyhedron" else history_rows(res)
+        writer.table(f"{case}_contacts", pd.DataFrame(rows))
     writer.table("iterations", pd.DataFrame(
         [row for case, res in results.items() for row in iteration_rows(case, res)],
         columns=ITERATION_COLUMNS))

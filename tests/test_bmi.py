@@ -286,3 +286,33 @@ def test_cross_product_constraint():
     np.testing.assert_allclose(np.cross(cv, pv), [0, 0, 1], atol=1e-4)
     assert abs(cv @ cv - 1) < 1e-4 and abs(pv @ pv - 1) < 1e-4 and cv[0] >= 0.5 - 1e-6
     np.testing.assert_allclose(cxp.value, np.cross(cv, pv), atol=1e-10)
+
+
+def test_parameterized_resolve_equals_a_fresh_build():
+    """Issue 11: the SDP built once and re-solved with new directions ``w_k`` (DPP Parameters)
+    has the optimum of the same SDP built from scratch for those directions."""
+    rng = np.random.default_rng(3)
+    prob = two_link((1.2, 0.6))
+    sdp = prob.sdp
+    for _ in range(3):
+        ws = [rng.normal(size=c.size) for c in prob.components]
+        for c, w in zip(prob.components, ws, strict=True):
+            c.direction.value = w
+        sdp.solve(solver="CLARABEL")
+        reused = (sdp.value, prob.declared_values())
+        fresh = two_link((1.2, 0.6))
+        for c, w in zip(fresh.components, ws, strict=True):
+            c.direction.value = w
+        fresh.sdp.solve(solver="CLARABEL")
+        assert sdp.status == fresh.sdp.status == cp.OPTIMAL
+        assert reused[0] == pytest.approx(fresh.sdp.value, rel=1e-6, abs=1e-7)
+        for name, val in fresh.declared_values().items():
+            np.testing.assert_allclose(reused[1][name], val, atol=1e-5)
+    assert prob.sdp is sdp
+
+
+def test_solver_times_are_recorded_per_sdp():
+    prob = two_link((1.2, 0.6))
+    res = prob.solve()
+    assert len(res.solver_times_s) == len(res.sdp_times_s) == res.num_sdp
+    assert all(0 <= t <= s for t, s in zip(res.solver_times_s, res.sdp_times_s, strict=True))

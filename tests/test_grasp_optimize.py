@@ -158,3 +158,36 @@ def test_former_import_path_reexports_algorithms_1_and_2():
         assert getattr(old, name) is not None
     assert old.bilinear_alternation is bilinear_alternation
     assert old.binary_search is binary_search
+
+
+def _cube_start():
+    """4 contacts on a cube, two of them on the +x facet: moving one to the -y facet (the
+    only one pushing +y) raises the epsilon metric."""
+    from cwslib.polyhedron import ConvexPolyhedron
+
+    w = 0.05
+    V = np.array([[sx, sy, sz] for sx in (-w, w) for sy in (-w, w) for sz in (-w, w)])
+    cube = ConvexPolyhedron(V, shrink=0.2, centre=np.zeros(3))
+    pts = [(w, 0.01, 0.02), (w, -0.02, -0.01), (-w, 0.0, 0.0), (0.0, w, 0.0)]
+    normals = [(-1, 0, 0), (-1, 0, 0), (1, 0, 0), (0, -1, 0)]
+    return cube, [Contact(np.array(p), np.array(n, float), 1.0, 4) for p, n in zip(pts, normals)]
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="issue 11: the joint BMI did not converge above the start level on "
+                          "the diamond; facet crossing not reproduced", strict=False)
+def test_joint_binary_search_moves_a_contact_to_another_facet():
+    from cwslib.grasp.records import facets_of
+
+    cube, start = _cube_start()
+    assert exact_eps(start, POLYHEDRON_Q_W) > 0
+    res = binary_search(cube, start, POLYHEDRON_Q_W, max_steps=2, variant="joint",
+                        bmi_iterations=15)
+    moved = sum(a != b for a, b in zip(facets_of(cube, start), facets_of(cube, res.contacts)))
+    assert res.variant == "joint" and res.levels_tried >= 1
+    assert moved >= 1 and res.eps_exact[-1] > res.eps_exact[0]
+
+
+def test_reduced_binary_search_is_a_named_option():
+    with pytest.raises(ValueError, match="joint"):
+        binary_search(diamond_polyhedron(), [], POLYHEDRON_Q_W, variant="other")

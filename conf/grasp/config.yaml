@@ -15,6 +15,14 @@ optimization:
   soc_alternation_iterations: 4   # Algorithm 1, second-order cones (Fig. 5-17)
   soc_time_limit_s: 120.0
   binary_search_steps: 8          # Algorithm 2 on the diamond (Fig. 5-18 to 5-20)
+  sphere_start: fc                # sphere_lin from a non-degenerate force-closure grasp
+  extra_sphere_cases: true        # + sphere_lin_degenerate (synthesized start), sphere_lin_feasibility
+  # joint (Algorithm 2: multipliers l2 and contacts in one BMI) did not converge on the diamond
+  # (levels 0.0117 and 0.0098 from 0.0078, ~10 s per SDP, 340 s per level): reduced holds l2 at
+  # the incumbent's certificate. Switch with optimization.binary_search_variant=joint.
+  binary_search_variant: reduced
+  joint_multipliers: scaled_diagonal
+  best_grasp_starts: 2            # Nelder-Mead starts of the independent optimum search
 scaling:
   enabled: true
   points_dir: results/grasp_scaling   # written by python -m experiments.grasp_scaling -m +sweep=...

@@ -92,19 +92,28 @@ def _gram_entries(
 
 
 def edge_multiplier_products(
-    prob: BMIProblem, v: cp.Variable, l2_ref: Polynomial, name: str, mode: str
+    prob: BMIProblem,
+    u: cp.Variable,
+    Qh: NDArray[np.float64],
+    l2_ref: Polynomial,
+    name: str,
+    mode: str,
 ) -> tuple[Polynomial, list[cp.Constraint]]:
-    """``l2 (v~^T a~ + b)`` with ``l2 = s l2_ref + m^T Q m`` searched jointly with ``v~``.
+    """``l2 (v~^T a~ + b)``, ``v~ = Q_w^(1/2) u``, ``l2 = s l2_ref + kappa m^T Q m``, searched
+    jointly with the edge wrench ``u = [e; L p' x e]``.
 
-    ``v`` is the declared whitened edge wrench; every product of a multiplier coefficient with
-    an entry of ``v`` is a lifted BMI product (Algorithm 2: "the product of ``l_i(a, b)`` and
-    ``c_i, p_i``", Sec. 5.3.4). Returns the polynomial and the SOS constraints on ``l2``.
+    ``u`` is declared (entries of order one, so the rank gaps of the lifted blocks are on the
+    scale of ``tol``); every product of a multiplier coefficient with an entry of ``u`` is a
+    lifted BMI product (Algorithm 2: "the product of ``l_i(a, b)`` and ``c_i, p_i``",
+    Sec. 5.3.4). ``kappa`` is the largest coefficient of ``l2_ref``, so ``s`` and ``Q`` are of
+    order one too. Returns the polynomial and the SOS constraints on ``l2``.
     """
+    kappa = float(np.max(np.abs(l2_ref.coeffs))) or 1.0
     s = prob.variable(f"{name}_s", nonneg=True)
-    total = l2_ref * linear_form(prob.product(s, v), s)
+    total = l2_ref * linear_form(Qh @ prob.product(s, u), s)
     entries, cons = _gram_entries(prob, name, mode)
     for q, mono in entries:
-        total = total + mono * linear_form(prob.product(q, v), q)
+        total = total + (kappa * mono) * linear_form(Qh @ prob.product(q, u), q)
     return total, cons
 
 
@@ -206,12 +215,12 @@ def build_certificate_bmi(
             cons.append(cp.norm(cv.p - p_ref, 2) <= trust_radius)
         if joint:
             for j, e in enumerate(cv.edges):
-                v = prob.variable(f"v{i}_{j}", 6)
-                cv.declared[f"v{i}_{j}"] = v
-                cons.append(v == Qh @ cp.hstack([e, L * prob.cross(cv.p, e)]))
+                u = prob.variable(f"u{i}_{j}", 6)
+                cv.declared[f"u{i}_{j}"] = u
+                cons.append(u == cp.hstack([e, L * prob.cross(cv.p, e)]))
                 k = i * ne + j
                 term, ck = edge_multiplier_products(
-                    prob, v, certificate.l2[k], f"l2_{k}", multipliers
+                    prob, u, Qh, certificate.l2[k], f"l2_{k}", multipliers
                 )
                 products.append(term)
                 cons += ck

@@ -5,5 +5,7 @@ optimization:
   alternation_iterations: 2
   soc_alternation_iterations: 0   # Fig. 5-17 skipped (tests/test_grasp_optimize.py covers it)
   binary_search_steps: 1
+  extra_sphere_cases: false
+  best_grasp_starts: 0
 scaling:
   enabled: false
