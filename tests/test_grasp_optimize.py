@@ -170,7 +170,8 @@ def _cube_start():
     cube = ConvexPolyhedron(V, shrink=0.2, centre=np.zeros(3))
     pts = [(w, 0.01, 0.02), (w, -0.02, -0.01), (-w, 0.0, 0.0), (0.0, w, 0.0)]
     normals = [(-1, 0, 0), (-1, 0, 0), (1, 0, 0), (0, -1, 0)]
-    return cube, [Contact(np.array(p), np.array(n, float), 1.0, 4) for p, n in zip(pts, normals)]
+    return cube, [Contact(np.array(p), np.array(n, float), 1.0, 4)
+                  for p, n in zip(pts, normals, strict=True)]
 
 
 @pytest.mark.slow
@@ -183,7 +184,8 @@ def test_joint_binary_search_moves_a_contact_to_another_facet():
     assert exact_eps(start, POLYHEDRON_Q_W) > 0
     res = binary_search(cube, start, POLYHEDRON_Q_W, max_steps=2, variant="joint",
                         bmi_iterations=15)
-    moved = sum(a != b for a, b in zip(facets_of(cube, start), facets_of(cube, res.contacts)))
+    f0, f1 = facets_of(cube, start), facets_of(cube, res.contacts)
+    moved = sum(a != b for a, b in zip(f0, f1, strict=True))
     assert res.variant == "joint" and res.levels_tried >= 1
     assert moved >= 1 and res.eps_exact[-1] > res.eps_exact[0]
 
@@ -191,3 +193,25 @@ def test_joint_binary_search_moves_a_contact_to_another_facet():
 def test_reduced_binary_search_is_a_named_option():
     with pytest.raises(ValueError, match="joint"):
         binary_search(diamond_polyhedron(), [], POLYHEDRON_Q_W, variant="other")
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="issue 11: from the fc start the alternation stalls 10.5 deg from even "
+                          "(eps 0.4317 of 0.4945 after 19 iterations, gains < 0.1 %)", strict=False)
+def test_alternation_reaches_the_even_grasp_from_a_force_closure_start():
+    from experiments.grasp import sphere_fc_start
+
+    start = sphere_fc_start(SPHERE, 1.0, 4)
+    assert exact_eps(start, SPHERE_Q_W) > 0.3  # non-degenerate
+    res = bilinear_alternation(SPHERE, start, SPHERE_Q_W, max_iterations=25)
+    assert np.max(np.abs(pairwise_angles(res.contacts, SPHERE.centre) - 120.0)) <= 5.0
+
+
+def test_best_sphere_grasp_is_the_even_one():
+    from cwslib.grasp.best_grasp import best_sphere_grasp
+
+    best = best_sphere_grasp(SPHERE, 3, 1.0, 4, SPHERE_Q_W, starts=0, twists=(0.0,),
+                             max_evaluations=150)
+    assert best.eps == pytest.approx(0.494540, rel=1e-4) and best.eps >= best.eps_even
+    assert exact_eps(best.contacts, SPHERE_Q_W) == pytest.approx(best.eps, rel=1e-6)
+    np.testing.assert_allclose(pairwise_angles(best.contacts, SPHERE.centre), 120.0, atol=0.5)
