@@ -12,7 +12,10 @@ Thesis Sec. 5.3. Modules:
 * :mod:`cwslib.grasp.quality`: the exact Ferrari-Canny epsilon metric, Eq. (5.37)-(5.39);
 * :mod:`cwslib.grasp.sos_bound`: its SOS lower bound, Eq. (5.39)-(5.42);
 * :mod:`cwslib.grasp.synthesis`: force-closure grasp synthesis as a BMI, Eq. (5.27)-(5.36);
-* :mod:`cwslib.grasp.certificate_bmi`: the BMI of Eq. (5.41a) / (5.42a) in the contacts;
+* :mod:`cwslib.grasp.certificate_bmi`: the BMI of Eq. (5.41a) / (5.42a) in the contacts
+  (multipliers fixed, or searched jointly for Algorithm 2);
+* :mod:`cwslib.grasp.best_grasp`: the best sphere grasp by a search scored by the exact
+  metric (the yardstick of Algorithm 1);
 * :mod:`cwslib.grasp.alternation`: Algorithm 1 (bilinear alternation);
 * :mod:`cwslib.grasp.bisection`: Algorithm 2 (binary search);
 * :mod:`cwslib.grasp.steps`: the steps Algorithms 1 and 2 share;

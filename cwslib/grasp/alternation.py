@@ -13,7 +13,11 @@ free for second-order cones). Then repeat
    ``|p_i' - p_i'^(k)| <= rho``: a BMI (:func:`cwslib.grasp.certificate_bmi.build_certificate_bmi`).
    The thesis fixes ``eps`` here and only asks for a feasible point ("quality no worse"); this
    implementation keeps ``eps >= eps_k`` as that requirement and adds ``eps`` to the BMI
-   objective (weight ``objective_weight``) so that the step makes progress.
+   objective (weight ``objective_weight``) so that the step makes progress
+   (``step2="feasibility"`` runs the thesis' step instead).
+
+Optionally (``extrapolate``) each accepted step is followed by a line search along it, scored
+by the exact metric and certified by step 1 (not in the thesis).
 
 An iteration is accepted only when the BMI converged and, after projecting the points onto the
 surface, step 1 certifies an SOS bound and the exact metric no smaller than before (up to
@@ -175,6 +179,42 @@ def _iteration(
     return unchanged_record(it, best, trial, status, n_sdp, note or "trust region below minimum")
 
 
+def _extrapolate(
+    ctx: _Problem,
+    st: _State,
+    prev: IterationRecord,
+    rec: IterationRecord,
+    factors: Sequence[float],
+) -> None:
+    """Line search along the accepted step: contacts ``p + f (p - p_prev)`` projected on the
+    surface, scored by the exact metric; the best one replaces ``rec``'s grasp when step 1
+    certifies it no worse (one SDP). Not in the thesis: it only accelerates the slow,
+    certified-monotone progress of Algorithm 1."""
+    g = ctx.geometry
+    best_c, best_e = None, rec.eps_exact
+    for f in factors:
+        trial = []
+        for c0, c1 in zip(prev.contacts, rec.contacts, strict=True):
+            q = g.project(c1.position + f * (c1.position - c0.position))
+            trial.append(Contact(q, g.inward_normal(q), c1.mu, c1.num_edges, tangent=c1.tangent))
+        e, _ = exact_epsilon(trial, ctx.Q, g)
+        if e > best_e:
+            best_c, best_e = trial, e
+    if best_c is None:
+        return
+    try:
+        cert = certify(best_c, ctx.Q, g, ctx.l0, ctx.bmi.solver)
+    except SolverError:
+        return
+    ctx.stats.add_certificate(cert)
+    rec.num_sdp += cert.num_sdp
+    if cert.eps >= rec.eps_sos:
+        lo, hi = exact_epsilon(best_c, ctx.Q, g)
+        rec.contacts, rec.eps_sos, rec.eps_exact, rec.eps_exact_upper = best_c, cert.eps, lo, hi
+        rec.note = (rec.note + "; " if rec.note else "") + "extrapolated"
+        st.contacts, st.cert = best_c, cert
+
+
 def bilinear_alternation(
     geometry: ContactGeometry,
     initial: Sequence[Contact],
@@ -195,6 +235,7 @@ def bilinear_alternation(
     solver: str = "CLARABEL",
     time_limit_s: float | None = None,
     step2: str = "maximize",
+    extrapolate: Sequence[float] = (),
 ) -> OptimizationResult:
     """Algorithm 1: maximize the SOS epsilon bound by alternating an SDP and a BMI.
 
@@ -231,6 +272,10 @@ def bilinear_alternation(
         ``"maximize"``: step 2 with ``eps >= eps_k`` a variable maximized (this
         implementation's modification); ``"feasibility"``: the thesis' step 2, ``eps`` fixed
         at ``eps_k`` and ``l0``, ``l1`` free, any feasible grasp accepted by the BMI.
+    extrapolate : sequence of float
+        After each accepted iteration, try the contacts moved on by these multiples of the
+        step (projected on the surface; the best by the exact metric, kept if step 1 certifies
+        it no worse; :func:`_extrapolate`). Empty (default): the plain alternation.
 
     Returns
     -------
@@ -260,6 +305,8 @@ def bilinear_alternation(
         t_it = time.perf_counter()
         best = out.history[-1]
         rec = _iteration(ctx, st, it, best, min_trust_radius, seed + it)
+        if rec.accepted and extrapolate:
+            _extrapolate(ctx, st, best, rec, extrapolate)
         rec.time_s = time.perf_counter() - t_it
         out.history.append(rec)
         if not rec.accepted:

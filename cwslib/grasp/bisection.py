@@ -2,13 +2,13 @@
 
 Bisection on ``eps``: for a trial ``eps`` a BMI feasibility problem
 (:func:`cwslib.grasp.certificate_bmi.build_certificate_bmi`) searches ``p_i, c_i`` (facets
-included, Eq. 5.34-5.36), ``l0`` (``l0 - 1`` SOS) and ``l1``; converged means the lower end
-moves up, otherwise the upper end moves down. The thesis searches every multiplier jointly
-with the contacts; lifting ``l2_ij x v_ij`` needs one 43 x 43 PSD block per edge (16 for 4
-contacts, Clarabel seconds per SDP), so here the SOS multipliers ``l2_ij`` (``l3_i``) are those
-of the incumbent grasp's certificate (re-computed by one SDP after every accepted step) while
-``l0`` is free: the products left in the BMI are those of the contact kinematics, as in step 2
-of Algorithm 1 (:mod:`cwslib.grasp.alternation`). The lower end starts at the incumbent's
+included, Eq. 5.34-5.36), ``l0`` (``l0 - 1`` SOS), ``l1`` and, in the thesis' ``"joint"``
+variant, the edge multipliers ``l2_ij`` (``l2 = s l2_ref + m^T Q m``, the products of their
+coefficients with the edge wrenches lifted: one 16 x 16 block per edge with a diagonal ``Q``,
+44 x 44 with a full one); converged means the lower end moves up, otherwise the upper end moves
+down. The ``"reduced"`` variant holds ``l2_ij`` at the incumbent grasp's certificate
+(re-computed by one SDP after every accepted step): the products left in the BMI are those of
+the contact kinematics, as in step 2 of Algorithm 1 (:mod:`cwslib.grasp.alternation`). The lower end starts at the incumbent's
 certified bound (a certificate is at hand) rather than 0; the upper end at ``upper_factor``
 times the incumbent's exact metric.
 """
