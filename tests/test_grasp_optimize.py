@@ -138,7 +138,8 @@ def test_binary_search_increases_epsilon_on_the_diamond():
     geom = diamond_polyhedron()
     init = synthesize_force_closure(geom, 4, 1.0, 4, Q_w=POLYHEDRON_Q_W, seeds=[0]).contacts
     assert len(init) == 4
-    res = binary_search(geom, init, POLYHEDRON_Q_W, max_steps=2, upper_factor=1.3)
+    res = binary_search(geom, init, POLYHEDRON_Q_W, max_steps=2, upper_factor=1.3,
+                        variant="reduced")
     ex0 = exact_eps(init, POLYHEDRON_Q_W)
     assert res.history[0].eps_exact == pytest.approx(ex0, rel=1e-9)
     assert _nondecreasing(res.eps_sos) and _nondecreasing(res.eps_exact)
