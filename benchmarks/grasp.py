@@ -59,7 +59,7 @@ def main() -> None:
     ap.add_argument("--binary-search-steps", type=int, default=8)
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--skip-binary-search", action="store_true")
-    ap.add_argument("--variant", choices=("joint", "reduced"), default="joint")
+    ap.add_argument("--variant", choices=("joint", "reduced"), default="reduced")
     args = ap.parse_args()
     warnings.filterwarnings("ignore")
     geo = geometries()
