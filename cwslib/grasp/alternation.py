@@ -13,7 +13,11 @@ free for second-order cones). Then repeat
    ``|p_i' - p_i'^(k)| <= rho``: a BMI (:func:`cwslib.grasp.certificate_bmi.build_certificate_bmi`).
    The thesis fixes ``eps`` here and only asks for a feasible point ("quality no worse"); this
    implementation keeps ``eps >= eps_k`` as that requirement and adds ``eps`` to the BMI
-   objective (weight ``objective_weight``) so that the step makes progress.
+   objective (weight ``objective_weight``) so that the step makes progress
+   (``step2="feasibility"`` runs the thesis' step instead).
+
+Optionally (``extrapolate``) each accepted step is followed by a line search along it, scored
+by the exact metric and certified by step 1 (not in the thesis).
 
 An iteration is accepted only when the BMI converged and, after projecting the points onto the
 surface, step 1 certifies an SOS bound and the exact metric no smaller than before (up to
@@ -37,7 +41,7 @@ from cwslib.contacts import Contact
 from cwslib.errors import SolverError
 from cwslib.grasp.certificate_bmi import build_certificate_bmi
 from cwslib.grasp.examples import SPHERE_Q_W
-from cwslib.grasp.records import IterationRecord, OptimizationResult
+from cwslib.grasp.records import IterationRecord, OptimizationResult, SDPTimings
 from cwslib.grasp.sos_bound import (
     GraspSOSCertificate,
     exact_epsilon,
@@ -65,6 +69,8 @@ class _Problem:
     l0: Any
     bmi: BMISettings
     accept_tol: float
+    step2: str
+    stats: SDPTimings
 
 
 @dataclass
@@ -93,17 +99,37 @@ class _Attempt:
 
 def _attempt(ctx: _Problem, st: _State, it: int, best: IterationRecord, seed: int) -> _Attempt:
     """Step 2 at radius ``st.rho``, then step 1 on the projected contacts and the test."""
-    prob, cvs, eps_var = build_certificate_bmi(
-        ctx.geometry, st.contacts, ctx.Qh, st.cert, eps_floor=best.eps_sos, trust_radius=st.rho
-    )
-    prob.maximize(eps_var, weight=st.weight)
+    t_build = time.perf_counter()
+    if ctx.step2 == "feasibility":  # the thesis' step 2: eps fixed at eps_k, l0 and l1 free
+        prob, cvs, eps_var = build_certificate_bmi(
+            ctx.geometry,
+            st.contacts,
+            ctx.Qh,
+            st.cert,
+            eps=best.eps_sos,
+            free_l0=True,
+            trust_radius=st.rho,
+        )
+    else:
+        prob, cvs, eps_var = build_certificate_bmi(
+            ctx.geometry,
+            st.contacts,
+            ctx.Qh,
+            st.cert,
+            eps_floor=best.eps_sos,
+            trust_radius=st.rho,
+        )
+        prob.maximize(eps_var, weight=st.weight)
+    prob.compile()
+    build_s = time.perf_counter() - t_build
     res = ctx.bmi.solve(prob, seed)
+    ctx.stats.add_bmi(res, build_s)
     out = _Attempt(res.num_sdp, res.status)
     if res.status != CONVERGED:
         out.note = f"BMI {res.status} at rho={st.rho:g}, weight={st.weight:g}"
         out.rho_factor, out.weight_factor = 0.7, 0.5
         return out
-    out.trial = float(res.x["eps"])
+    out.trial = float(res.x["eps"]) if eps_var is not None else best.eps_sos
     new_contacts = read_contacts(ctx.geometry, cvs, st.contacts)
     try:
         new_cert = certify(new_contacts, ctx.Q, ctx.geometry, ctx.l0, ctx.bmi.solver)
@@ -111,6 +137,7 @@ def _attempt(ctx: _Problem, st: _State, it: int, best: IterationRecord, seed: in
         out.note = f"step 1 failed at rho={st.rho:g}: {exc}"
         out.rho_factor = 0.5
         return out
+    ctx.stats.add_certificate(new_cert)
     out.num_sdp += new_cert.num_sdp
     lo, hi = exact_epsilon(new_contacts, ctx.Q, ctx.geometry)
     ok_sos = new_cert.eps >= best.eps_sos * (1.0 - ctx.accept_tol)
@@ -152,6 +179,42 @@ def _iteration(
     return unchanged_record(it, best, trial, status, n_sdp, note or "trust region below minimum")
 
 
+def _extrapolate(
+    ctx: _Problem,
+    st: _State,
+    prev: IterationRecord,
+    rec: IterationRecord,
+    factors: Sequence[float],
+) -> None:
+    """Line search along the accepted step: contacts ``p + f (p - p_prev)`` projected on the
+    surface, scored by the exact metric; the best one replaces ``rec``'s grasp when step 1
+    certifies it no worse (one SDP). Not in the thesis: it only accelerates the slow,
+    certified-monotone progress of Algorithm 1."""
+    g = ctx.geometry
+    best_c, best_e = None, rec.eps_exact
+    for f in factors:
+        trial = []
+        for c0, c1 in zip(prev.contacts, rec.contacts, strict=True):
+            q = g.project(c1.position + f * (c1.position - c0.position))
+            trial.append(Contact(q, g.inward_normal(q), c1.mu, c1.num_edges, tangent=c1.tangent))
+        e, _ = exact_epsilon(trial, ctx.Q, g)
+        if e > best_e:
+            best_c, best_e = trial, e
+    if best_c is None:
+        return
+    try:
+        cert = certify(best_c, ctx.Q, g, ctx.l0, ctx.bmi.solver)
+    except SolverError:
+        return
+    ctx.stats.add_certificate(cert)
+    rec.num_sdp += cert.num_sdp
+    if cert.eps >= rec.eps_sos:
+        lo, hi = exact_epsilon(best_c, ctx.Q, g)
+        rec.contacts, rec.eps_sos, rec.eps_exact, rec.eps_exact_upper = best_c, cert.eps, lo, hi
+        rec.note = (rec.note + "; " if rec.note else "") + "extrapolated"
+        st.contacts, st.cert = best_c, cert
+
+
 def bilinear_alternation(
     geometry: ContactGeometry,
     initial: Sequence[Contact],
@@ -171,6 +234,8 @@ def bilinear_alternation(
     seed: int = 0,
     solver: str = "CLARABEL",
     time_limit_s: float | None = None,
+    step2: str = "maximize",
+    extrapolate: Sequence[float] = (),
 ) -> OptimizationResult:
     """Algorithm 1: maximize the SOS epsilon bound by alternating an SDP and a BMI.
 
@@ -203,6 +268,14 @@ def bilinear_alternation(
         Settings of :meth:`cwslib.bmi.BMIProblem.solve` (``seed + iteration`` per iteration).
     time_limit_s : float, optional
         Stop starting new iterations after this wall time.
+    step2 : {"maximize", "feasibility"}
+        ``"maximize"``: step 2 with ``eps >= eps_k`` a variable maximized (this
+        implementation's modification); ``"feasibility"``: the thesis' step 2, ``eps`` fixed
+        at ``eps_k`` and ``l0``, ``l1`` free, any feasible grasp accepted by the BMI.
+    extrapolate : sequence of float
+        After each accepted iteration, try the contacts moved on by these multiples of the
+        step (projected on the surface; the best by the exact metric, kept if step 1 certifies
+        it no worse; :func:`_extrapolate`). Empty (default): the plain alternation.
 
     Returns
     -------
@@ -217,11 +290,14 @@ def bilinear_alternation(
     cert = grasp_epsilon_sos(contacts, Q, reference_point=geometry, l0=l0, solver=solver)
     if not np.isfinite(cert.eps):
         raise ValueError("the initial grasp has no SOS certificate (not in force closure?)")
+    if step2 not in ("maximize", "feasibility"):
+        raise ValueError(f"step2 must be 'maximize' or 'feasibility', got {step2!r}")
     bmi = BMISettings(bmi_tol, bmi_iterations, bmi_restarts, stall_iterations, solver)
+    out = OptimizationResult("bilinear_alternation", variant=step2)
+    out.timings.add_certificate(cert)
     # l0 is fixed for the rest of the run (step 1 of every iteration)
-    ctx = _Problem(geometry, Q, Qh, cert.l0, bmi, accept_tol)
+    ctx = _Problem(geometry, Q, Qh, cert.l0, bmi, accept_tol, step2, out.timings)
     st = _State(contacts, cert, trust_radius, objective_weight)
-    out = OptimizationResult("bilinear_alternation")
     out.history.append(initial_record(contacts, cert, Q, geometry, t_start))
     for it in range(1, max_iterations + 1):
         if time_limit_s is not None and time.perf_counter() - t_start > time_limit_s:
@@ -229,6 +305,8 @@ def bilinear_alternation(
         t_it = time.perf_counter()
         best = out.history[-1]
         rec = _iteration(ctx, st, it, best, min_trust_radius, seed + it)
+        if rec.accepted and extrapolate:
+            _extrapolate(ctx, st, best, rec, extrapolate)
         rec.time_s = time.perf_counter() - t_it
         out.history.append(rec)
         if not rec.accepted:

@@ -2,13 +2,13 @@
 
 Bisection on ``eps``: for a trial ``eps`` a BMI feasibility problem
 (:func:`cwslib.grasp.certificate_bmi.build_certificate_bmi`) searches ``p_i, c_i`` (facets
-included, Eq. 5.34-5.36), ``l0`` (``l0 - 1`` SOS) and ``l1``; converged means the lower end
-moves up, otherwise the upper end moves down. The thesis searches every multiplier jointly
-with the contacts; lifting ``l2_ij x v_ij`` needs one 43 x 43 PSD block per edge (16 for 4
-contacts, Clarabel seconds per SDP), so here the SOS multipliers ``l2_ij`` (``l3_i``) are those
-of the incumbent grasp's certificate (re-computed by one SDP after every accepted step) while
-``l0`` is free: the products left in the BMI are those of the contact kinematics, as in step 2
-of Algorithm 1 (:mod:`cwslib.grasp.alternation`). The lower end starts at the incumbent's
+included, Eq. 5.34-5.36), ``l0`` (``l0 - 1`` SOS), ``l1`` and, in the thesis' ``"joint"``
+variant, the edge multipliers ``l2_ij`` (``l2 = s l2_ref + m^T Q m``, the products of their
+coefficients with the edge wrenches lifted: one 16 x 16 block per edge with a diagonal ``Q``,
+44 x 44 with a full one); converged means the lower end moves up, otherwise the upper end moves
+down. The ``"reduced"`` variant holds ``l2_ij`` at the incumbent grasp's certificate
+(re-computed by one SDP after every accepted step): the products left in the BMI are those of
+the contact kinematics, as in step 2 of Algorithm 1 (:mod:`cwslib.grasp.alternation`). The lower end starts at the incumbent's
 certified bound (a certificate is at hand) rather than 0; the upper end at ``upper_factor``
 times the incumbent's exact metric.
 """
@@ -27,7 +27,7 @@ from cwslib.contact_geometry import ContactGeometry
 from cwslib.contacts import Contact
 from cwslib.grasp.certificate_bmi import build_certificate_bmi
 from cwslib.grasp.examples import POLYHEDRON_Q_W
-from cwslib.grasp.records import IterationRecord, OptimizationResult
+from cwslib.grasp.records import IterationRecord, OptimizationResult, SDPTimings
 from cwslib.grasp.sos_bound import GraspSOSCertificate, exact_epsilon, whitening
 from cwslib.grasp.steps import (
     BMISettings,
@@ -49,6 +49,8 @@ class _Search:
     Qh: NDArray[np.float64]
     trust_radius: float | None
     bmi: BMISettings
+    multipliers: str
+    stats: SDPTimings
 
 
 @dataclass
@@ -70,16 +72,28 @@ def _test_level(
 ) -> _Level:
     """The feasibility BMI at ``eps = mid``; accepted if its grasp re-certifies no worse."""
     geometry, Q = ctx.geometry, ctx.Q
+    t_build = time.perf_counter()
     prob, cvs, _ = build_certificate_bmi(
-        geometry, contacts, ctx.Qh, cert, eps=mid, free_l0=True, trust_radius=ctx.trust_radius
+        geometry,
+        contacts,
+        ctx.Qh,
+        cert,
+        eps=mid,
+        free_l0=True,
+        trust_radius=ctx.trust_radius,
+        multipliers=ctx.multipliers,
     )
+    prob.compile()
+    build_s = time.perf_counter() - t_build
     res = ctx.bmi.solve(prob, seed)
+    ctx.stats.add_bmi(res, build_s)
     n_sdp = res.num_sdp
     if res.status != CONVERGED:
         note = f"BMI {res.status}"
         return _Level(unchanged_record(step, best, mid, res.status, n_sdp, note), None)
     new_contacts = read_contacts(geometry, cvs, contacts)
     new_cert = certify(new_contacts, Q, geometry, "one", ctx.bmi.solver)
+    ctx.stats.add_certificate(new_cert)
     n_sdp += new_cert.num_sdp
     elo, ehi = exact_epsilon(new_contacts, Q, geometry)
     if new_cert.eps >= best.eps_sos and elo >= best.eps_exact:
@@ -111,6 +125,8 @@ def binary_search(
     seed: int = 0,
     solver: str = "CLARABEL",
     time_limit_s: float | None = None,
+    variant: str = "joint",
+    multipliers: str = "scaled_diagonal",
 ) -> OptimizationResult:
     """Algorithm 2: bisection on ``eps`` with a BMI feasibility problem per step.
 
@@ -138,6 +154,13 @@ def binary_search(
         reset to ``upper_factor`` times the lower end whenever a certified level passes it.
     time_limit_s : float, optional
         Stop starting new steps after this wall time.
+    variant : {"joint", "reduced"}
+        ``"joint"``: the thesis' Algorithm 2, the multipliers ``l2_ij`` searched together with
+        the contacts (``multipliers``); ``"reduced"``: ``l2_ij`` held at the incumbent's
+        certificate (only ``l0``, ``l1`` and the contacts searched).
+    multipliers : {"scaled_diagonal", "full"}
+        The family of ``l2_ij`` of the joint search
+        (:data:`cwslib.grasp.certificate_bmi.MULTIPLIER_MODES`).
 
     Returns
     -------
@@ -149,10 +172,14 @@ def binary_search(
     Q = np.asarray(POLYHEDRON_Q_W if Q_w is None else Q_w, dtype=float)
     Qh = whitening(Q)
     contacts = list(initial)
+    if variant not in ("joint", "reduced"):
+        raise ValueError(f"variant must be 'joint' or 'reduced', got {variant!r}")
     bmi = BMISettings(bmi_tol, bmi_iterations, bmi_restarts, stall_iterations, solver)
-    ctx = _Search(geometry, Q, Qh, trust_radius, bmi)
+    out = OptimizationResult("binary_search", variant=variant)
+    mode = multipliers if variant == "joint" else "fixed"
+    ctx = _Search(geometry, Q, Qh, trust_radius, bmi, mode, out.timings)
     cert = certify(contacts, Q, geometry, "one", solver)
-    out = OptimizationResult("binary_search")
+    out.timings.add_certificate(cert)
     rec = initial_record(contacts, cert, Q, geometry, t_start)
     out.history.append(rec)
     lo = cert.eps
@@ -165,6 +192,8 @@ def binary_search(
         t_it = time.perf_counter()
         mid = 0.5 * (lo + hi)
         level = _test_level(ctx, contacts, cert, out.history[-1], mid, step, seed + step)
+        out.levels_tried += 1
+        out.levels_converged += level.record.bmi_status == CONVERGED
         if level.cert is not None:
             lo = max(lo, level.cert.eps)  # the re-certified bound (l0 = 1), not mid
             if lo >= hi:  # a BMI failure above is no proof: search higher
