@@ -84,6 +84,7 @@ stages:
       - cwslib
       - experiments/__init__.py
       - experiments/grasp.py
+      - experiments/trends.py
       - experiments/grasp_scaling.py
       - experiments/app.py
       - experiments/config.py
