@@ -9,8 +9,8 @@ coefficients with the edge wrenches lifted: one 16 x 16 block per edge with a di
 down. The ``"reduced"`` variant holds ``l2_ij`` at the incumbent grasp's certificate
 (re-computed by one SDP after every accepted step): the products left in the BMI are those of
 the contact kinematics, as in step 2 of Algorithm 1 (:mod:`cwslib.grasp.alternation`). The
-lower end starts at the incumbent's certified bound (a certificate is at hand) rather than 0; the upper end at ``upper_factor``
-times the incumbent's exact metric.
+lower end starts at the incumbent's certified bound (a certificate is at hand) rather than 0;
+the upper end at ``upper_factor`` times the incumbent's exact metric.
 """
 
 from __future__ import annotations
