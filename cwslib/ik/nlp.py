@@ -6,8 +6,10 @@ kinematics of :class:`cwslib.robots.CasadiKinematics`, each solved from several 
 * :meth:`ReachNLP.distance`: ``min |FK(theta) - target|`` within the joint limits. A target
   IPOPT reaches (distance below a tolerance) is reachable, whatever the BMI said; a target
   certified unreachable by the relaxation must never be reached;
-* :meth:`ReachNLP.ray_reach`: ``max t`` such that ``FK(theta) = centre + t u``, the outer
-  reach boundary along the ray from ``centre`` in direction ``u``, so the signed distance of a
+* :meth:`ReachNLP.ray_reach`: ``max t`` such that ``FK(theta) = centre + t u`` (a local
+  maximum per start); :meth:`ReachNLP.boundary_radius` brackets the outer reach boundary along
+  the ray from ``centre`` in direction ``u`` by bisection on ``t`` with the reach check, each
+  reached point pushed outwards by :meth:`ReachNLP.ray_reach`, so the signed distance of a
   target to the boundary is ``|target - centre| - t_max`` (positive outside).
 
 Multi-start local optimization only estimates the global optimum: ``distance`` may miss a
@@ -108,8 +110,9 @@ class ReachNLP:
 
     def ray_reach(self, centre: ArrayLike, direction: ArrayLike, starts: Sequence[ArrayLike],
                   max_t: float) -> NLPOutcome:
-        """Largest ``t`` with ``FK(theta) = centre + t u`` over the starts (``nan`` if none is
-        feasible): the outer reach boundary along the ray."""
+        """Largest local maximum of ``t`` with ``FK(theta) = centre + t u`` over the starts
+        (``nan`` if none is feasible); IPOPT finds many local maxima, see
+        :meth:`boundary_radius`."""
         c = np.asarray(centre, dtype=float)
         u = np.asarray(direction, dtype=float)
         u = u / np.linalg.norm(u)
@@ -125,3 +128,32 @@ class ReachNLP:
             if err < 1e-6 and not (x[-1] <= best.value):
                 best = NLPOutcome(float(x[-1]), x[:-1], 0)
         return NLPOutcome(best.value, best.angles, len(starts))
+
+    def boundary_radius(self, centre: ArrayLike, direction: ArrayLike,
+                        starts: Sequence[ArrayLike], max_t: float, rng: np.random.Generator,
+                        reach_tol: float = 1e-4, t_tol: float = 1e-4) -> NLPOutcome:
+        """The outer reach boundary along a ray: the largest ``t`` (to ``t_tol``) whose point
+        ``centre + t u`` the reach check (:meth:`distance`, the given starts plus as many random
+        ones) reaches, by bisection on ``[ray_reach, max_t]``; every reached point is pushed
+        outwards by :meth:`ray_reach`. ``nan`` if no point of the ray is reached."""
+        c = np.asarray(centre, dtype=float)
+        u = np.asarray(direction, dtype=float)
+        u = u / np.linalg.norm(u)
+        best = self.ray_reach(c, u, starts, max_t)
+        lo = best.value if np.isfinite(best.value) else 0.0
+        th_lo = best.angles
+        hi = max_t
+        tries = len(starts)
+        while hi - lo > t_tol:
+            mid = 0.5 * (lo + hi)
+            st = [th_lo, *[self.chain.random_angles(rng) for _ in range(max(tries, 1))]]
+            hit = self.distance(c + mid * u, st, stop_below=reach_tol)
+            if hit.value > reach_tol:
+                hi = mid
+                continue
+            push = self.ray_reach(c, u, [hit.angles], max_t)
+            lo, th_lo = (push.value, push.angles) if push.value >= mid else (mid, hit.angles)
+            if lo > hi:  # the push went past a failed bisection point
+                hi = min(max_t, lo + t_tol)
+        ok = np.isfinite(best.value) or lo > 0.0
+        return NLPOutcome(lo if ok else float("nan"), th_lo, tries)

@@ -1,0 +1,15 @@
+# @package _global_
+# A few targets for the tests; the plain run solves its shards itself.
+samples: 40
+shards: 2
+thesis_samples: 6
+run_missing_shards: true
+shards_dir: ${out_dir}_shards
+ipopt:
+  starts: 3
+  boundary_grid: 3
+  boundary_starts: 2
+hydra:
+  sweeper:
+    params:
+      shard: range(0,2)

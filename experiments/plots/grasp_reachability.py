@@ -1,0 +1,121 @@
+"""Figures of the reachability pipeline (thesis Sec. 5.3.5, Fig. 5-12 and 5-13).
+
+``python -m experiments.plots.grasp_reachability [results/grasp_reachability]`` redraws
+``<root>/figures`` from ``<root>/tables`` without solving.
+
+Tables read (written by :mod:`experiments.grasp_reachability`):
+
+* ``targets.csv``: ``target,x,y,z,status,sdp_calls,time_s,fk_error_m,ipopt_reached,
+  boundary_distance_m,q_*`` (status reachable / unreachable / unknown);
+* ``boundary.csv``: ``azimuth,elevation,radius,x,y,z``, the IPOPT reach-boundary grid.
+
+Fig. 5-12: reachable green, unreachable red, unknown blue; a 3-D scatter of every target and a
+2-D slice (a slab through the box centre, normal to y) with the IPOPT boundary (the zero level
+of ``boundary_distance_m``) so the thin unknown layer shows. Fig. 5-13: the histogram of SDP
+calls of the reachable targets.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from experiments.plots.common import (  # noqa: E402
+    draw_available,
+    equal_axes_3d,
+    redraw_main,
+    save_figure,
+)
+
+__all__ = ["COLORS", "FIGURES", "plot_all", "plot_fig5_12", "plot_fig5_13", "slab"]
+
+COLORS = {"reachable": "tab:green", "unreachable": "tab:red", "unknown": "tab:blue"}
+"""The thesis's colours of the three outcomes."""
+
+
+def slab(df: pd.DataFrame, axis: str = "y", half_width: float | None = None) -> pd.DataFrame:
+    """Targets within ``half_width`` of the mid-plane of the box along ``axis`` (default:
+    2.5 % of the box side, at least 5 targets' worth)."""
+    mid = 0.5 * (df[axis].min() + df[axis].max())
+    hw = half_width if half_width is not None else 0.025 * float(np.ptp(df[axis]) or 1.0)
+    return df[np.abs(df[axis] - mid) <= hw]
+
+
+def _scatter3d(ax, df: pd.DataFrame) -> None:  # noqa: ANN001 - Axes3D
+    for status, color in COLORS.items():
+        d = df[df["status"] == status]
+        size = 10 if status == "unknown" else 2
+        ax.scatter(d["x"], d["y"], d["z"], s=size, c=color, depthshade=False,
+                   label=f"{status} ({len(d)})")
+    ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
+    equal_axes_3d(ax, df[["x", "y", "z"]].to_numpy())
+    ax.legend(loc="upper left", fontsize=7, markerscale=3)
+
+
+def _slice(ax, df: pd.DataFrame) -> None:  # noqa: ANN001 - Axes
+    s = slab(df)
+    for status, color in COLORS.items():
+        d = s[s["status"] == status]
+        ax.scatter(d["x"], d["z"], s=14 if status == "unknown" else 6, c=color,
+                   label=status, zorder=3 if status == "unknown" else 2)
+    ok = s["boundary_distance_m"].notna()
+    if ok.sum() >= 6 and (s["boundary_distance_m"] > 0).any() and (
+            s["boundary_distance_m"] < 0).any():
+        ax.tricontour(s.loc[ok, "x"], s.loc[ok, "z"], s.loc[ok, "boundary_distance_m"],
+                      levels=[0.0], colors="k", linewidths=1.0)
+        ax.plot([], [], "k-", lw=1.0, label="IPOPT reach boundary")
+    y0 = 0.5 * (df["y"].min() + df["y"].max())
+    ax.set(xlabel="x [m]", ylabel="z [m]", aspect="equal",
+           title=f"slice |y - {y0:.2f}| <= {0.025 * np.ptp(df['y']):.3f} m ({len(s)} targets)")
+    ax.legend(loc="lower left", fontsize=7)
+
+
+def plot_fig5_12(tables: Path, figures: Path) -> Path:
+    """Fig. 5-12: the outcome of every target (3-D) and a slice through the box."""
+    df = pd.read_csv(Path(tables) / "targets.csv")
+    fig = plt.figure(figsize=(12, 5.5))
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    _scatter3d(ax, df)
+    ax.set_title("Fig. 5-12: IK as BMIs, outcome per target")
+    _slice(fig.add_subplot(1, 2, 2), df)
+    fig.tight_layout()
+    return save_figure(fig, Path(figures), "fig5_12_reachability")
+
+
+def plot_fig5_13(tables: Path, figures: Path) -> Path:
+    """Fig. 5-13: histogram of the SDP calls of the reachable targets."""
+    df = pd.read_csv(Path(tables) / "targets.csv")
+    calls = df.loc[df["status"] == "reachable", "sdp_calls"].to_numpy()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    if len(calls):
+        bins = np.arange(0.5, max(calls.max(), 5) + 1.5)
+        ax.hist(calls, bins=bins, color="tab:green", edgecolor="k", lw=0.3)
+        share = float(np.mean(calls <= 5))
+        ax.axvline(5.5, color="k", ls="--", lw=0.8)
+        ax.set_title(f"Fig. 5-13: {100 * share:.1f} % within 5 SDP calls "
+                     f"({len(calls)} reachable targets)")
+        ax.set_xlim(0.5, min(calls.max(), 60) + 0.5)
+    ax.set(xlabel="SDP calls", ylabel="targets")
+    fig.tight_layout()
+    return save_figure(fig, Path(figures), "fig5_13_sdp_calls")
+
+
+FIGURES = {
+    "fig5_12": (plot_fig5_12, ("targets",)),
+    "fig5_13": (plot_fig5_13, ("targets",)),
+}
+
+
+def plot_all(tables: Path, figures: Path) -> list[Path]:
+    """Every figure whose tables exist."""
+    return draw_available(FIGURES, tables, figures)
+
+
+if __name__ == "__main__":
+    redraw_main(plot_all, "grasp_reachability")
