@@ -11,7 +11,7 @@ outer reach boundary is estimated by IPOPT along rays from the first joint's ori
 
 The targets run as a Hydra multirun of shards (joblib here, ``hydra/launcher=submitit_slurm``
 on a cluster; the profile sets the sweep ``shard=range(0,<shards>)``), each writing
-``<shards_dir>/shard_<k>.json``; the plain run collects them::
+``<shards_dir>/shard_<k>.json`` (``outputs/``, git-ignored); the plain run collects them::
 
     python -m experiments.grasp_reachability --multirun     # the shards of the profile
     python -m experiments.grasp_reachability                # collect, boundary, figures
@@ -139,7 +139,7 @@ class IKConfig:
     alpha: float = 0.01
     max_iterations: int = 200
     restarts: int = 3
-    stall_iterations: int | None = 10
+    stall_iterations: int | None = None
     axis_cuts: bool = True
 
     def checks(self) -> list[Check]:
@@ -160,7 +160,7 @@ class IpoptConfig:
     """Multi-start IPOPT: the reach check per target and the boundary rays."""
 
     starts: int = 5
-    reach_tol_m: float = 1e-4
+    reach_tol_m: float = 1e-5
     boundary_grid: int = 12
     boundary_starts: int = 3
 
@@ -176,7 +176,7 @@ class ReachabilityConfig:
     """Reachability pipeline configuration (``conf/grasp_reachability/config.yaml``)."""
 
     out_dir: str = "results/grasp_reachability"
-    shards_dir: str = "results/grasp_reachability_shards"
+    shards_dir: str = "outputs/grasp_reachability_shards"
     samples: int = 10000
     seed: int = 0
     shards: int = 8
@@ -276,7 +276,7 @@ def target_row(solver: IKSolver, nlp: ReachNLP, cfg: ReachabilityConfig, index: 
            "status": res.status, "sdp_calls": res.sdp_calls, "time_s": res.time_s,
            "fk_error_m": res.fk_error_m if res.status == REACHABLE else np.nan,
            "ipopt_reached": bool(reach.value <= cfg.ipopt.reach_tol_m),
-           "ipopt_distance_m": reach.value, "gap": res.gap}
+           "ipopt_distance_m": reach.value, "gap": res.gap, "message": res.bmi.message}
     for j, q in enumerate(res.angles):
         row[f"q_{j}"] = q if res.status == REACHABLE else np.nan
     return row
@@ -386,7 +386,8 @@ def run(cfg: ReachabilityConfig, writer: ResultWriter) -> dict:
         nlp = ReachNLP(chain)
         pts = df[["x", "y", "z"]].to_numpy()
         bnd = reach_boundary(nlp, chain.base_position(), pts, cfg.ipopt.boundary_grid,
-                             cfg.ipopt.boundary_starts, seed=cfg.seed)
+                             cfg.ipopt.boundary_starts, seed=cfg.seed,
+                             reach_tol=cfg.ipopt.reach_tol_m)
         df["boundary_distance_m"] = boundary_distance(bnd, pts)
     qcols = [c for c in df.columns if c.startswith("q_")]
     cols = ["target", "x", "y", "z", "status", "sdp_calls", "time_s", "fk_error_m",

@@ -87,7 +87,7 @@ def test_rank_one_point_of_true_angles_satisfies_every_constraint(ur5, rng):
         half = np.array([np.cos(th[i] / 2), np.sin(th[i] / 2)])
         x = half if i == 0 else np.concatenate([q, half])
         c = form.sdp.components[i]
-        c.value = np.outer(np.append(x, 1.0), np.append(x, 1.0))
+        c.matrix.save_value(np.outer(np.append(x, 1.0), np.append(x, 1.0)))
         q = hamilton(hamilton(q, quaternion_from_matrix(j.rotation)),
                      axis_quaternion(j.axis, th[i]))
     residual, _ = form.sdp.rank_one_check()

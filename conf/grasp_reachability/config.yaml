@@ -11,7 +11,7 @@ defaults:
   - override hydra/launcher: joblib
 
 out_dir: results/grasp_reachability
-shards_dir: results/grasp_reachability_shards   # one JSON per shard, read by the plain run
+shards_dir: outputs/grasp_reachability_shards   # one JSON per shard (git-ignored), read by the plain run
 samples: 10000        # targets in the box (thesis: 10,000)
 seed: 0               # targets and the randomization of Algorithm 4 (seed + target index)
 shards: 8             # the multirun's jobs; the profile's sweep must be shard=range(0,<shards>)
@@ -23,11 +23,11 @@ ik:
   alpha: 0.01         # randomization scale (thesis code)
   max_iterations: 200 # per restart (thesis code)
   restarts: 3         # thesis code: 3 trials
-  stall_iterations: 10  # abandon a restart whose gap stopped improving (thesis code: stop at 100 if residual > 10)
+  stall_iterations: null  # or n: abandon a restart whose gap stopped improving for n iterations
   axis_cuts: true     # the joint-axis equalities (valid, not in the thesis code)
 ipopt:
   starts: 5           # random starts of the reach check (plus the BMI's angles when it has them)
-  reach_tol_m: 1.0e-4 # IPOPT "reached" below this distance
+  reach_tol_m: 1.0e-5 # IPOPT "reached" below this distance (reached targets: <= 2.3e-6 m)
   boundary_grid: 12   # directions per axis of the reach-boundary grid
   boundary_starts: 3  # random starts per boundary ray (plus the solved neighbours')
 

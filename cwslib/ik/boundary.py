@@ -67,13 +67,14 @@ def direction_angles(points: ArrayLike, centre: ArrayLike, azimuth0: float
 
 
 def reach_boundary(nlp: ReachNLP, centre: ArrayLike, points: ArrayLike, grid: int, starts: int,
-                   seed: int = 0) -> ReachBoundary:
+                   seed: int = 0, reach_tol: float = 1e-5) -> ReachBoundary:
     """Sample ``R(u)`` on a ``grid x grid`` direction grid spanning ``points``.
 
     Each direction is bracketed by :meth:`ReachNLP.boundary_radius` from the solutions of up to
     two solved neighbours and ``starts`` random joint angles; a second pass
     retries every direction whose ``R`` is below a neighbour's from the neighbours' solutions
-    (the best is kept: ``R`` can only grow).
+    (the best is kept: ``R`` can only grow). ``reach_tol`` is the reach check's tolerance
+    (m), so ``R`` may exceed the boundary by about that much.
     """
     c = np.asarray(centre, dtype=float)
     d = np.atleast_2d(np.asarray(points, dtype=float)) - c
@@ -91,7 +92,7 @@ def reach_boundary(nlp: ReachNLP, centre: ArrayLike, points: ArrayLike, grid: in
     def solve(i: int, j: int, extra: list[NDArray[np.float64]]) -> None:
         u = _unit(np.array([azs[i] + az0]), np.array([els[j]]))[0]
         st = extra + [nlp.chain.random_angles(rng) for _ in range(starts)]
-        out = nlp.boundary_radius(c, u, st, max_t, rng)
+        out = nlp.boundary_radius(c, u, st, max_t, rng, reach_tol=reach_tol)
         if np.isfinite(out.value) and not out.value <= R[i, j]:
             R[i, j], sols[(i, j)] = out.value, out.angles
 

@@ -10,7 +10,13 @@ half-angle pair ``(c_i, s_i) = (cos theta_i/2, sin theta_i/2)``. With the fixed 
   products ``q_{i-1} c_i`` and ``q_{i-1} s_i``;
 * ``trace(Q_{i-1}) = 1`` (Eq. 5.23c) and ``c_i^2 + s_i^2 = 1`` (Eq. 5.26a), i.e.
   ``trace(Theta_i) = 1``;
-* the half-angle bounds of Eq. (5.26b) (:func:`half_angle_bounds`).
+* the half-angle bounds of Eq. (5.26b) (:func:`half_angle_bounds`);
+* optionally (``axis_cuts``, not in the thesis code) the joint-axis equalities
+  ``R(q_{i-1}) z_{i-1,i} a_i = R(q_i) a_i``: joint ``i``'s axis in the world seen from both
+  links it joins. They hold at every posture and are linear in the lifted ``Q`` of two
+  consecutive blocks, which Eq. 5.23 ties only through ``q``; without them the relaxation
+  lets a lifted ``Q`` with a short ``q`` point its link anywhere, so it reaches as far as the
+  sum of the link lengths and certifies nothing near the true reach boundary.
 
 The variables that multiply each other are ``(q_{i-1}, c_i, s_i)`` of one joint, so the lifted
 problem (Eq. A.21) has one block per joint: ``M = [[Quat, QuatTheta, q], [., Theta, cs],
@@ -73,6 +79,8 @@ class IKFormulation:
     chain : KinematicChain
     box, chord : bool
         Which half-angle bounds of :func:`half_angle_bounds` to impose.
+    axis_cuts : bool
+        Add the joint-axis equalities (see the module docstring).
 
     Attributes
     ----------
@@ -93,6 +101,7 @@ class IKFormulation:
         if self._tip_block:
             labels.append([f"q{chain.dof}[{a}]" for a in range(4)])
         self.sdp = BlockSDP(labels, num_parameters=3)
+        self._unit: set[int] = set()
         self._build(box, chord)
 
     # ------------------------------------------------------------------ pieces
@@ -103,9 +112,11 @@ class IKFormulation:
 
     def _rotate(self, k: int, v: NDArray) -> Rows:
         """``R(q) v`` (Eq. 5.24) for the quaternion ``q`` = first four entries of block ``k``,
-        linear in its lifted ``Q``; adds ``trace(Q) = 1`` (Eq. 5.23c)."""
+        linear in its lifted ``Q``; adds ``trace(Q) = 1`` (Eq. 5.23c) once per block."""
         Q = self.sdp.lifted(k)[:4, :4]
-        self.sdp.add_eq(np.trace(Q) - self.sdp.constant(1.0))
+        if k not in self._unit:
+            self._unit.add(k)
+            self.sdp.add_eq(np.trace(Q) - self.sdp.constant(1.0))
         return np.einsum("ajk,jkr->ar", rotation_forms(v), Q)
 
     def _child(self, i: int, joint: RevoluteJoint) -> Rows:

@@ -9,9 +9,10 @@ conic program; it is assembled once and every re-solve only changes the right-ha
 ``clarabel.DefaultSolver.update`` without any canonicalization.
 
 :class:`BlockSDP` follows the protocol :func:`cwslib.bmi.solve_bmi` uses on a
-:class:`~cwslib.bmi.BMIProblem` (``sdp``, ``components`` with ``direction`` and ``split()``,
-``canonicalize``, ``snapshot``/``restore``, ``declared_values``, ``rank_one_check``), so the
-same Algorithm 4 runs on it: ``solve_bmi(block_sdp, ...)``.
+:class:`~cwslib.bmi.BMIProblem` (``sdp``, ``components`` as
+:class:`~cwslib.bmi.LiftedComponent` whose ``matrix`` values this module sets, ``canonicalize``,
+``snapshot``/``restore``, ``declared_values``, ``rank_one_check``), so the same Algorithm 4
+runs on it: ``solve_bmi(block_sdp, ...)``.
 
 Linear forms are numpy rows of length ``nvar + 1`` (coefficients of the block entries, then the
 constant): :meth:`BlockSDP.entry`, :meth:`BlockSDP.x` and :meth:`BlockSDP.constant` build them.
@@ -29,7 +30,9 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["BlockComponent", "BlockSDP"]
+from cwslib.bmi import LiftedComponent
+
+__all__ = ["BlockSDP"]
 
 _STATUS = {
     "Solved": cp.OPTIMAL,
@@ -43,47 +46,13 @@ _STATUS = {
 }
 
 
-class _Direction:
-    """Stands in for the cvxpy Parameter ``w_k`` of a component (only ``value`` is used)."""
-
-    def __init__(self, n: int) -> None:
-        self.value = np.zeros(n)
-
-
-class BlockComponent:
-    """One block ``M_k`` (Eq. A.21): its labels, direction ``w_k`` and current value."""
-
-    def __init__(self, index: int, labels: Sequence[str]) -> None:
-        self.index = index
-        self.labels = tuple(labels)
-        self.direction = _Direction(len(labels))
-        self.value: NDArray[np.float64] | None = None
-
-    @property
-    def size(self) -> int:
-        """Number ``n_k`` of scalar variables of the block."""
-        return len(self.labels)
-
-    @property
-    def block_size(self) -> int:
-        """Side ``n_k + 1`` of ``M_k``."""
-        return len(self.labels) + 1
-
-    def split(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(X_k, x_k)`` of the current ``M_k``."""
-        assert self.value is not None
-        n = self.size
-        return self.value[:n, :n].copy(), self.value[:n, n].copy()
-
-
 class _SDPHandle:
     """What :func:`cwslib.bmi.solve_bmi` calls ``problem.sdp``: ``solve``, ``status``."""
 
     def __init__(self, owner: BlockSDP) -> None:
         self._owner = owner
         self.status: str | None = None
-        self.constraints = [cp.Variable((c.block_size,) * 2, symmetric=True) >> 0
-                            for c in owner.components]
+        self.constraints = [c.matrix >> 0 for c in owner.components]
 
     def solve(self, solver: str = "CLARABEL", **opts: Any) -> None:
         if solver.upper() != "CLARABEL":
@@ -104,11 +73,16 @@ class BlockSDP:
     """
 
     def __init__(self, blocks: Sequence[Sequence[str]], num_parameters: int = 0) -> None:
-        self.components = [BlockComponent(k, lab) for k, lab in enumerate(blocks)]
+        self.components: list[LiftedComponent] = []
         self._col: list[dict[tuple[int, int], int]] = []
-        n = 0
-        for c in self.components:
-            m = c.block_size
+        n = first = 0
+        for k, lab in enumerate(blocks):
+            m = len(lab) + 1
+            self.components.append(LiftedComponent(
+                k, np.arange(first, first + m - 1), tuple(lab),
+                cp.Variable((m, m), symmetric=True, name=f"M_{k}"),
+                cp.Parameter(m - 1, name=f"w_{k}", value=np.zeros(m - 1))))
+            first += m - 1
             cols = {}
             for j in range(m):
                 for i in range(j + 1):
@@ -252,29 +226,30 @@ class BlockSDP:
             M[m - 1, m - 1] = 1.0
             for (i, j), col in cols.items():
                 M[i, j] = M[j, i] = v[col]
-            c.value = M
+            c.matrix.save_value(M)
 
     # ------------------------------------------------------------------ iterates
     def snapshot(self) -> dict[int, Any]:
         """Copies of the blocks' values."""
-        return {c.index: None if c.value is None else c.value.copy() for c in self.components}
+        return {c.index: None if c.matrix.value is None else np.array(c.matrix.value)
+                for c in self.components}
 
     def restore(self, snap: Mapping[int, Any]) -> None:
         """Put back the blocks of a :meth:`snapshot`."""
         for c in self.components:
             if c.index in snap:
-                c.value = None if snap[c.index] is None else snap[c.index].copy()
+                c.matrix.save_value(None if snap[c.index] is None else snap[c.index].copy())
 
     def declared_values(self) -> dict[str, Any]:
         """``x_k`` of every block, by ``"block_<k>"``."""
-        return {f"block_{c.index}": None if c.value is None else c.split()[1]
+        return {f"block_{c.index}": None if c.matrix.value is None else c.split()[1]
                 for c in self.components}
 
     def rank_one_vector(self) -> NDArray[np.float64]:
         """The variable vector with every block replaced by ``[x x^T, x; x^T, 1]``."""
         v = np.zeros(self.nvar)
         for c, cols in zip(self.components, self._col, strict=True):
-            if c.value is None:
+            if c.matrix.value is None:
                 continue
             x = np.append(c.split()[1], 1.0)
             for (i, j), col in cols.items():

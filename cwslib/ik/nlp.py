@@ -131,7 +131,7 @@ class ReachNLP:
 
     def boundary_radius(self, centre: ArrayLike, direction: ArrayLike,
                         starts: Sequence[ArrayLike], max_t: float, rng: np.random.Generator,
-                        reach_tol: float = 1e-4, t_tol: float = 1e-4) -> NLPOutcome:
+                        reach_tol: float = 1e-5, t_tol: float = 1e-5) -> NLPOutcome:
         """The outer reach boundary along a ray: the largest ``t`` (to ``t_tol``) whose point
         ``centre + t u`` the reach check (:meth:`distance`, the given starts plus as many random
         ones) reaches, by bisection on ``[ray_reach, max_t]``; every reached point is pushed

@@ -70,9 +70,10 @@ def _slice(ax, df: pd.DataFrame) -> None:  # noqa: ANN001 - Axes
         ax.tricontour(s.loc[ok, "x"], s.loc[ok, "z"], s.loc[ok, "boundary_distance_m"],
                       levels=[0.0], colors="k", linewidths=1.0)
         ax.plot([], [], "k-", lw=1.0, label="IPOPT reach boundary")
-    y0 = 0.5 * (df["y"].min() + df["y"].max())
+    y0 = round(0.5 * (df["y"].min() + df["y"].max()), 2) + 0.0  # no "-0.00"
     ax.set(xlabel="x [m]", ylabel="z [m]", aspect="equal",
-           title=f"slice |y - {y0:.2f}| <= {0.025 * np.ptp(df['y']):.3f} m ({len(s)} targets)")
+           xlim=(df["x"].min(), df["x"].max()), ylim=(df["z"].min(), df["z"].max()),
+           title=f"slice y = {y0:+.2f} ± {0.025 * np.ptp(df['y']):.3f} m ({len(s)} targets)")
     ax.legend(loc="lower left", fontsize=7)
 
 

@@ -5,6 +5,8 @@ shards: 2
 thesis_samples: 6
 run_missing_shards: true
 shards_dir: ${out_dir}_shards
+ik:
+  stall_iterations: 10
 ipopt:
   starts: 3
   boundary_grid: 3
