@@ -50,12 +50,13 @@ def slab(df: pd.DataFrame, axis: str = "y", half_width: float | None = None) -> 
 def _scatter3d(ax, df: pd.DataFrame) -> None:  # noqa: ANN001 - Axes3D
     for status, color in COLORS.items():
         d = df[df["status"] == status]
-        size = 10 if status == "unknown" else 2
-        ax.scatter(d["x"], d["y"], d["z"], s=size, c=color, depthshade=False,
+        big = status == "unknown"
+        ax.scatter(d["x"], d["y"], d["z"], s=20 if big else 2, c=color, depthshade=False,
+                   edgecolors="k" if big else "none", linewidths=0.5, zorder=5 if big else 1,
                    label=f"{status} ({len(d)})")
     ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
     equal_axes_3d(ax, df[["x", "y", "z"]].to_numpy())
-    ax.legend(loc="upper left", fontsize=7, markerscale=3)
+    ax.legend(loc="upper left", fontsize=7)
 
 
 def _slice(ax, df: pd.DataFrame) -> None:  # noqa: ANN001 - Axes
@@ -100,8 +101,8 @@ def plot_fig5_13(tables: Path, figures: Path) -> Path:
         share = float(np.mean(calls <= 5))
         ax.axvline(5.5, color="k", ls="--", lw=0.8)
         ax.set_title(f"Fig. 5-13: {100 * share:.1f} % within 5 SDP calls "
-                     f"({len(calls)} reachable targets)")
-        ax.set_xlim(0.5, min(calls.max(), 60) + 0.5)
+                     f"({len(calls)} reachable targets, max {calls.max()})")
+        ax.set_xlim(0.5, max(min(calls.max(), np.percentile(calls, 99.5)), 10) + 1.5)
     ax.set(xlabel="SDP calls", ylabel="targets")
     fig.tight_layout()
     return save_figure(fig, Path(figures), "fig5_13_sdp_calls")
