@@ -109,12 +109,15 @@ def main() -> None:
     if args.cvxpy:
         prob, target = cvxpy_ik(chain)
         prob.compile()
-        ct = []
+        ct, st = [], []
         for k, t in enumerate(targets[: args.cvxpy]):
             target.value = t
-            ct.append(solve_bmi(prob, seed=args.seed + k, stall_iterations=10).solve_time_s)
+            r = solve_bmi(prob, seed=args.seed + k, stall_iterations=10)
+            ct.append(r.solve_time_s)
+            st += r.sdp_times_s
         print(f"cvxpy BMIProblem (thesis formulation), {args.cvxpy} targets: mean BMI "
-              f"{np.mean(ct):.4f} s (first, with canonicalization, {ct[0]:.3f} s)")
+              f"{np.mean(ct):.4f} s (first, with canonicalization, {ct[0]:.3f} s), "
+              f"{np.mean(st) * 1e3:.2f} ms per SDP")
 
 
 if __name__ == "__main__":
