@@ -141,6 +141,37 @@ stages:
       - results/posture/metrics.json:
           cache: false
           persist: true
+  grasp_reachability:
+    # Fig. 5-12/5-13: a Hydra multirun of shards (joblib; hydra/launcher=submitit_slurm on a
+    # cluster) writing outputs/grasp_reachability_shards, then the collecting run.
+    cmd:
+      - python -m experiments.grasp_reachability --multirun
+      - python -m experiments.grasp_reachability
+    deps:
+      - cwslib
+      - experiments/__init__.py
+      - experiments/grasp_reachability.py
+      - experiments/app.py
+      - experiments/config.py
+      - experiments/io.py
+      - experiments/plots/__init__.py
+      - experiments/plots/grasp_reachability.py
+      - experiments/plots/common.py
+    params:
+      - conf/grasp_reachability/config.yaml:
+      - conf/grasp_reachability/profile/full.yaml:
+      - conf/grasp_reachability/robot/ur5.yaml:
+    outs:
+      - results/grasp_reachability/tables:
+          cache: false
+          persist: true
+      - results/grasp_reachability/figures:
+          cache: false
+          persist: true
+    metrics:
+      - results/grasp_reachability/metrics.json:
+          cache: false
+          persist: true
   compare:
     cmd: python -m experiments.compare
     deps:
@@ -153,6 +184,7 @@ stages:
       - results/walking/metrics.json
       - results/grasp/metrics.json
       - results/posture/metrics.json
+      - results/grasp_reachability/metrics.json
     outs:
       - results/summary.md:
           cache: false
