@@ -109,7 +109,7 @@ class _Run:
         except cp.error.SolverError as err:
             status = f"solver_error: {err}"
         self.sdp_times.append(time.perf_counter() - t0)
-        stats = self.sdp.solver_stats
+        stats = getattr(self.sdp, "solver_stats", None)  # duck-typed SDPs may lack it
         own = getattr(stats, "solve_time", None) if stats is not None else None
         self.solver_times.append(float("nan") if own is None else float(own))
         return status
