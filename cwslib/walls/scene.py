@@ -1,0 +1,247 @@
+"""The walls scene of Sec. 5.5.2 and its contact sequence (thesis code ``testAtlasTrapStepping3``).
+
+Two vertical walls parallel to the walking direction ``x`` (inner faces at ``y = +-inner_y``),
+the ground ``z = 0`` with an optional gap (the "trap"), and contacts of robot frames on those
+surfaces, each active during a list of stances (inclusive knot ranges). During a stance a
+contact does not move; between stances it is in the air.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from cwslib.contacts import Contact
+
+__all__ = ["Plane", "ContactSpec", "WallsGeometry", "WallsScene", "walls_surfaces"]
+
+
+@dataclass(frozen=True)
+class Plane:
+    """A flat contact surface ``n . (x - point) = 0`` with an admissible box for the points.
+
+    Attributes
+    ----------
+    name : str
+    point, normal : ndarray, shape (3,)
+        A point of the plane and its unit normal towards the robot (the friction cone axis).
+    tangent : ndarray, shape (3,)
+        Direction of the friction cone's edge 0 (:class:`cwslib.Contact` ``tangent``).
+    lower, upper : ndarray, shape (3,)
+        Box of admissible contact points (``+-inf`` where free).
+    """
+
+    name: str
+    point: NDArray[np.float64]
+    normal: NDArray[np.float64]
+    tangent: NDArray[np.float64]
+    lower: NDArray[np.float64] = field(default_factory=lambda: np.full(3, -np.inf))
+    upper: NDArray[np.float64] = field(default_factory=lambda: np.full(3, np.inf))
+
+    def distance(self, p: ArrayLike) -> NDArray[np.float64]:
+        """Signed distance of points (rows) to the plane, positive on the robot's side."""
+        P = np.atleast_2d(np.asarray(p, dtype=float))
+        return (P - self.point) @ self.normal
+
+
+@dataclass(frozen=True)
+class ContactSpec:
+    """Points of a robot frame touching a surface during stances.
+
+    Attributes
+    ----------
+    name : str
+        Label (``left_foot``, ``right_hand``, ...).
+    frame : str
+        Pinocchio frame carrying the points.
+    surface : str
+        Key of the :class:`Plane` in :attr:`WallsScene.surfaces`.
+    points : ndarray, shape (k, 3)
+        Contact points in the frame.
+    mu, num_edges, max_force
+        Friction model (Eq. 3.2; ``max_force`` gives the bounded polytope of Eq. 3.3).
+    stances : tuple of (int, int)
+        Inclusive knot ranges in contact, increasing and disjoint.
+    regions : tuple of (float, float) or None
+        Per stance, bounds on the ``x`` of the points (e.g. before / after the gap).
+    flat : bool
+        The frame's z axis along the surface normal (a sole flat on the ground).
+    approach : ndarray, shape (3,), optional
+        Frame axis that points into the surface (``-normal``) within ``approach_cos``.
+    approach_cos : float
+    """
+
+    name: str
+    frame: str
+    surface: str
+    points: NDArray[np.float64]
+    mu: float
+    num_edges: int
+    max_force: float | None
+    stances: tuple[tuple[int, int], ...]
+    regions: tuple[tuple[float, float] | None, ...] = ()
+    flat: bool = False
+    approach: NDArray[np.float64] | None = None
+    approach_cos: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "points", np.asarray(self.points, float).reshape(-1, 3))
+        stances = tuple((int(a), int(b)) for a, b in self.stances)
+        object.__setattr__(self, "stances", stances)
+        for (a, b), nxt in zip(stances, stances[1:] + ((10**9, 10**9),), strict=True):
+            if not (0 <= a <= b < nxt[0] - 1):
+                raise ValueError(
+                    f"contact {self.name}: stances must be increasing, disjoint and separated "
+                    f"by at least one knot in the air, got {list(stances)}"
+                )
+        regions = tuple(self.regions) or (None,) * len(stances)
+        if len(regions) != len(stances):
+            raise ValueError(f"contact {self.name}: one region per stance")
+        object.__setattr__(self, "regions", regions)
+        if self.flat and np.ptp(self.points[:, 2]) > 1e-12:
+            raise ValueError(f"contact {self.name}: flat contact points must share their z")
+
+    @property
+    def is_bounded(self) -> bool:
+        """True for a bounded force polytope (Eq. 3.3)."""
+        return self.max_force is not None
+
+    def stance_at(self, knot: int) -> int | None:
+        """Index of the stance containing ``knot`` (``None`` in the air)."""
+        for s, (a, b) in enumerate(self.stances):
+            if a <= knot <= b:
+                return s
+        return None
+
+    def contacts(self, points: ArrayLike, plane: Plane) -> list[Contact]:
+        """:class:`cwslib.Contact` objects at world points (rows) on ``plane``."""
+        return [
+            Contact(p, plane.normal, self.mu, self.num_edges, self.max_force, plane.tangent)
+            for p in np.atleast_2d(np.asarray(points, dtype=float))
+        ]
+
+
+@dataclass(frozen=True)
+class WallsGeometry:
+    """The walls (boxes outside ``|y| < inner_y``) and the floor gap, for checks and plots."""
+
+    inner_y: float
+    thickness: float = 0.1
+    x: tuple[float, float] = (-1.0, 2.0)
+    height: float = 2.0
+    gap_x: tuple[float, float] | None = None
+    gap_y: tuple[float, float] | None = None
+
+    def boxes(self) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+        """Axis-aligned boxes ``name -> (lower, upper)`` of the walls."""
+        y0, t = self.inner_y, self.thickness
+        lo_x, hi_x = self.x
+        return {
+            "left_wall": (np.array([lo_x, y0, 0.0]), np.array([hi_x, y0 + t, self.height])),
+            "right_wall": (np.array([lo_x, -y0 - t, 0.0]), np.array([hi_x, -y0, self.height])),
+        }
+
+    def in_gap(self, p: ArrayLike, margin: float = 0.0) -> NDArray[np.bool_]:
+        """Whether points (rows) are over the gap (grown by ``margin``)."""
+        P = np.atleast_2d(np.asarray(p, dtype=float))
+        if self.gap_x is None:
+            return np.zeros(len(P), dtype=bool)
+        gy = self.gap_y or (-np.inf, np.inf)
+        return (
+            (P[:, 0] > self.gap_x[0] - margin)
+            & (P[:, 0] < self.gap_x[1] + margin)
+            & (P[:, 1] > gy[0] - margin)
+            & (P[:, 1] < gy[1] + margin)
+        )
+
+
+def walls_surfaces(
+    geometry: WallsGeometry, hand_z: tuple[float, float] = (0.0, np.inf)
+) -> dict[str, Plane]:
+    """The ground and the two inner wall faces (edge-0 tangents along ``x``); hands on the
+    walls between heights ``hand_z`` and within the walls' ``x`` extent."""
+    y0 = geometry.inner_y
+    ex = np.array([1.0, 0.0, 0.0])
+    box_lo = np.array([geometry.x[0], -np.inf, hand_z[0]])
+    box_hi = np.array([geometry.x[1], np.inf, hand_z[1]])
+    return {
+        "ground": Plane("ground", np.zeros(3), np.array([0.0, 0.0, 1.0]), ex),
+        "left_wall": Plane("left_wall", np.array([0.0, y0, 0.0]), np.array([0.0, -1.0, 0.0]),
+                           ex, box_lo, box_hi),
+        "right_wall": Plane("right_wall", np.array([0.0, -y0, 0.0]), np.array([0.0, 1.0, 0.0]),
+                            ex, box_lo, box_hi),
+    }
+
+
+@dataclass(frozen=True)
+class WallsScene:
+    """Knots, surfaces and contacts of the walls trajectory.
+
+    Attributes
+    ----------
+    num_knots : int
+    surfaces : dict of str to Plane
+    contacts : tuple of ContactSpec
+    geometry : WallsGeometry
+    """
+
+    num_knots: int
+    surfaces: dict[str, Plane]
+    contacts: tuple[ContactSpec, ...]
+    geometry: WallsGeometry
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "contacts", tuple(self.contacts))
+        names = [c.name for c in self.contacts]
+        if len(set(names)) != len(names):
+            raise ValueError(f"duplicate contact names {names}")
+        for c in self.contacts:
+            if c.surface not in self.surfaces:
+                raise ValueError(f"contact {c.name}: unknown surface {c.surface!r}")
+            if c.stances and c.stances[-1][1] >= self.num_knots:
+                raise ValueError(f"contact {c.name}: stance beyond the last knot")
+        for k in range(self.num_knots):
+            if not any(not c.is_bounded for c in self.active(k)):
+                raise ValueError(f"knot {k}: no unbounded (ground) contact is active")
+
+    def active(self, knot: int) -> list[ContactSpec]:
+        """Contacts in contact at ``knot``, in :attr:`contacts` order."""
+        return [c for c in self.contacts if c.stance_at(knot) is not None]
+
+    def mode(self, knot: int) -> tuple[int, tuple[int, ...]]:
+        """``(unbounded rays, edges per bounded contact)`` at ``knot``: the shape of the
+        certificate (:class:`cwslib.walls.casadi_certificate.CasadiCertificate`)."""
+        act = self.active(knot)
+        rays = sum(len(c.points) * c.num_edges for c in act if not c.is_bounded)
+        hands = tuple(c.num_edges for c in act if c.is_bounded for _ in c.points)
+        return rays, hands
+
+    def plane(self, contact: ContactSpec) -> Plane:
+        """The surface of ``contact``."""
+        return self.surfaces[contact.surface]
+
+    def contact_set(
+        self, knot: int, points: dict[str, ArrayLike]
+    ) -> tuple[list[Contact], list[str]]:
+        """:class:`cwslib.Contact` objects of the active contacts at world ``points``
+        (``name -> (k, 3)``), unbounded first then bounded (the certificate's order), and
+        the contact name of each."""
+        out, labels = [], []
+        for bounded in (False, True):
+            for c in self.active(knot):
+                if c.is_bounded == bounded:
+                    cs = c.contacts(points[c.name], self.plane(c))
+                    out += cs
+                    labels += [c.name] * len(cs)
+        return out, labels
+
+
+def stance_knots(contact: ContactSpec) -> Sequence[range]:
+    """Knots of each stance."""
+    return [range(a, b + 1) for a, b in contact.stances]
+
+
+__all__ += ["stance_knots"]

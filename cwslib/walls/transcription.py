@@ -1,0 +1,326 @@
+"""Direct transcription of the walls trajectory (Sec. 5.5.1), shared by both NLP phases.
+
+Decision variables per knot ``i``: configuration ``q[i]``, velocity ``v[i]``, CoM ``r[i]``,
+the contact wrench about the world origin ``w[i] = hdot[i] - w_g(r[i])`` (stored divided by
+``m g``) and, for ``i >= 1``, the step ``dt[i]``; lifted: the centroidal momentum ``h[i]``,
+the placements of the frames the constraints use and ``dv[i] = v[i] dt[i]``. The lifted
+values are tied to ``q, v`` by one shared Function (``knot_kinematics``) called at every
+knot, so that every other constraint is a low-degree polynomial of the variables (see
+:mod:`cwslib.walls.nlp` for why). Constraints:
+
+* backward Euler, Eq. (5.51)-(5.52): ``q[i] = q[i-1] (+) v[i] dt[i]``, ``r[i] = r[i-1] +
+  rdot[i] dt[i]``, ``h_O[i] = h_O[i-1] + hdot_O[i] dt[i]`` with ``h_O = [m rdot; k_G + r x m
+  rdot]`` (Eq. 5.55);
+* ``r = com(q)`` (Eq. 5.53), ``[m rdot; k_G] = A(q) v`` (Eq. 5.54);
+* quasi-static first and last knots (``v = 0``; the first knot in static equilibrium);
+* contacts (Eq. 5.56): points on their surface and inside its region at the first knot of a
+  stance, fixed during the stance, soles flat, hands pointing into the wall; swing feet above
+  the ground, frames clear of the walls, feet apart, trunk upright;
+* joint limits, knee lower bounds, velocity bounds, ``dt`` and total-time bounds.
+
+The phases add the wrench condition: contact forces in the friction cones (phase 1, margin
+>= 0) or the SOS certificate of Eq. (5.19) (phase 3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+from numpy.typing import NDArray
+
+from cwslib.geometry import GRAVITY
+from cwslib.walls.nlp import BlockNLP, NLPSolution
+from cwslib.walls.robot import WholeBody
+from cwslib.walls.scene import ContactSpec, WallsScene
+
+__all__ = ["Limits", "Weights", "Transcription"]
+
+_G = float(-GRAVITY[2])
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Bounds of the trajectory (thesis code values where it gives them).
+
+    Attributes
+    ----------
+    dt, duration : (float, float)
+        Bounds of each step and of the total time (s).
+    knees : str or None
+        Regular expression of the knee joints; ``knee_min`` (rad) at every knot,
+        ``knee_min_first`` at the first.
+    joint_velocity, base_velocity : float
+        Bounds on ``|v|`` of the joints (rad/s) and of the base twist entries.
+    swing_clearance : float
+        Height of swing-foot points above the ground (m).
+    wall_clearance : dict of str to float
+        Frames kept this far inside the wall faces at every knot (m).
+    foot_separation : (str, str, float) or None
+        ``y(left) - y(right) >= d`` for two frames.
+    upright : dict of str to float
+        Frames whose z axis stays within this angle (deg) of the vertical.
+    """
+
+    dt: tuple[float, float] = (0.2, 0.3)
+    duration: tuple[float, float] = (2.5, 4.0)
+    knees: str | None = None
+    knee_min: float = 0.0
+    knee_min_first: float = 0.0
+    joint_velocity: float = 5.0
+    base_velocity: float = 2.0
+    swing_clearance: float = 0.02
+    wall_clearance: dict[str, float] = field(default_factory=dict)
+    foot_separation: tuple[str, str, float] | None = None
+    upright: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Cost weights of Eq. (5.57), each a sum over the knots.
+
+    ``com_acc`` per (m/s^2)^2, ``joint_velocity`` per (rad/s)^2, ``posture`` per rad^2 of
+    joint deviation from the nominal posture, ``cam`` per (kg m^2/s)^2 of centroidal angular
+    momentum, ``margin`` (``c_eps``) per unit of margin over ``m g``, ``forces`` per
+    (force / m g)^2 (phase 1 regularization).
+    """
+
+    com_acc: float = 1e-3
+    joint_velocity: float = 1e-3
+    posture: float = 1e-2
+    cam: float = 1e-3
+    margin: float = 1.0
+    forces: float = 1e-4
+
+
+class Transcription:
+    """Variables, bounds, robot constraints and costs of the walls NLP (a :class:`BlockNLP`).
+
+    Parameters
+    ----------
+    robot : WholeBody
+    scene : WallsScene
+    limits : Limits
+    weights : Weights
+    """
+
+    def __init__(
+        self, robot: WholeBody, scene: WallsScene, limits: Limits, weights: Weights
+    ) -> None:
+        self.robot, self.scene, self.limits, self.weights = robot, scene, limits, weights
+        self.N = N = scene.num_knots
+        self.mass = robot.mass
+        self.mg = self.mass * _G
+        self.nlp = BlockNLP()
+        nq, nv = robot.nq, robot.nv
+        lo, hi = robot.position_bounds()
+        locked = robot.locked_v_mask()
+        F = len(robot.frames)
+        self._frame_index = {f: k for k, f in enumerate(robot.frames)}
+        q0 = robot.q_nominal
+        r0 = robot.com(q0)
+        pl0 = robot.placements(q0)
+        R0 = np.concatenate([np.asarray(pl0[f].rotation).reshape(-1, order="F")
+                             for f in robot.frames])
+        p0 = np.concatenate([np.asarray(pl0[f].translation) for f in robot.frames])
+        self.q, self.v, self.r, self.w, self.h, self.R, self.p = [], [], [], [], [], [], []
+        self.dt: list = [None]
+        self.dv: list = [None]
+        for i in range(N):
+            qlo, qhi = lo.copy(), hi.copy()
+            if limits.knees is not None:
+                kmin = limits.knee_min_first if i == 0 else limits.knee_min
+                for k in robot.joint_q_index(limits.knees):
+                    qlo[k] = max(qlo[k], kmin)
+            self.q.append(self.variable(f"q{i}", nq, qlo, qhi, q0))
+            vb = np.concatenate([np.full(6, limits.base_velocity),
+                                 np.full(nv - 6, limits.joint_velocity)])
+            vb[locked] = 0.0
+            if i in (0, N - 1):
+                vb[:] = 0.0  # quasi-static first and last knots
+            self.v.append(self.variable(f"v{i}", nv, -vb, vb, 0.0))
+            self.r.append(self.variable(f"r{i}", 3, -10.0, 10.0, r0))
+            self.w.append(self.variable(f"w{i}", 6, -10.0, 10.0, [0, 0, 1.0, r0[1], -r0[0], 0]))
+            self.h.append(self.variable(f"h{i}", 6, -100.0, 100.0, 0.0))  # h_G / m
+            # rotation entries reach +-1 (flat soles): bounds off the solution's values
+            self.R.append(self.variable(f"R{i}", 9 * F, -2.0, 2.0, R0))
+            self.p.append(self.variable(f"p{i}", 3 * F, -10.0, 10.0, p0))
+            if i:
+                self.dt.append(self.variable(f"dt{i}", 1, *limits.dt, 0.5 * sum(limits.dt)))
+                self.dv.append(self.variable(f"dv{i}", nv, -vb * limits.dt[1],
+                                             vb * limits.dt[1], 0.0))
+        self._kinematics()
+        self._dynamics()
+        self._contacts()
+        self._limits()
+
+    # ------------------------------------------------------------------ building blocks
+    def variable(self, name: str, n: int, lb, ub, x0) -> ca.SX:  # noqa: ANN001
+        """A decision block of size ``n`` with bounds and initial value (broadcast)."""
+        return self.nlp.variable(name, n, lb, ub, x0)
+
+    def set_initial(self, name: str, value: NDArray) -> None:
+        """Initial value of a variable block."""
+        self.nlp.set_initial(name, value)
+
+    def constrain(
+        self,
+        name: str,
+        expr: ca.SX,
+        lb: float = 0.0,
+        ub: float = 0.0,
+        contact: str = "",
+        knot: int = -1,
+    ) -> None:
+        """``lb <= expr <= ub`` (small expression, grouped per knot), tagged for diagnostics
+        with its kind ``name``, the contact (or frame) and the knot."""
+        self.nlp.constrain(expr, lb, ub, (name, contact, knot), f"knot{knot}" if knot >= 0
+                           else "global")
+
+    def frame(self, i: int, name: str) -> tuple[ca.SX, ca.SX]:
+        """World ``(R, p)`` of a frame at knot ``i`` (lifted variables)."""
+        k = self._frame_index[name]
+        R = ca.reshape(self.R[i][9 * k : 9 * k + 9], 3, 3)
+        return R, self.p[i][3 * k : 3 * k + 3]
+
+    def contact_points(self, i: int, c: ContactSpec) -> ca.SX:
+        """World points of a contact at knot ``i`` (3 x k)."""
+        R, p = self.frame(i, c.frame)
+        return ca.repmat(p, 1, len(c.points)) + ca.mtimes(R, ca.DM(c.points.T))
+
+    def time(self, i: int) -> ca.SX:
+        """Time of knot ``i``."""
+        return sum((self.dt[j] for j in range(1, i + 1)), ca.SX(0))
+
+    def momentum_o(self, i: int) -> ca.SX:
+        """``h_O = [m rdot; k_G + r x m rdot]`` at knot ``i`` (Eq. 5.55), over ``m g`` (the
+        variable ``h[i]`` is ``h_G / m``)."""
+        h = self.h[i]
+        return ca.vertcat(h[:3], h[3:] + ca.cross(self.r[i], h[:3])) / _G
+
+    # ------------------------------------------------------------------ constraints
+    def _kinematics(self) -> None:
+        """``r = com(q)``, ``h = A(q) v / m`` and the frame placements, one shared Function
+        called at every knot."""
+        kf = self.robot.knot_function()
+        q = ca.SX.sym("q", self.robot.nq)
+        v = ca.SX.sym("v", self.robot.nv)
+        r, h = ca.SX.sym("r", 3), ca.SX.sym("h", 6)
+        R, p = ca.SX.sym("R", self.R[0].numel()), ca.SX.sym("p", self.p[0].numel())
+        rk, hk, Rk, pk = kf(q, v)
+        res = ca.vertcat(r - rk, h - hk / self.mass, R - ca.vec(Rk), p - ca.vec(pk))
+        fn = ca.Function("knot_kinematics_residual", [q, v, r, h, R, p], [res])
+        for i in range(self.N):
+            self.nlp.constrain_call(fn, [self.q[i], self.v[i], self.r[i], self.h[i],
+                                         self.R[i], self.p[i]], 0.0, 0.0, ("kinematics", "", i))
+
+    def _dynamics(self) -> None:
+        integ = self.robot.integrator()
+        q, qp = ca.SX.sym("q", self.robot.nq), ca.SX.sym("q_prev", self.robot.nq)
+        dv = ca.SX.sym("dv", self.robot.nv)
+        euler_q = ca.Function("euler_q", [q, qp, dv], [q - integ(qp, dv)])
+        ez = ca.DM([0.0, 0.0, 1.0])
+        self.constrain("unit_quaternion", ca.sumsqr(self.q[0][3:7]) - 1.0, knot=0)
+        for i in range(self.N):
+            wg = ca.vertcat(-ez, ca.cross(self.r[i], -ez))  # w_g / (m g)
+            if i == 0:
+                self.constrain("static", self.w[0] + wg, knot=0)
+                continue
+            dt = self.dt[i]
+            self.constrain("euler_v", self.dv[i] - self.v[i] * dt, knot=i)
+            self.nlp.constrain_call(euler_q, [self.q[i], self.q[i - 1], self.dv[i]], 0.0, 0.0,
+                                    ("euler", "", i))
+            self.constrain("euler", self.r[i] - self.r[i - 1] - self.h[i][:3] * dt, knot=i)
+            self.constrain("euler", self.momentum_o(i) - self.momentum_o(i - 1)
+                           - (self.w[i] + wg) * dt, knot=i)
+        self.constrain("duration", self.time(self.N - 1), *self.limits.duration)
+
+    def _contacts(self) -> None:
+        for c in self.scene.contacts:
+            plane = self.scene.plane(c)
+            n, x0 = ca.DM(plane.normal), ca.DM(plane.point)
+            t1 = ca.DM(plane.tangent)
+            t2 = ca.DM(np.cross(plane.normal, plane.tangent))
+            for i in range(self.N):
+                s = c.stance_at(i)
+                P = self.contact_points(i, c)
+                R, p = self.frame(i, c.frame)
+                tag = {"contact": c.name, "knot": i}
+                if s is None:
+                    d = ca.mtimes(n.T, P - ca.repmat(x0, 1, P.shape[1]))
+                    self.constrain("clear", d, self.limits.swing_clearance, ca.inf, **tag)
+                    continue
+                if c.flat:
+                    self.constrain("flat", ca.vertcat(ca.dot(R[:, 2], t1), ca.dot(R[:, 2], t2)),
+                                   **tag)
+                    self.constrain("flat", ca.dot(R[:, 2], n), 0.5, ca.inf, **tag)
+                if c.approach is not None:
+                    ax = ca.mtimes(R, ca.DM(c.approach))
+                    self.constrain("approach", -ca.dot(ax, n), c.approach_cos, ca.inf, **tag)
+                if i == c.stances[s][0]:
+                    on = P[:, :1] if c.flat else P
+                    self.constrain("on", ca.mtimes(n.T, on - ca.repmat(x0, 1, on.shape[1])),
+                                   **tag)
+                    self._region(c, s, P, plane, tag)
+                elif c.flat:
+                    Rp, pp = self.frame(i - 1, c.frame)
+                    self.constrain("stay", p - pp, **tag)
+                    self.constrain("stay", ca.dot(R[:, 0] - Rp[:, 0], t2), **tag)
+                else:
+                    self.constrain("stay", P - self.contact_points(i - 1, c), **tag)
+
+    def _region(self, c: ContactSpec, s: int, P: ca.MX, plane, tag: dict) -> None:  # noqa: ANN001
+        lo, hi = plane.lower.copy(), plane.upper.copy()
+        if c.regions[s] is not None:
+            lo[0] = max(lo[0], c.regions[s][0])
+            hi[0] = min(hi[0], c.regions[s][1])
+        for k in range(3):
+            if np.isfinite(lo[k]) or np.isfinite(hi[k]):
+                self.constrain("region", P[k, :], lo[k], hi[k], **tag)
+
+    def _limits(self) -> None:
+        lim = self.limits
+        y0 = self.scene.geometry.inner_y
+        for i in range(self.N):
+            for f, cl in lim.wall_clearance.items():
+                _, p = self.frame(i, f)
+                self.constrain("wall", p[1], -y0 + cl, y0 - cl, contact=f, knot=i)
+            if lim.foot_separation is not None:
+                left, right, d = lim.foot_separation
+                gap = self.frame(i, left)[1][1] - self.frame(i, right)[1][1]
+                self.constrain("feet", gap, d, ca.inf, contact=f"{left}/{right}", knot=i)
+            for f, deg in lim.upright.items():
+                R, _ = self.frame(i, f)
+                self.constrain("upright", R[2, 2], np.cos(np.deg2rad(deg)), ca.inf, contact=f,
+                               knot=i)
+
+    # ------------------------------------------------------------------ cost
+    def add_costs(self) -> None:
+        """The regularization terms of Eq. (5.57), summed over the knots."""
+        w = self.weights
+        qn = ca.DM(self.robot.q_nominal[7:])
+        ez = ca.DM([0.0, 0.0, 1.0])
+        for i in range(self.N):
+            acc = _G * (self.w[i][:3] - ez)  # rddot = w / m + g
+            self.nlp.minimize(w.com_acc * ca.sumsqr(acc)
+                              + w.joint_velocity * ca.sumsqr(self.v[i][6:])
+                              + w.posture * ca.sumsqr(self.q[i][7:] - qn)
+                              + w.cam * self.mass**2 * ca.sumsqr(self.h[i][3:]))
+
+    def solve(self, ipopt: dict, name: str) -> NLPSolution:
+        """Solve the NLP (IPOPT)."""
+        return self.nlp.solve(ipopt, name)
+
+    def slices(self) -> dict[str, slice]:
+        """Position of every variable block in ``x``."""
+        return self.nlp.slices()
+
+    @property
+    def meta(self) -> list[tuple[str, str, int]]:
+        """Tag of every constraint block (after :meth:`solve`)."""
+        return [m for m, _ in self.nlp.blocks_meta]
+
+    def constraint_slices(self) -> list[slice]:
+        """Rows of every constraint block (after :meth:`solve`)."""
+        return [sl for _, sl in self.nlp.blocks_meta]
