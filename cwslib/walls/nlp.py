@@ -231,7 +231,8 @@ class BlockNLP:
         H = self._sparse(n, n, hr, hc, hvals, symmetric=True)
         nlp = {"x": x, "f": f, "g": g}
         opts = {
-            "print_time": False,
+            "print_time": bool(ipopt.pop("print_time", False)) if "print_time" in ipopt
+            else False,
             "ipopt": ipopt,
             "jac_g": ca.Function("nlp_jac_g", [x, p], [g, J], ["x", "p"], ["g", "jac_g_x"]),
             "grad_f": ca.Function("nlp_grad_f", [x, p], [f, ca.densify(grad)], ["x", "p"],

@@ -14,7 +14,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import casadi as ca
@@ -43,6 +43,7 @@ __all__ = [
     "knot_multipliers",
     "knot_wrench_data",
     "optimized_trajectory",
+    "reach_check",
 ]
 
 
@@ -172,6 +173,31 @@ def initial_trajectory(
     _check_solved(tr, sol, "initial", 1e-5)
     return _extract(tr, sol, "initial")
 
+
+
+def reach_check(
+    robot: WholeBody,
+    scene: WallsScene,
+    limits: Limits,
+    weights: Weights,
+    opts: SolverOptions,
+    knots: tuple[int, ...] = (0,),
+) -> None:
+    """A static posture with the contacts of each of ``knots`` (a one-knot phase 1): fails
+    fast, naming the knot and contact, when e.g. a wall is out of reach.
+
+    Raises
+    ------
+    WallsInfeasibleError
+    """
+    for k in knots:
+        try:
+            initial_trajectory(robot, scene.single_knot(k), limits, weights,
+                               replace(opts, max_iter=min(opts.max_iter, 300)))
+        except WallsInfeasibleError as exc:
+            detail = exc.detail.replace("at knot 0", f"at knot {k}")
+            raise WallsInfeasibleError("initial (static reach check)", exc.status,
+                                       detail) from None
 
 
 # ============================================================================ wrench data

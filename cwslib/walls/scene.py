@@ -8,8 +8,7 @@ contact does not move; between stances it is in the air.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -219,6 +218,14 @@ class WallsScene:
         hands = tuple(c.num_edges for c in act if c.is_bounded for _ in c.points)
         return rays, hands
 
+    def single_knot(self, knot: int) -> WallsScene:
+        """The scene reduced to one knot: the contacts active there, in one stance each."""
+        contacts = []
+        for c in self.active(knot):
+            s = c.stance_at(knot)
+            contacts.append(replace(c, stances=((0, 0),), regions=(c.regions[s],)))
+        return WallsScene(1, self.surfaces, tuple(contacts), self.geometry)
+
     def plane(self, contact: ContactSpec) -> Plane:
         """The surface of ``contact``."""
         return self.surfaces[contact.surface]
@@ -238,10 +245,3 @@ class WallsScene:
                     labels += [c.name] * len(cs)
         return out, labels
 
-
-def stance_knots(contact: ContactSpec) -> Sequence[range]:
-    """Knots of each stance."""
-    return [range(a, b + 1) for a, b in contact.stances]
-
-
-__all__ += ["stance_knots"]

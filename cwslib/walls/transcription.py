@@ -234,7 +234,8 @@ class Transcription:
             self.constrain("euler", self.r[i] - self.r[i - 1] - self.h[i][:3] * dt, knot=i)
             self.constrain("euler", self.momentum_o(i) - self.momentum_o(i - 1)
                            - (self.w[i] + wg) * dt, knot=i)
-        self.constrain("duration", self.time(self.N - 1), *self.limits.duration)
+        if self.N > 1:
+            self.constrain("duration", self.time(self.N - 1), *self.limits.duration)
 
     def _contacts(self) -> None:
         for c in self.scene.contacts:

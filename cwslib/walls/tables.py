@@ -1,0 +1,144 @@
+"""Tables of a walls trajectory (the results contract of ``results/walls/tables``).
+
+* :func:`knots_table`: ``knot, t, dt, com_*, comd_*, comdd_*, kG_*, kGd_*, w_*`` (the
+  contact wrench about the world origin, the ``wrench`` argument of :func:`cwslib.cws_margin`),
+  ``pw_*`` (disturbance point), ``margin`` (exact, Eq. 4.8) and ``certified_eps``;
+* :func:`contacts_table`: ``knot`` plus the common contact columns
+  (:func:`cwslib.contact_sets.contacts_table_rows`), one row per active contact point;
+* :func:`joints_table`: ``knot, q_0..q_{nq-1}, v_0..v_{nv-1}`` (pinocchio, free-flyer first);
+* :func:`skeleton_table`, :func:`forces_table`, :func:`scene_table`: what the figures draw
+  (joint positions, a contact force distribution, the walls and the floor).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pinocchio as pin
+from numpy.typing import NDArray
+from scipy.optimize import linprog
+
+from cwslib.contact_sets import contacts_table_rows
+from cwslib.geometry import force_to_wrench
+from cwslib.walls.checks import knot_contacts
+from cwslib.walls.replay import floor_boxes
+from cwslib.walls.robot import WholeBody
+from cwslib.walls.scene import WallsScene
+from cwslib.walls.trajectory import Trajectory
+
+__all__ = [
+    "KNOT_COLUMNS",
+    "knots_table",
+    "contacts_table",
+    "joints_table",
+    "skeleton_table",
+    "forces_table",
+    "scene_table",
+]
+
+_XYZ = ("x", "y", "z")
+#: Columns of ``knots_<phase>.csv``.
+KNOT_COLUMNS = (
+    ["knot", "t", "dt"]
+    + [f"{p}_{a}" for p in ("com", "comd", "comdd", "kG", "kGd") for a in _XYZ]
+    + [f"w_{a}" for a in ("fx", "fy", "fz", "tx", "ty", "tz")]
+    + [f"pw_{a}" for a in _XYZ]
+    + ["margin", "certified_eps"]
+)
+
+
+def knots_table(traj: Trajectory, margin: NDArray[np.float64]) -> pd.DataFrame:
+    """One row per knot (see the module docstring)."""
+    cols = [np.arange(traj.num_knots), traj.t, traj.dt, traj.r, traj.comd, traj.comdd, traj.kG,
+            traj.kGd, traj.w, traj.p_w, margin, traj.eps]
+    data = np.column_stack([np.asarray(c, dtype=float).reshape(traj.num_knots, -1) for c in cols])
+    df = pd.DataFrame(data, columns=KNOT_COLUMNS)
+    df["knot"] = df["knot"].astype(int)
+    return df
+
+
+def contacts_table(robot: WholeBody, scene: WallsScene, traj: Trajectory) -> pd.DataFrame:
+    """Active contacts of every knot from pinocchio's kinematics (unbounded first)."""
+    rows = []
+    for i in range(traj.num_knots):
+        contacts, _ = knot_contacts(robot, scene, traj.q[i], i)
+        rows += contacts_table_rows(contacts, knot=i)
+    return pd.DataFrame(rows)
+
+
+def joints_table(traj: Trajectory) -> pd.DataFrame:
+    """Configuration and velocity of every knot."""
+    nq, nv = traj.q.shape[1], traj.v.shape[1]
+    df = pd.DataFrame(np.hstack([traj.q, traj.v]),
+                      columns=[f"q_{k}" for k in range(nq)] + [f"v_{k}" for k in range(nv)])
+    df.insert(0, "knot", np.arange(traj.num_knots))
+    return df
+
+
+def skeleton_table(
+    robot: WholeBody, traj: Trajectory, frames: tuple[str, ...] = ()
+) -> pd.DataFrame:
+    """World position of every joint (and of ``frames``, as leaves) per knot:
+    ``knot, index, joint, parent, x, y, z``."""
+    model = robot.model
+    data = model.createData()
+    rows = []
+    for i, q in enumerate(traj.q):
+        pin.framesForwardKinematics(model, data, q)
+        for j in range(1, model.njoints):
+            p = data.oMi[j].translation
+            rows.append({"knot": i, "index": j, "joint": model.names[j],
+                         "parent": int(model.parents[j]) if j > 1 else -1,
+                         "x": p[0], "y": p[1], "z": p[2]})
+        for k, f in enumerate(frames):
+            fid = model.getFrameId(f)
+            p = data.oMf[fid].translation
+            rows.append({"knot": i, "index": model.njoints + k, "joint": f,
+                         "parent": int(model.frames[fid].parentJoint),
+                         "x": p[0], "y": p[1], "z": p[2]})
+    return pd.DataFrame(rows)
+
+
+def forces_table(robot: WholeBody, scene: WallsScene, traj: Trajectory) -> pd.DataFrame:
+    """A contact force per active contact point producing the knot's wrench: the
+    distribution of least total normal force (LP), ``knot, contact, px..pz, fx..fz``."""
+    mg = traj.mass * 9.81
+    rows = []
+    for i in range(traj.num_knots):
+        contacts, _ = knot_contacts(robot, scene, traj.q[i], i)
+        blocks, scale, ub_rows = [], [], []
+        for c in contacts:
+            s = c.max_force if c.is_bounded else mg
+            blocks.append(force_to_wrench(c.position) @ c.edges.T * s / mg)
+            scale.append(s)
+        A_eq = np.hstack(blocks)
+        n = A_eq.shape[1]
+        k = 0
+        for c in contacts:
+            if c.is_bounded:
+                row = np.zeros(n)
+                row[k : k + c.num_edges] = 1.0
+                ub_rows.append(row)
+            k += c.num_edges
+        res = linprog(np.ones(n), A_ub=np.array(ub_rows) if ub_rows else None,
+                      b_ub=np.ones(len(ub_rows)) if ub_rows else None, A_eq=A_eq,
+                      b_eq=traj.w[i] / mg, bounds=(0, None), method="highs")
+        lam = res.x if res.status == 0 else np.full(n, np.nan)
+        k = 0
+        for j, (c, s) in enumerate(zip(contacts, scale, strict=True)):
+            f = c.edges.T @ lam[k : k + c.num_edges] * s
+            k += c.num_edges
+            rows.append({"knot": i, "contact": j, "px": c.position[0], "py": c.position[1],
+                         "pz": c.position[2], "fx": f[0], "fy": f[1], "fz": f[2]})
+    return pd.DataFrame(rows)
+
+
+def scene_table(scene: WallsScene) -> pd.DataFrame:
+    """Boxes of the walls and the floor: ``body, xmin, ymin, zmin, xmax, ymax, zmax``."""
+    boxes = list(scene.geometry.boxes().items())
+    boxes += [(f"floor_{k}", b) for k, b in enumerate(floor_boxes(scene.geometry))]
+    return pd.DataFrame([
+        {"body": name, **{f"{a}min": lo[k] for k, a in enumerate(_XYZ)},
+         **{f"{a}max": hi[k] for k, a in enumerate(_XYZ)}}
+        for name, (lo, hi) in boxes
+    ])
