@@ -1,0 +1,45 @@
+# Section 5.5: whole-body trajectory between two walls maximizing the CWS margin (Fig. 5-27,
+# 5-28). Schema and range checks: experiments/walls.py (WallsConfig). The robot comes from the
+# group conf/walls/robot (any URDF: python -m experiments.walls robot=<name>), the knots and
+# contact sequence from the profile (full: the thesis code's 12 knots; quick: 5 knots, fixed
+# multipliers). Scene values scale the thesis code's (Atlas, 175 kg: walls at y = +-0.85 m,
+# 2 m long about x = 0.5, 2 m high; hands at z >= 0.8) to the robot.
+defaults:
+  - walls_schema
+  - robot: talos
+  - profile: full
+  - _self_
+
+out_dir: results/walls
+Q_w: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # thesis: Q_w = I
+scene:
+  inner_y: null          # null: the hands' lateral reach in robot.reach_joints less reach_margin
+  reach_margin: 0.05
+  thickness: 0.1
+  x: [-0.5, 1.5]
+  height: 2.0
+  hand_z: [0.7, 1.5]
+  gap_x: null            # e.g. [0.2, 0.35]: the thesis code's "trap" (a hole in the floor)
+  gap_y: null
+weights:                 # Eq. 5.57; margin = c_eps per unit of eps / (m g)
+  com_acc: 1.0e-3
+  joint_velocity: 1.0e-3
+  posture: 1.0e-2
+  cam: 1.0e-3
+  margin: 1.0
+  forces: 1.0e-4
+nlp:
+  dt: [0.2, 0.3]         # thesis code
+  duration: [2.5, 4.0]   # thesis code
+  backoff: 0.9           # thesis code: multipliers at 0.9 of the best eps
+  linear_solver: mumps   # the HSL solvers are not installed
+verify:
+  replay_samples: 4
+  library_sdp: false
+
+hydra:
+  run:
+    dir: outputs/walls/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/walls/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}

@@ -1,0 +1,18 @@
+# @package _global_
+# The thesis code's 12 knots and contact sequence (testAtlasTrapStepping3, 1-based): right foot
+# off 3 on 4, left hand off 5 on 6, left foot off 7 on 8, right foot off 9 on 10, hands off 11.
+# Here 0-based inclusive stances; the feet's last stances end beyond x = 0.3 m (walking).
+sequence:
+  num_knots: 12
+  stances:
+    right_foot: [[0, 1], [3, 7], [9, 11]]
+    left_hand: [[0, 3], [5, 9]]
+    left_foot: [[0, 5], [7, 11]]
+    right_hand: [[0, 9]]
+  regions:
+    right_foot: [[-.inf, .inf], [-.inf, .inf], [0.3, .inf]]
+    left_foot: [[-.inf, .inf], [0.3, .inf]]
+  advance: 0.35
+nlp:
+  fixed_multipliers: false
+  max_iter: 1000
