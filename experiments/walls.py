@@ -187,6 +187,8 @@ class NLPConfig:
     fixed_multipliers: bool = False
     backoff: float = 0.9
     min_eps: float = 0.0
+    #: keep each knot's certified margin at least its phase-2 (backed-off) value
+    keep_phase2_eps: bool = True
     min_diag: float = 1e-3
     max_iter: int = 1000
     tol: float = 1e-6
@@ -318,6 +320,7 @@ def solver_options(cfg: WallsConfig) -> SolverOptions:
     return SolverOptions(max_iter=n.max_iter, tol=n.tol, max_cpu_time=n.max_cpu_time,
                          linear_solver=n.linear_solver, fixed_multipliers=n.fixed_multipliers,
                          min_diag=n.min_diag, backoff=n.backoff, min_eps=n.min_eps,
+                         keep_phase2_eps=n.keep_phase2_eps,
                          print_level=n.print_level)
 
 

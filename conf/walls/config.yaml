@@ -7,8 +7,8 @@
 defaults:
   - walls_schema
   - robot: talos
-  - profile: full
   - _self_
+  - profile: full        # after _self_: a profile overrides the values below
 
 out_dir: results/walls
 Q_w: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]   # thesis: Q_w = I

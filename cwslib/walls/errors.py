@@ -47,7 +47,7 @@ class WallsInfeasibleError(CWSError):
 
     def __init__(self, phase: str, status: str, detail: str) -> None:
         self.phase, self.status, self.detail = phase, status, detail
-        super().__init__(f"{phase} trajectory infeasible (IPOPT: {status}): {detail}")
+        super().__init__(f"{phase}: {detail} (IPOPT: {status})")
 
 
 def diagnose(tr: _Tagged, violation: NDArray[np.float64]) -> str:

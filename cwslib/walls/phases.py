@@ -68,6 +68,8 @@ class SolverOptions:
         Fraction of the best SDP ``eps`` kept by the phase-2 certificates.
     min_eps : float
         Lower bound of the certified margin at every knot in phase 3, over ``m g``.
+    keep_phase2_eps : bool
+        Also keep every knot's certified margin at least its phase-2 (backed-off) value.
     length : float
         Length unit of the certificate's normalized frame (m).
     print_level : int
@@ -83,6 +85,7 @@ class SolverOptions:
     z_bound: float = 50.0
     backoff: float = 0.9
     min_eps: float = 0.0
+    keep_phase2_eps: bool = True
     length: float = 1.0
     print_level: int = 0
 
@@ -116,7 +119,8 @@ def _extract(tr: Transcription, sol: NLPSolution, phase: str) -> Trajectory:
     w = np.array([block(f"w{i}") for i in range(N)]) * tr.mg
     dt = np.array([0.0] + [float(block(f"dt{i}")[0]) for i in range(1, N)])
     t = np.cumsum(dt)
-    p_w = r[0] + (t / t[-1])[:, None] * (r[-1] - r[0])
+    s = t / t[-1] if t[-1] > 0 else np.zeros(N)
+    p_w = r[0] + s[:, None] * (r[-1] - r[0])
     stats = dict(sol.stats)
     stats["max_violation"] = float(sol.violation.max(initial=0.0))
     return Trajectory(phase, q, v, r, h, w, dt, p_w, np.full(N, np.nan), tr.mass, stats)
@@ -128,29 +132,11 @@ def _check_solved(tr: Transcription, sol: NLPSolution, phase: str, tol: float) -
 
 
 # ============================================================================ phase 1
-def initial_trajectory(
-    robot: WholeBody,
-    scene: WallsScene,
-    limits: Limits,
-    weights: Weights,
-    opts: SolverOptions,
-    guess: Mapping[str, NDArray] | None = None,
-) -> Trajectory:
-    """Phase 1: a feasible motion with the contact sequence (margin >= 0, ``c_eps = 0``).
-
-    Forces: per active contact point ``f = s sum_e lambda_e e`` with ``lambda >= 0``
-    (``s = m g``), and ``s = max_force`` with ``sum_e lambda_e <= 1`` for bounded contacts;
-    the contact wrench ``w = sum [f; p x f]`` (Eq. 3.5-3.7).
-
-    Raises
-    ------
-    WallsInfeasibleError
-        When IPOPT ends with violated constraints; the message names the knot and contact of
-        the worst one (e.g. a wall out of reach).
-    """
-    tr = Transcription(robot, scene, limits, weights)
-    for name, value in (guess or {}).items():
-        tr.set_initial(name, value)
+def _phase1_transcription(
+    robot: WholeBody, scene: WallsScene, limits: Limits, weights: Weights, elastic: bool
+) -> Transcription:
+    """The transcription with contact forces in the (bounded) friction cones."""
+    tr = Transcription(robot, scene, limits, weights, elastic)
     mg = tr.mg
     for i in range(tr.N):
         wsum = ca.SX.zeros(6)
@@ -169,10 +155,35 @@ def initial_trajectory(
                 tr.nlp.minimize(weights.forces * ca.sumsqr(f))
         tr.constrain("wrench", tr.w[i] - wsum, knot=i)
     tr.add_costs()
-    sol = tr.solve(opts.ipopt(), "walls_initial")
-    _check_solved(tr, sol, "initial", 1e-5)
-    return _extract(tr, sol, "initial")
+    return tr
 
+
+def initial_trajectory(
+    robot: WholeBody,
+    scene: WallsScene,
+    limits: Limits,
+    weights: Weights,
+    opts: SolverOptions,
+    guess: Mapping[str, NDArray] | None = None,
+) -> Trajectory:
+    """Phase 1: a feasible motion with the contact sequence (margin >= 0, ``c_eps = 0``).
+
+    Forces: per active contact point ``f = s sum_e lambda_e e`` with ``lambda >= 0``
+    (``s = m g``), and ``s = max_force`` with ``sum_e lambda_e <= 1`` for bounded contacts;
+    the contact wrench ``w = sum [f; p x f]`` (Eq. 3.5-3.7).
+
+    Raises
+    ------
+    WallsInfeasibleError
+        When IPOPT ends with violated constraints; the message names the knot and contact of
+        the worst one.
+    """
+    tr = _phase1_transcription(robot, scene, limits, weights, False)
+    for name, value in (guess or {}).items():
+        tr.set_initial(name, value)
+    sol = tr.solve(opts.ipopt(), "walls_initial")
+    _check_solved(tr, sol, "initial trajectory", 1e-5)
+    return _extract(tr, sol, "initial")
 
 
 def reach_check(
@@ -182,22 +193,35 @@ def reach_check(
     weights: Weights,
     opts: SolverOptions,
     knots: tuple[int, ...] = (0,),
+    tol: float = 1e-3,
 ) -> None:
-    """A static posture with the contacts of each of ``knots`` (a one-knot phase 1): fails
-    fast, naming the knot and contact, when e.g. a wall is out of reach.
+    """A static posture with the contacts of each of ``knots`` where every contact may miss
+    its surface by a slack that is minimized (an elastic one-knot phase 1): fails fast when a
+    contact cannot reach, e.g. a wall placed too far, naming the knot and the contact.
 
     Raises
     ------
     WallsInfeasibleError
     """
     for k in knots:
-        try:
-            initial_trajectory(robot, scene.single_knot(k), limits, weights,
-                               replace(opts, max_iter=min(opts.max_iter, 300)))
-        except WallsInfeasibleError as exc:
-            detail = exc.detail.replace("at knot 0", f"at knot {k}")
-            raise WallsInfeasibleError("initial (static reach check)", exc.status,
-                                       detail) from None
+        sub = scene.single_knot(k)
+        tr = _phase1_transcription(robot, sub, limits, weights, True)
+        for _, _, s in tr.slacks:
+            tr.nlp.minimize(1e3 * s)
+        sol = tr.solve(replace(opts, max_iter=min(opts.max_iter, 300)).ipopt(), "walls_reach")
+        sl = tr.slices()
+        gaps = [(float(sol.x[sl[f"slack_{c}0"]][0]), c) for c, _, _ in tr.slacks]
+        gap, name = max(gaps)
+        if gap > tol:
+            plane = scene.plane(next(c for c in scene.contacts if c.name == name))
+            raise WallsInfeasibleError(
+                "static reach check", sol.stats["status"],
+                f"contact {name} does not reach its surface {plane.name} at knot {k} "
+                f"({gap:.3f} m short)")
+        if sol.violation.max(initial=0.0) > 1e-5:
+            raise WallsInfeasibleError("static reach check", sol.stats["status"],
+                                       diagnose(tr, sol.violation).replace("knot 0",
+                                                                           f"knot {k}"))
 
 
 # ============================================================================ wrench data
@@ -346,6 +370,8 @@ def optimized_trajectory(
         z0, fixed = C.pack(certs[i])
         lb, ub = np.full(C.size, -opts.z_bound), np.full(C.size, opts.z_bound)
         lb[0], ub[0] = opts.min_eps, 1.0
+        if opts.keep_phase2_eps:
+            lb[0] = max(lb[0], certs[i].eps)
         lb[C.diagonal_indices("main")] = opts.min_diag
         z = tr.variable(f"z{i}", C.size, lb, ub, np.clip(z0, lb, ub))
         fx = tr.variable(f"fixed{i}", C.fixed_size, fixed, fixed, fixed)
@@ -360,7 +386,7 @@ def optimized_trajectory(
     ip = opts.ipopt()
     ip["fixed_variable_treatment"] = "make_parameter"
     sol = tr.solve(ip, "walls_optimized")
-    _check_solved(tr, sol, "optimized", 1e-5)
+    _check_solved(tr, sol, "optimized trajectory", 1e-5)
     traj = _extract(tr, sol, "optimized")
     sl = tr.slices()
     traj.p_w = np.array([sol.x[sl[f"pw{i}"]] for i in range(N)])

@@ -12,14 +12,15 @@
 
 from __future__ import annotations
 
+import cvxpy as cp
 import numpy as np
 import pandas as pd
 import pinocchio as pin
 from numpy.typing import NDArray
-from scipy.optimize import linprog
 
 from cwslib.contact_sets import contacts_table_rows
 from cwslib.geometry import force_to_wrench
+from cwslib.sos import solve_sdp
 from cwslib.walls.checks import knot_contacts
 from cwslib.walls.replay import floor_boxes
 from cwslib.walls.robot import WholeBody
@@ -100,36 +101,26 @@ def skeleton_table(
 
 
 def forces_table(robot: WholeBody, scene: WallsScene, traj: Trajectory) -> pd.DataFrame:
-    """A contact force per active contact point producing the knot's wrench: the
-    distribution of least total normal force (LP), ``knot, contact, px..pz, fx..fz``."""
+    """A contact force per active contact point producing the knot's wrench: the distribution
+    of least squared force (a QP over the cone weights, Clarabel), ``knot, contact, px..pz,
+    fx..fz`` (``nan`` where none exists)."""
     mg = traj.mass * 9.81
     rows = []
     for i in range(traj.num_knots):
         contacts, _ = knot_contacts(robot, scene, traj.q[i], i)
-        blocks, scale, ub_rows = [], [], []
-        for c in contacts:
-            s = c.max_force if c.is_bounded else mg
-            blocks.append(force_to_wrench(c.position) @ c.edges.T * s / mg)
-            scale.append(s)
-        A_eq = np.hstack(blocks)
-        n = A_eq.shape[1]
-        k = 0
-        for c in contacts:
-            if c.is_bounded:
-                row = np.zeros(n)
-                row[k : k + c.num_edges] = 1.0
-                ub_rows.append(row)
-            k += c.num_edges
-        res = linprog(np.ones(n), A_ub=np.array(ub_rows) if ub_rows else None,
-                      b_ub=np.ones(len(ub_rows)) if ub_rows else None, A_eq=A_eq,
-                      b_eq=traj.w[i] / mg, bounds=(0, None), method="highs")
-        lam = res.x if res.status == 0 else np.full(n, np.nan)
-        k = 0
-        for j, (c, s) in enumerate(zip(contacts, scale, strict=True)):
-            f = c.edges.T @ lam[k : k + c.num_edges] * s
-            k += c.num_edges
+        lams = [cp.Variable(c.num_edges, nonneg=True) for c in contacts]
+        F = [c.edges.T @ lam * ((c.max_force if c.is_bounded else mg) / mg)
+             for c, lam in zip(contacts, lams, strict=True)]
+        wrench = sum(force_to_wrench(c.position) @ f for c, f in zip(contacts, F, strict=True))
+        cons = [wrench == traj.w[i] / mg]
+        cons += [cp.sum(lam) <= 1 for c, lam in zip(contacts, lams, strict=True) if c.is_bounded]
+        prob = cp.Problem(cp.Minimize(sum(cp.sum_squares(f) for f in F)), cons)
+        status, _ = solve_sdp(prob)
+        ok = status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE)
+        for j, (c, f) in enumerate(zip(contacts, F, strict=True)):
+            fv = np.asarray(f.value) * mg if ok else np.full(3, np.nan)
             rows.append({"knot": i, "contact": j, "px": c.position[0], "py": c.position[1],
-                         "pz": c.position[2], "fx": f[0], "fy": f[1], "fz": f[2]})
+                         "pz": c.position[2], "fx": fv[0], "fy": fv[1], "fz": fv[2]})
     return pd.DataFrame(rows)
 
 

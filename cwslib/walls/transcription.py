@@ -103,12 +103,24 @@ class Transcription:
     scene : WallsScene
     limits : Limits
     weights : Weights
+    elastic : bool
+        Relax "on its surface" of every stance to ``|n . (p - x0)| <= s`` with a slack
+        ``s >= 0`` per contact and stance (:attr:`slacks`), for diagnostics: the slacks a
+        solve minimizes say which contact cannot reach its surface.
     """
 
     def __init__(
-        self, robot: WholeBody, scene: WallsScene, limits: Limits, weights: Weights
+        self,
+        robot: WholeBody,
+        scene: WallsScene,
+        limits: Limits,
+        weights: Weights,
+        elastic: bool = False,
     ) -> None:
         self.robot, self.scene, self.limits, self.weights = robot, scene, limits, weights
+        self.elastic = elastic
+        #: (contact, knot, slack variable) of the elastic "on" constraints
+        self.slacks: list[tuple[str, int, ca.SX]] = []
         self.N = N = scene.num_knots
         self.mass = robot.mass
         self.mg = self.mass * _G
@@ -261,8 +273,14 @@ class Transcription:
                     self.constrain("approach", -ca.dot(ax, n), c.approach_cos, ca.inf, **tag)
                 if i == c.stances[s][0]:
                     on = P[:, :1] if c.flat else P
-                    self.constrain("on", ca.mtimes(n.T, on - ca.repmat(x0, 1, on.shape[1])),
-                                   **tag)
+                    d = ca.mtimes(n.T, on - ca.repmat(x0, 1, on.shape[1]))
+                    if self.elastic:
+                        sl = self.variable(f"slack_{c.name}{i}", 1, 0.0, 10.0, 0.0)
+                        self.slacks.append((c.name, i, sl))
+                        self.constrain("on", -d - sl, -ca.inf, 0.0, **tag)
+                        self.constrain("on", d - sl, -ca.inf, 0.0, **tag)
+                    else:
+                        self.constrain("on", d, **tag)
                     self._region(c, s, P, plane, tag)
                 elif c.flat:
                     Rp, pp = self.frame(i - 1, c.frame)

@@ -24,12 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from experiments.plots.common import (  # noqa: E402
-    draw_available,
-    equal_axes_3d,
-    redraw_main,
-    save_figure,
-)
+from experiments.plots.common import draw_available, redraw_main, save_figure  # noqa: E402
 
 __all__ = ["FIGURES", "PHASES", "plot_fig5_27", "plot_fig5_28", "plot_com_cam", "plot_all"]
 
@@ -57,16 +52,15 @@ def plot_fig5_27(tables: Path, figures: Path) -> Path:
     ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
     right = ax.secondary_yaxis("right", functions=(lambda y: y / mg, lambda f: f * mg))
     right.set_ylabel("margin / (m g)")
+    ax.xaxis.get_major_locator().set_params(integer=True)
     ax.legend(fontsize=7, loc="best")
     fig.tight_layout()
     return save_figure(fig, Path(figures), "fig5_27_margin")
 
 
-def _draw_box(ax, row: pd.Series, color: str, alpha: float) -> None:  # noqa: ANN001
+def _draw_box(ax, lo: np.ndarray, hi: np.ndarray, color: str, alpha: float) -> None:  # noqa: ANN001
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    lo = np.array([row.xmin, row.ymin, row.zmin])
-    hi = np.array([row.xmax, row.ymax, row.zmax])
     c = np.array([[a, b, d] for a in (0, 1) for b in (0, 1) for d in (0, 1)])
     V = lo + c * (hi - lo)
     faces = [[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4], [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]]
@@ -75,34 +69,40 @@ def _draw_box(ax, row: pd.Series, color: str, alpha: float) -> None:  # noqa: AN
 
 
 def plot_fig5_28(tables: Path, figures: Path, num: int = 4) -> Path:
-    """Fig. 5-28: the robot at ``num`` knots (rows: phases), walls, contact points and forces
-    (arrows, 1 m per m g)."""
+    """Fig. 5-28: the robot at ``num`` knots (rows: phases) between the walls (clipped to the
+    robot's neighbourhood), contact points and forces (red arrows, 0.5 m per m g)."""
     scene = _read(tables, "scene")
     skel0 = _read(tables, "skeleton_initial")
     knots = np.unique(np.linspace(0, skel0["knot"].max(), num).round().astype(int))
-    fig = plt.figure(figsize=(3.2 * len(knots), 6.4))
+    walls = scene[scene.body.astype(str).str.endswith("wall")]
+    y_out = float(np.abs(walls[["ymin", "ymax"]].to_numpy()).max())
+    fig = plt.figure(figsize=(3.0 * len(knots), 6.6))
     for r, phase in enumerate(PHASES):
         skel = _read(tables, f"skeleton_{phase}")
         forces = _read(tables, f"forces_{phase}")
         mg = float(_read(tables, f"knots_{phase}")["w_fz"].iloc[0])
         for c, k in enumerate(knots):
             ax = fig.add_subplot(2, len(knots), r * len(knots) + c + 1, projection="3d")
-            for _, row in scene.iterrows():
-                if str(row.body).endswith("wall"):
-                    _draw_box(ax, row, "tan", 0.15)
             s = skel[skel.knot == k].set_index("index")
+            f = forces[forces.knot == k]
+            xc = float(s.x.mean())
+            lo = np.array([xc - 0.6, -y_out, 0.0])
+            hi = np.array([xc + 0.6, y_out, max(1.7, float(s.z.max()) + 0.1)])
+            for _, row in walls.iterrows():
+                blo = np.array([max(row.xmin, lo[0]), row.ymin, row.zmin])
+                bhi = np.array([min(row.xmax, hi[0]), row.ymax, min(row.zmax, hi[2])])
+                _draw_box(ax, blo, bhi, "tan", 0.25)
             for _, row in s.iterrows():
                 if row.parent in s.index:
                     p = s.loc[row.parent]
                     ax.plot([p.x, row.x], [p.y, row.y], [p.z, row.z], color=_STYLE[phase][0],
                             lw=1.5)
-            f = forces[forces.knot == k]
             ax.scatter(f.px, f.py, f.pz, color="k", s=8)
-            ax.quiver(f.px, f.py, f.pz, f.fx / mg, f.fy / mg, f.fz / mg, color="tab:red",
-                      lw=1)
-            pts = np.vstack([s[["x", "y", "z"]].to_numpy(), f[["px", "py", "pz"]].to_numpy()])
-            equal_axes_3d(ax, pts, pad=0.2)
-            ax.view_init(elev=15, azim=-60)
+            sc = 0.5 / mg
+            ax.quiver(f.px, f.py, f.pz, sc * f.fx, sc * f.fy, sc * f.fz, color="tab:red", lw=1)
+            ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]))
+            ax.set_box_aspect(hi - lo)
+            ax.view_init(elev=12, azim=-150)
             ax.set_title(f"{_STYLE[phase][1]}, knot {k}", fontsize=8)
             ax.tick_params(labelsize=5)
     fig.tight_layout()
