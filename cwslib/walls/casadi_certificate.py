@@ -23,12 +23,8 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from cwslib.walls.certificate import (
-    CertificateLayout,
-    GramCertificate,
-    gram_factor,
-    minkowski_vertex_index,
-)
+from cwslib.posture import gram_factor
+from cwslib.walls.certificate import CertificateLayout, GramCertificate, minkowski_vertex_index
 
 __all__ = ["CasadiCertificate"]
 

@@ -262,23 +262,3 @@ class GramCertificate:
     grams: dict[str, NDArray[np.float64]] = field(repr=False)
     status: str = ""
     solve_time_s: float = 0.0
-
-
-
-
-def gram_factor(M: ArrayLike) -> NDArray[np.float64]:
-    """Lower-triangular ``N`` with ``N N^T = M`` (Eq. 5.21) for a numerically PSD ``M``.
-
-    The eigenvalues are clipped at 0 and ``V sqrt(Lambda)`` is brought to lower-triangular
-    form by an LQ factorization, diagonal made nonnegative (the Cholesky factor when ``M`` is
-    definite).
-    """
-    M = np.asarray(M, dtype=float)
-    lam, V = np.linalg.eigh(0.5 * (M + M.T))
-    F = V * np.sqrt(np.clip(lam, 0.0, None))
-    _, R = np.linalg.qr(F.T)
-    s = np.where(np.diag(R) < 0, -1.0, 1.0)
-    return R.T * s
-
-
-__all__ += ["gram_factor"]
