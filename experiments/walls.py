@@ -70,9 +70,13 @@ class ContactConfig:
     flat: bool = False
     approach: list[float] | None = None
     approach_cos: float = 0.0
+    #: distance from the surface in the air (m); null: nlp.swing_clearance
+    swing_clearance: float | None = None
 
     def checks(self) -> list[Check]:
         return [
+            ("swing_clearance", self.swing_clearance is None or self.swing_clearance >= 0,
+             ">= 0 or null"),
             ("surface", self.surface in SURFACES, f"one of {SURFACES}, got {self.surface}"),
             ("points", len(self.points) >= 1 and all(len(p) == 3 for p in self.points),
              "a list of [x, y, z]"),
@@ -300,7 +304,8 @@ def build_scene(cfg: WallsConfig, robot: WholeBody) -> WallsScene:
         contacts.append(ContactSpec(
             name, c.frame, c.surface, np.array(c.points, dtype=float), c.mu, c.num_edges,
             c.max_force, tuple(tuple(st) for st in stances), regs, c.flat,
-            None if c.approach is None else np.array(c.approach, dtype=float), c.approach_cos))
+            None if c.approach is None else np.array(c.approach, dtype=float), c.approach_cos,
+            c.swing_clearance))
     return WallsScene(cfg.sequence.num_knots, surfaces, tuple(contacts), geom)
 
 

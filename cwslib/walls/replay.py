@@ -1,10 +1,12 @@
 """Kinematic replay of a walls trajectory in pybullet: how deep the robot goes into the scene.
 
 The motion is interpolated between knots (``pinocchio.interpolate``) and replayed by setting
-the state (no dynamics). At every sample the deepest overlap of each robot link with the walls
-and the floor is read from pybullet's closest points; the links that carry a contact in stance
-(the link of the contact frame and its subtree, e.g. a gripper's fingers) are left out at
-those samples, since they touch by design. The floor is made of boxes around the gap.
+the state (no dynamics). At every sample the deepest overlap of any robot link with the walls
+and the floor is read from pybullet's closest points. The contact points themselves lie on the
+surfaces (to the NLP's tolerance), so a link touching at its contact point reports about its
+collision margin (1-2 mm); anything deeper is geometry beyond the contact points (other
+fingers of a gripper pressing with one fingertip, a limb sweeping through a wall between two
+knots). The floor is made of boxes around the gap.
 """
 
 from __future__ import annotations
@@ -52,19 +54,6 @@ def _add_box(sim: PybulletSession, lo: NDArray, hi: NDArray) -> int:
     return pb.createMultiBody(0.0, col, -1, (0.5 * (hi + lo)).tolist(), physicsClientId=c)
 
 
-def _contact_links(robot: WholeBody, sim_robot: SimRobot, frame: str) -> set[int]:
-    """pybullet link indices of the subtree below a contact frame's parent joint."""
-    model = robot.model
-    joint = int(model.frames[model.getFrameId(frame)].parentJoint)
-    subtree = set(int(j) for j in model.subtrees[joint])
-    out = set()
-    for name, idx in sim_robot.link_index.items():
-        if name != "base" and model.existFrame(name):
-            if int(model.frames[model.getFrameId(name)].parentJoint) in subtree:
-                out.add(idx)
-    return out
-
-
 def replay_penetration(
     robot: WholeBody,
     scene: WallsScene,
@@ -91,7 +80,8 @@ def replay_penetration(
     Returns
     -------
     (float, str)
-        Depth (0 when nothing overlaps) and ``"<link>@t=<knot fraction>"`` of the worst one.
+        Depth (0 when nothing overlaps) and ``"<link>@knot <fractional knot>"`` of the
+        worst one.
     """
     path = Path(robot_urdf_path(urdf))
     if sim_boxes:
@@ -102,27 +92,16 @@ def replay_penetration(
         bodies = [_add_box(sim, lo, hi) for lo, hi in scene.geometry.boxes().values()]
         bodies += [_add_box(sim, lo, hi) for lo, hi in floor_boxes(scene.geometry)]
         names = {v: k for k, v in sim_robot.link_index.items()}
-        links = {c.name: _contact_links(robot, sim_robot, c.frame) for c in scene.contacts}
         N = len(q)
         for i in range(N - 1):
             for s in range(samples if i < N - 2 else samples + 1):
                 u = s / samples
-                qs = pin.interpolate(robot.model, q[i], q[i + 1], u)
-                knot = i + u
-                skip = set()
-                for c in scene.contacts:
-                    a, b = c.stance_at(i), c.stance_at(min(i + 1, N - 1))
-                    if (u == 0 and a is not None) or (a is not None and a == b) or (
-                            u == 1 and b is not None):
-                        skip |= links[c.name]
-                sim_robot.reset(qs, hold=False)
+                sim_robot.reset(pin.interpolate(robot.model, q[i], q[i + 1], u), hold=False)
                 pb.performCollisionDetection(physicsClientId=sim.client)
                 for body in bodies:
                     for p in pb.getClosestPoints(sim_robot.body_id, body, 0.0,
                                                  physicsClientId=sim.client):
-                        if p[3] in skip:
-                            continue
                         depth = -float(p[8])
                         if depth > worst:
-                            worst, where = depth, f"{names.get(p[3], p[3])}@t={knot:.2f}"
+                            worst, where = depth, f"{names.get(p[3], p[3])}@knot {i + u:.2f}"
     return worst, where

@@ -71,6 +71,9 @@ class ContactSpec:
     approach : ndarray, shape (3,), optional
         Frame axis that points into the surface (``-normal``) within ``approach_cos``.
     approach_cos : float
+    swing_clearance : float, optional
+        Distance of the points from the surface when in the air (default: the NLP's
+        :attr:`cwslib.walls.transcription.Limits.swing_clearance`).
     """
 
     name: str
@@ -85,6 +88,7 @@ class ContactSpec:
     flat: bool = False
     approach: NDArray[np.float64] | None = None
     approach_cos: float = 0.0
+    swing_clearance: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "points", np.asarray(self.points, float).reshape(-1, 3))

@@ -262,7 +262,9 @@ class Transcription:
                 tag = {"contact": c.name, "knot": i}
                 if s is None:
                     d = ca.mtimes(n.T, P - ca.repmat(x0, 1, P.shape[1]))
-                    self.constrain("clear", d, self.limits.swing_clearance, ca.inf, **tag)
+                    cl = (self.limits.swing_clearance if c.swing_clearance is None
+                          else c.swing_clearance)
+                    self.constrain("clear", d, cl, ca.inf, **tag)
                     continue
                 if c.flat:
                     self.constrain("flat", ca.vertcat(ca.dot(R[:, 2], t1), ca.dot(R[:, 2], t2)),
