@@ -351,6 +351,7 @@ def evaluate(cfg: WallsConfig, robot: WholeBody, scene: WallsScene, traj: Trajec
         "knots_below_1n": int((margin < 1.0).sum()),
         "min_certified_eps_n": float(np.nanmin(traj.eps)),
         "certified_le_exact": bool(np.all(traj.eps <= margin + 1e-6 * mg)),
+        "certificate_excess_n": float(np.max(traj.eps - margin)),
         "stance_width_m": width,
         "final_com_acc_mps2": float(np.linalg.norm(traj.comdd[-1])),
         "max_dynamics_residual": float(dyn.max_euler),
@@ -441,6 +442,11 @@ def run(cfg: WallsConfig, writer: ResultWriter) -> dict:
             np.all(eps_sdp >= optimized.eps - 1e-4 * robot.mass * 9.81))
         writer.table("recertify", pd.DataFrame({
             "knot": np.arange(scene.num_knots), "eps_nlp": optimized.eps, "eps_sdp": eps_sdp}))
+    i, o = "initial.", "optimized."
+    metrics["stance_width_ratio"] = metrics[o + "stance_width_m"] / metrics[i + "stance_width_m"]
+    metrics["final_com_acc_ratio"] = (metrics[o + "final_com_acc_mps2"]
+                                      / max(metrics[i + "final_com_acc_mps2"], 1e-9))
+    metrics["min_margin_gain_n"] = metrics[o + "min_margin_n"] - metrics[i + "min_margin_n"]
     writer.table("scene", wtables.scene_table(scene))
     with stage("figures"):
         from experiments.plots.walls import plot_all
