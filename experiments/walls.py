@@ -215,7 +215,7 @@ class NLPConfig:
 class WeightsConfig:
     """Cost weights (Eq. 5.57), see :class:`cwslib.walls.Weights`."""
 
-    com_acc: float = 1e-3
+    com_acc: float = 1e-2
     joint_velocity: float = 1e-3
     posture: float = 1e-2
     cam: float = 1e-3

@@ -22,7 +22,7 @@ scene:
   gap_x: null            # e.g. [0.2, 0.35]: the thesis code's "trap" (a hole in the floor)
   gap_y: null
 weights:                 # Eq. 5.57; margin = c_eps per unit of eps / (m g)
-  com_acc: 1.0e-3
+  com_acc: 1.0e-2
   joint_velocity: 1.0e-3
   posture: 1.0e-2
   cam: 1.0e-3

@@ -5,9 +5,10 @@ expressions of those symbols (gathered into one Function per group, e.g. per kno
 shared Functions (the knot kinematics, the certificate of one contact mode) on variable blocks.
 The Jacobian of the constraints and the Hessian of the Lagrangian are assembled from each
 Function's own SX derivatives, built once per Function and evaluated at every call: the
-expensive kinematics are differentiated once instead of once per knot, which is what makes
-the build of the whole-body NLP fast (casadi's generic derivatives of the whole graph took
-tens of seconds to build on this problem and, without expansion, were 4x slower to evaluate).
+expensive kinematics are differentiated once instead of once per knot. Measured on the
+12-knot phase-1 NLP of TALOS: casadi's derivatives of the whole expanded graph took 26 s to
+build (Hessian 70 ms per evaluation), of the unexpanded graph 8 s (270 ms); assembled here,
+1.5 s (66 ms).
 """
 
 from __future__ import annotations

@@ -96,6 +96,7 @@ class SolverOptions:
             "tol": self.tol,
             "acceptable_tol": self.acceptable_tol,
             "acceptable_iter": 10,
+            "acceptable_constr_viol_tol": 1e-7,  # stop early only at a feasible point
             "max_cpu_time": self.max_cpu_time,
             "linear_solver": self.linear_solver,
             "print_level": self.print_level,

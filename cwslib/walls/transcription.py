@@ -86,7 +86,7 @@ class Weights:
     (force / m g)^2 (phase 1 regularization).
     """
 
-    com_acc: float = 1e-3
+    com_acc: float = 1e-2
     joint_velocity: float = 1e-3
     posture: float = 1e-2
     cam: float = 1e-3

@@ -1,7 +1,8 @@
 # @package _global_
 # The thesis code's 12 knots and contact sequence (testAtlasTrapStepping3, 1-based): right foot
 # off 3 on 4, left hand off 5 on 6, left foot off 7 on 8, right foot off 9 on 10, hands off 11.
-# Here 0-based inclusive stances; the feet's last stances end beyond x = 0.3 m (walking).
+# Here 0-based inclusive stances. Regions: the soles start behind x = 0.05 m and end beyond
+# x = 0.15 m (each foot advances at least 0.3 m).
 sequence:
   num_knots: 12
   stances:
@@ -10,8 +11,8 @@ sequence:
     left_foot: [[0, 5], [7, 11]]
     right_hand: [[0, 9]]
   regions:
-    right_foot: [[-.inf, .inf], [-.inf, .inf], [0.3, .inf]]
-    left_foot: [[-.inf, .inf], [0.3, .inf]]
+    right_foot: [[-.inf, 0.05], [-.inf, .inf], [0.15, .inf]]
+    left_foot: [[-.inf, 0.05], [0.15, .inf]]
   advance: 0.35
 nlp:
   fixed_multipliers: false

@@ -9,7 +9,8 @@ sequence:
     left_foot: [[0, 4]]
     right_hand: [[0, 4]]
   regions:
-    right_foot: [[-.inf, .inf], [0.1, .inf]]
+    right_foot: [[-.inf, 0.05], [0.1, .inf]]
+    left_foot: [[-.inf, 0.05]]
   advance: 0.05
 nlp:
   duration: [0.8, 1.2]

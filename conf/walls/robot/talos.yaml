@@ -3,7 +3,7 @@
 # the two outer-edge points of each sole (the sole is x in [-0.105, 0.095], y in +-0.06 of
 # the sole frame) at every knot, so that double support without hands has a margin. Hands:
 # the gripper fingertips (0.1536 m along -z of gripper_*_base_link) pressing on the walls,
-# 400 N bound (thesis code), fingers within 26 degrees of the wall normal, 5 cm off the wall in
+# 400 N bound (thesis code), fingers within 26 degrees of the wall normal, 10 cm off the wall in
 # the air.
 name: talos
 urdf: talos
@@ -45,7 +45,7 @@ contacts:
     max_force: 400.0
     approach: [0.0, 0.0, -1.0]
     approach_cos: 0.9
-    swing_clearance: 0.05
+    swing_clearance: 0.1
   right_hand:
     frame: gripper_right_base_link
     surface: right_wall
@@ -55,7 +55,7 @@ contacts:
     max_force: 400.0
     approach: [0.0, 0.0, -1.0]
     approach_cos: 0.9
-    swing_clearance: 0.05
+    swing_clearance: 0.1
 wall_clearance:               # elbows stay 10 cm inside the walls
   arm_left_4_link: 0.1
   arm_right_4_link: 0.1
