@@ -172,6 +172,33 @@ stages:
       - results/grasp_reachability/metrics.json:
           cache: false
           persist: true
+  walls:
+    cmd: python -m experiments.walls
+    deps:
+      - cwslib
+      - experiments/__init__.py
+      - experiments/walls.py
+      - experiments/app.py
+      - experiments/config.py
+      - experiments/io.py
+      - experiments/plots/__init__.py
+      - experiments/plots/walls.py
+      - experiments/plots/common.py
+    params:
+      - conf/walls/config.yaml:
+      - conf/walls/profile/full.yaml:
+      - conf/walls/robot/talos.yaml:
+    outs:
+      - results/walls/tables:
+          cache: false
+          persist: true
+      - results/walls/figures:
+          cache: false
+          persist: true
+    metrics:
+      - results/walls/metrics.json:
+          cache: false
+          persist: true
   compare:
     cmd: python -m experiments.compare
     deps:
@@ -185,6 +212,7 @@ stages:
       - results/grasp/metrics.json
       - results/posture/metrics.json
       - results/grasp_reachability/metrics.json
+      - results/walls/metrics.json
     outs:
       - results/summary.md:
           cache: false

@@ -19,8 +19,9 @@ import pinocchio as pin
 import pybullet as pb
 from numpy.typing import NDArray
 
+from cwslib.posture import box_collision_urdf
 from cwslib.robots import robot_urdf_path
-from cwslib.sim import PybulletSession, SimRobot, box_collision_urdf
+from cwslib.sim import PybulletSession, SimRobot
 from cwslib.walls.robot import WholeBody
 from cwslib.walls.scene import WallsGeometry, WallsScene
 
