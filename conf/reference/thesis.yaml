@@ -1008,6 +1008,42 @@ claims:
   over: initial.final_com_acc_mps2
   unit: ratio
   kind: claim
+- id: walls.certified_below_exact
+  pipeline: walls
+  metric: optimized.certificate_excess_n
+  claim: The SOS certificate (Eq. 5.19) inside the trajectory NLP is a lower bound of the exact CWS margin
+    at every knot (largest certified minus exact, N)
+  source: Sec. 5.5, Eq. (5.19)-(5.21)
+  value_source: none (a theorem)
+  thesis: 0.0
+  check: le
+  threshold: 0.001
+  unit: N
+  kind: claim
+- id: walls.penetration
+  pipeline: walls
+  metric: optimized.max_penetration_m
+  claim: 'A pybullet kinematic replay of the optimized motion keeps the robot out of the walls and floor
+    beyond the contact points (the thesis code does not model collisions; rule: under 1 cm)'
+  source: this workspace's physics check of Sec. 5.5
+  value_source: none
+  thesis: 0.0
+  check: le
+  threshold: 0.01
+  unit: m
+  kind: check
+- id: walls.optimized_time
+  pipeline: walls
+  metric: solve_time_s
+  claim: 'Walls trajectory optimization: solve time of the three phases (the thesis gives none; rule:
+    the 10-minute budget of this workspace)'
+  source: Sec. 5.5
+  value_source: none
+  thesis: null
+  check: le
+  threshold: 600
+  unit: s
+  kind: timing
 - id: walls.nlp_size
   pipeline: walls
   metric: n_vars
