@@ -102,10 +102,12 @@ def test_compare_writes_summary(quick_run: Path, tmp_path: Path):
     main(["--results", str(results), "--reference", str(ROOT / "conf/reference/thesis.yaml"),
           "--quiet"])
     table = pd.read_csv(results / "summary.csv")
-    cws_rows = table[table["id"].str.startswith("cws.")]
+    cws_rows = table[table["id"].str.startswith("cws.") & (table["kind"] == "claim")]
     assert len(cws_rows) >= 5
     assert set(cws_rows["reproduced"]) <= {"yes", "no", "not run"}
     assert (cws_rows["reproduced"] == "yes").sum() >= 5
+    checks = table[table["id"].str.startswith("cws.") & (table["kind"] == "check")]
+    assert set(checks["reproduced"]) <= {"confirmed", "not confirmed", "not run"}
     md = (results / "summary.md").read_text()
     assert "| id |" in md and "Fig. 3-4" in md
 
