@@ -42,13 +42,16 @@ __all__ = [
 ]
 
 #: Rule names: ``le``/``ge`` against ``threshold``; ``rel``/``abs`` against ``thesis`` with
-#: ``tol``; ``ge_rel``/``le_rel`` against ``factor * thesis``; ``between`` in ``[lo, hi]``.
-CHECKS = ("le", "ge", "rel", "abs", "ge_rel", "le_rel", "between")
+#: ``tol``; ``ge_rel``/``le_rel`` against ``factor * thesis``; ``between`` in ``[lo, hi]``;
+#: ``interval_within``: a confidence interval (``metric`` its lower end, ``metric_high`` its
+#: upper end) lies inside ``[lo, hi]`` — one row, one verdict, for a trend claim.
+CHECKS = ("le", "ge", "rel", "abs", "ge_rel", "le_rel", "between", "interval_within")
 KINDS = ("claim", "check", "timing")
 _REQUIRED = ("id", "pipeline", "claim", "source", "value_source", "thesis", "check", "kind")
 _RULE_KEYS = {
     "le": ("threshold",), "ge": ("threshold",), "rel": ("tol",), "abs": ("tol",),
     "ge_rel": ("factor",), "le_rel": ("factor",), "between": ("lo", "hi"),
+    "interval_within": ("metric_high", "lo", "hi"),
 }
 
 
@@ -106,6 +109,8 @@ def rule_text(claim: Mapping[str, Any]) -> str:
         return f"{'>=' if check == 'ge_rel' else '<='} {claim['factor']:g} x thesis"
     if check == "between":
         return f"in [{claim['lo']:g}, {claim['hi']:g}]"
+    if check == "interval_within":
+        return f"95 % CI inside [{claim['lo']:g}, {claim['hi']:g}]"
     return f"within {claim['tol']:g}{' (rel)' if check == 'rel' else ''}"
 
 
@@ -140,7 +145,13 @@ def verdict(claim: Mapping[str, Any], metrics: Mapping[str, Any]) -> tuple[str, 
     ours = our_value(claim, metrics)
     if ours is None:
         return "not run", ours
-    ok = judge(claim["check"], ours, claim)
+    if claim["check"] == "interval_within":
+        high = _number(metrics.get(claim["metric_high"]))
+        if high is None:
+            return "not run", None
+        ok = claim["lo"] <= ours and high <= claim["hi"]
+    else:
+        ok = judge(claim["check"], ours, claim)
     if claim["kind"] == "check":
         return ("confirmed" if ok else "not confirmed"), ours
     if claim["kind"] == "timing":
@@ -168,13 +179,17 @@ def claims_table(
     """
     rows = []
     for c in claims:
-        state, ours = verdict(c, metrics_of.get(c["pipeline"], {}))
+        metrics = metrics_of.get(c["pipeline"], {})
+        state, ours = verdict(c, metrics)
         thesis = c["thesis"]
+        shown = "" if ours is None else f"{ours:.6g}"
+        if c["check"] == "interval_within" and ours is not None:
+            shown = f"[{ours:.4g}, {float(metrics[c['metric_high']]):.4g}]"
         rows.append({
             "id": c["id"], "kind": c["kind"], "claim": c["claim"], "source": c["source"],
             "value_source": c["value_source"],
             "thesis": "" if thesis is None else f"{float(thesis):g}",
-            "ours": "" if ours is None else f"{ours:.6g}",
+            "ours": shown,
             "unit": c.get("unit", ""), "rule": rule_text(c), "reproduced": state,
             "note": c.get("note", ""),
         })

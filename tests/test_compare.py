@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from experiments.claims import judge, load_claims, verdict
+from experiments.claims import claims_table, judge, load_claims, verdict
 from experiments.compare import build_summary, headline, main, metrics_diff, verdict_flips
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -172,3 +172,13 @@ def test_ratio_and_difference_rows():
     diff = {**CLAIMS[0], "check": "le", "threshold": 0, "minus": "smallest"}
     assert verdict(diff, {"margin": 20, "smallest": 20})[0] == "yes"
     assert verdict(diff, {"margin": 21, "smallest": 20})[0] == "no"
+
+
+def test_a_confidence_interval_row_has_one_verdict():
+    row = {**CLAIMS[0], "check": "interval_within", "metric": "lo_end",
+           "metric_high": "hi_end", "lo": -0.25, "hi": 0.25}
+    assert verdict(row, {"lo_end": -0.1, "hi_end": 0.2})[0] == "yes"
+    assert verdict(row, {"lo_end": -0.1, "hi_end": 1.4})[0] == "no"  # one end outside: no
+    assert verdict(row, {"lo_end": -0.1})[0] == "not run"
+    table = claims_table([row], {"a": {"lo_end": -0.1, "hi_end": 1.4}})
+    assert table.loc[0, "ours"] == "[-0.1, 1.4]" and table.loc[0, "rule"].startswith("95 % CI")

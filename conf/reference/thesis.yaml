@@ -566,73 +566,46 @@ claims:
   threshold: 0
   unit: blocks
   kind: claim
-- id: grasp.scaling_calls_flat_in_contacts_lo
+- id: grasp.scaling_calls_flat_in_contacts
   pipeline: grasp
   metric: scaling.contacts_sdp_calls_rel_trend_ci_low
-  claim: 'The number of SDP calls stays almost constant with the number of contacts: 95 % CI of the relative
-    trend (slope x range / mean over all random starts) inside [-0.25, 0.25] (lower end)'
+  claim: 'The number of SDP calls stays almost constant with the number of contacts: the 95 % CI of the
+    relative trend (slope x range / mean, over all random starts) lies inside [-0.25, 0.25]'
   source: Sec. 5.3.5, Fig. 5-9
   value_source: none ('almost constant')
   thesis: 0.0
-  check: ge
-  threshold: -0.25
+  check: interval_within
+  metric_high: scaling.contacts_sdp_calls_rel_trend_ci_high
+  lo: -0.25
+  hi: 0.25
   unit: relative
   kind: claim
-- id: grasp.scaling_calls_flat_in_contacts_hi
-  pipeline: grasp
-  metric: scaling.contacts_sdp_calls_rel_trend_ci_high
-  claim: (upper end of the same CI)
-  source: Sec. 5.3.5, Fig. 5-9
-  value_source: none
-  thesis: 0.0
-  check: le
-  threshold: 0.25
-  unit: relative
-  kind: claim
-- id: grasp.scaling_time_linear_in_contacts_lo
+- id: grasp.scaling_time_linear_in_contacts
   pipeline: grasp
   metric: scaling.contacts_time_per_sdp_loglog_slope_ci_low
-  claim: 'Time per SDP scales linearly with the number of contacts: 95 % CI of the log-log slope inside
-    [0.5, 1.5] (lower end)'
+  claim: 'Time per SDP scales linearly with the number of contacts: the 95 % CI of the log-log slope lies
+    inside [0.5, 1.5]'
   source: Sec. 5.3.5, Fig. 5-10
   value_source: 'none (''linearly'': exponent 1)'
   thesis: 1.0
-  check: ge
-  threshold: 0.5
+  check: interval_within
+  metric_high: scaling.contacts_time_per_sdp_loglog_slope_ci_high
+  lo: 0.5
+  hi: 1.5
   unit: exponent
   kind: claim
-- id: grasp.scaling_time_linear_in_contacts_hi
-  pipeline: grasp
-  metric: scaling.contacts_time_per_sdp_loglog_slope_ci_high
-  claim: (upper end of the same CI)
-  source: Sec. 5.3.5, Fig. 5-10
-  value_source: none
-  thesis: 1.0
-  check: le
-  threshold: 1.5
-  unit: exponent
-  kind: claim
-- id: grasp.scaling_total_time_linear_in_contacts_lo
+- id: grasp.scaling_total_time_linear_in_contacts
   pipeline: grasp
   metric: scaling.contacts_total_time_loglog_slope_ci_low
-  claim: 'The total computation time scales linearly with the number of contacts: 95 % CI of the log-log
-    slope inside [0.5, 1.5] (lower end)'
+  claim: 'The total computation time scales linearly with the number of contacts: the 95 % CI of the log-log
+    slope lies inside [0.5, 1.5]'
   source: Sec. 5.3.5
   value_source: none
   thesis: 1.0
-  check: ge
-  threshold: 0.5
-  unit: exponent
-  kind: claim
-- id: grasp.scaling_total_time_linear_in_contacts_hi
-  pipeline: grasp
-  metric: scaling.contacts_total_time_loglog_slope_ci_high
-  claim: (upper end of the same CI)
-  source: Sec. 5.3.5
-  value_source: none
-  thesis: 1.0
-  check: le
-  threshold: 1.5
+  check: interval_within
+  metric_high: scaling.contacts_total_time_loglog_slope_ci_high
+  lo: 0.5
+  hi: 1.5
   unit: exponent
   kind: claim
 - id: grasp.scaling_psd_unchanged_by_facets
@@ -647,27 +620,18 @@ claims:
   threshold: 1
   unit: bool
   kind: claim
-- id: grasp.scaling_total_time_flat_in_facets_lo
+- id: grasp.scaling_total_time_flat_in_facets
   pipeline: grasp
   metric: scaling.facets_total_time_rel_trend_ci_low
   claim: 'The total computation time stays almost constant with the number of facets (10 to 100 facets,
-    4 contacts): 95 % CI of the relative trend inside [-0.25, 0.25] (lower end)'
+    4 contacts): the 95 % CI of the relative trend lies inside [-0.25, 0.25]'
   source: Sec. 5.3.5, Fig. 5-11
   value_source: none ('almost constant')
   thesis: 0.0
-  check: ge
-  threshold: -0.25
-  unit: relative
-  kind: claim
-- id: grasp.scaling_total_time_flat_in_facets_hi
-  pipeline: grasp
-  metric: scaling.facets_total_time_rel_trend_ci_high
-  claim: (upper end of the same CI)
-  source: Sec. 5.3.5, Fig. 5-11
-  value_source: none
-  thesis: 0.0
-  check: le
-  threshold: 0.25
+  check: interval_within
+  metric_high: scaling.facets_total_time_rel_trend_ci_high
+  lo: -0.25
+  hi: 0.25
   unit: relative
   kind: claim
 - id: grasp.sphere_alternation_time
