@@ -7,7 +7,18 @@ stages:
   cws:
     cmd: python -m experiments.cws
     deps:
-      - cwslib
+      - cwslib/__init__.py
+      - cwslib/checks.py
+      - cwslib/contact_sets.py
+      - cwslib/contacts.py
+      - cwslib/errors.py
+      - cwslib/geometry.py
+      - cwslib/margin.py
+      - cwslib/polygon.py
+      - cwslib/solvers.py
+      - cwslib/sos.py
+      - cwslib/sos_margin.py
+      - cwslib/wrench_set.py
       - experiments/__init__.py
       - experiments/cws.py
       - experiments/app.py
@@ -33,7 +44,22 @@ stages:
   walking:
     cmd: python -m experiments.walking
     deps:
-      - cwslib
+      - cwslib/__init__.py
+      - cwslib/contact_geometry.py
+      - cwslib/contact_sets.py
+      - cwslib/contacts.py
+      - cwslib/errors.py
+      - cwslib/geometry.py
+      - cwslib/margin.py
+      - cwslib/planning
+      - cwslib/polygon.py
+      - cwslib/polyhedron.py
+      - cwslib/posture
+      - cwslib/robots
+      - cwslib/solvers.py
+      - cwslib/sos.py
+      - cwslib/sos_margin.py
+      - cwslib/wrench_set.py
       - experiments/__init__.py
       - experiments/walking.py
       - experiments/app.py
@@ -64,7 +90,20 @@ stages:
       - python -m experiments.grasp_scaling --multirun +sweep=contacts out_dir=results/grasp_scaling
       - python -m experiments.grasp_scaling --multirun +sweep=facets out_dir=results/grasp_scaling
     deps:
-      - cwslib
+      - cwslib/__init__.py
+      - cwslib/bmi
+      - cwslib/contact_geometry.py
+      - cwslib/contacts.py
+      - cwslib/errors.py
+      - cwslib/geometry.py
+      - cwslib/grasp
+      - cwslib/margin.py
+      - cwslib/polygon.py
+      - cwslib/polyhedron.py
+      - cwslib/solvers.py
+      - cwslib/sos.py
+      - cwslib/sos_margin.py
+      - cwslib/wrench_set.py
       - experiments/__init__.py
       - experiments/grasp_scaling.py
       - experiments/app.py
@@ -81,7 +120,21 @@ stages:
   grasp:
     cmd: python -m experiments.grasp
     deps:
-      - cwslib
+      - cwslib/__init__.py
+      - cwslib/bmi
+      - cwslib/contact_geometry.py
+      - cwslib/contact_sets.py
+      - cwslib/contacts.py
+      - cwslib/errors.py
+      - cwslib/geometry.py
+      - cwslib/grasp
+      - cwslib/margin.py
+      - cwslib/polygon.py
+      - cwslib/polyhedron.py
+      - cwslib/solvers.py
+      - cwslib/sos.py
+      - cwslib/sos_margin.py
+      - cwslib/wrench_set.py
       - experiments/__init__.py
       - experiments/grasp.py
       - experiments/trends.py
@@ -111,7 +164,22 @@ stages:
   posture:
     cmd: python -m experiments.posture
     deps:
-      - cwslib
+      - cwslib/__init__.py
+      - cwslib/contact_geometry.py
+      - cwslib/contact_sets.py
+      - cwslib/contacts.py
+      - cwslib/errors.py
+      - cwslib/geometry.py
+      - cwslib/margin.py
+      - cwslib/polygon.py
+      - cwslib/polyhedron.py
+      - cwslib/posture
+      - cwslib/robots
+      - cwslib/sim
+      - cwslib/solvers.py
+      - cwslib/sos.py
+      - cwslib/sos_margin.py
+      - cwslib/wrench_set.py
       - experiments/__init__.py
       - experiments/posture.py
       - experiments/posture_config.py
@@ -148,7 +216,22 @@ stages:
       - python -m experiments.grasp_reachability --multirun
       - python -m experiments.grasp_reachability
     deps:
-      - cwslib
+      - cwslib/__init__.py
+      - cwslib/bmi
+      - cwslib/contact_geometry.py
+      - cwslib/contacts.py
+      - cwslib/errors.py
+      - cwslib/geometry.py
+      - cwslib/ik
+      - cwslib/margin.py
+      - cwslib/polygon.py
+      - cwslib/polyhedron.py
+      - cwslib/posture
+      - cwslib/robots
+      - cwslib/solvers.py
+      - cwslib/sos.py
+      - cwslib/sos_margin.py
+      - cwslib/wrench_set.py
       - experiments/__init__.py
       - experiments/grasp_reachability.py
       - experiments/app.py
@@ -175,7 +258,23 @@ stages:
   walls:
     cmd: python -m experiments.walls
     deps:
-      - cwslib
+      - cwslib/__init__.py
+      - cwslib/contact_geometry.py
+      - cwslib/contact_sets.py
+      - cwslib/contacts.py
+      - cwslib/errors.py
+      - cwslib/geometry.py
+      - cwslib/margin.py
+      - cwslib/polygon.py
+      - cwslib/polyhedron.py
+      - cwslib/posture
+      - cwslib/robots
+      - cwslib/sim
+      - cwslib/solvers.py
+      - cwslib/sos.py
+      - cwslib/sos_margin.py
+      - cwslib/walls
+      - cwslib/wrench_set.py
       - experiments/__init__.py
       - experiments/walls.py
       - experiments/app.py
