@@ -67,6 +67,8 @@ class ArmHand:
         Fingertip sphere radius (m).
     palm : str
         Palm frame name.
+    base : pinocchio.SE3
+        Placement of the arm's base in the world (the object frame once placed).
     """
 
     model: pin.Model
@@ -76,6 +78,7 @@ class ArmHand:
     tip_points: NDArray[np.float64]
     tip_radius: float
     palm: str
+    base: pin.SE3 = pin.SE3.Identity()
 
     @property
     def joints(self) -> tuple[str, ...]:
@@ -183,4 +186,4 @@ def place_in_object_frame(robot: ArmHand, q: ArrayLike, offset: ArrayLike,
     model = place_base(robot.model, base.translation, rpy)
     assert np.allclose(placement(base.translation, rpy).rotation, base.rotation, atol=1e-9)
     return ArmHand(model, robot.arm_joints, robot.hand_joints, robot.tips, robot.tip_points,
-                   robot.tip_radius, robot.palm)
+                   robot.tip_radius, robot.palm, base * robot.base)
