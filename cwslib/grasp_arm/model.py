@@ -113,6 +113,26 @@ class ArmHand:
             out.append(M.rotation @ pt + M.translation)
         return np.array(out)
 
+    def skeleton(self, q: ArrayLike) -> list[tuple[str, NDArray[np.float64], NDArray[np.float64]]]:
+        """Line segments of the posture ``q`` for drawing: ``(part, start, end)`` from each
+        joint's parent joint origin to its own, and from the last joints to the fingertips
+        (``part`` is ``"arm"`` or ``"hand"``)."""
+        data = self.model.createData()
+        pin.framesForwardKinematics(self.model, data, np.asarray(q, dtype=float))
+        hand = set(self.hand_joints)
+        out = []
+        for j in range(1, self.model.njoints):
+            parent = int(self.model.parents[j])
+            a = self.base.translation if parent == 0 else data.oMi[parent].translation
+            part = "hand" if self.model.names[j] in hand else "arm"
+            out.append((part, np.array(a), np.array(data.oMi[j].translation)))
+        for f, pt in zip(self.tips, self.tip_points, strict=True):
+            fr = self.model.frames[self.model.getFrameId(f)]
+            M = data.oMf[self.model.getFrameId(f)]
+            out.append(("hand", np.array(data.oMi[fr.parentJoint].translation),
+                        M.rotation @ pt + M.translation))
+        return out
+
     def within_limits(self, q: ArrayLike, tol: float = 1e-9) -> float:
         """Largest joint-limit violation at ``q`` (0 inside)."""
         q = np.asarray(q, dtype=float)

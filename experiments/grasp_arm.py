@@ -1,0 +1,407 @@
+"""Section 5.3.5 arm + hand grasp optimization on a cylinder (Fig. 5-21 to 5-23).
+
+The UR5 with the Allegro right hand on its flange (:mod:`cwslib.grasp_arm.model`) grasps a
+cylinder (r 0.04 m, half-height 0.1 m, mu 2, 4 cone edges, ``Q_w = diag(10, 10, 10, 500, 500,
+500)``: the thesis code's values) with three fingertips (thumb, index, middle). The robot is
+placed so that the cylinder sits at ``object.offset_in_palm`` from the palm at the start
+posture; every position is in the object frame (centre at the origin, axis z). The start is a
+force-closure grasp near one end (the "tip" grasp, :func:`cwslib.grasp_arm.start.tip_start`);
+Algorithm 1 with the kinematic BMI constraints in the contact step
+(:func:`cwslib.grasp_arm.alternation.arm_grasp_alternation`) then moves it, every iteration
+re-verified outside the BMI (pinocchio FK, qhull eps, SOS <= exact, joint limits). The
+profile ``full`` moves the arm and the hand, ``quick`` only the hand (the tests).
+
+Writes ``results/grasp_arm/``: ``tables/contacts.csv`` (the common contact columns plus
+``iteration,sos_eps,exact_eps``), ``tables/joints.csv`` (``iteration,joint,q``),
+``tables/iterations.csv``, ``tables/penetration.csv`` (pybullet overlaps of the start and
+final postures), ``tables/robot.json``, the metrics and the figures of
+:mod:`experiments.plots.grasp_arm`.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+
+import hydra
+import numpy as np
+import pandas as pd
+import pinocchio as pin
+from hydra.core.config_store import ConfigStore
+from omegaconf import DictConfig
+from tqdm import tqdm
+
+from cwslib.contact_sets import contacts_table_rows
+from cwslib.errors import SolverError
+from cwslib.grasp.quadrics import Cylinder
+from cwslib.grasp_arm.alternation import (
+    ArmGraspIteration,
+    ArmGraspResult,
+    ArmGraspSettings,
+    arm_grasp_alternation,
+)
+from cwslib.grasp_arm.model import ArmHand, compose_arm_hand, place_in_object_frame
+from cwslib.grasp_arm.penetration import penetration_report
+from cwslib.grasp_arm.start import tip_start
+from cwslib.ik.chain import KinematicsError, kinematic_chain
+from cwslib.ik.models import placement
+from cwslib.robots.models import data_path
+from experiments.app import run_app
+from experiments.config import Check
+from experiments.io import stage
+
+__all__ = ["ArmGraspConfig", "build_setup", "run"]
+
+PIPELINE = "grasp_arm"
+
+
+# ----------------------------------------------------------------------------- config
+@dataclass
+class RobotConfig:
+    """The arm, the hand, their mounting and the contact fingertips."""
+
+    arm_urdf: str = "ur_description/urdf/ur5_joint_limited_robot.urdf"
+    hand_urdf: str = "allegro_hand_description/urdf/allegro_right_hand.urdf"
+    flange: str = "tool0"
+    mount_xyz: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.095])
+    mount_rpy: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    palm: str = "palm_link"
+    tips: list[str] = field(default_factory=lambda: ["link_15.0_tip", "link_3.0_tip",
+                                                     "link_7.0_tip"])
+    tip_point: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    tip_radius: float = 0.012
+    arm_posture: list[float] = field(default_factory=lambda: [0.0, -1.2, 1.6, -0.4, 1.5708,
+                                                              0.0])
+    finger_links: list[list[str]] = field(default_factory=list)
+
+    def checks(self) -> list[Check]:
+        out: list[Check] = [
+            ("mount_xyz", len(self.mount_xyz) == 3, "an [x, y, z]"),
+            ("mount_rpy", len(self.mount_rpy) == 3, "a [roll, pitch, yaw]"),
+            ("tip_point", len(self.tip_point) == 3, "an [x, y, z]"),
+            ("tip_radius", self.tip_radius >= 0, f"must be >= 0, got {self.tip_radius}"),
+            ("tips", len(self.tips) >= 2, "at least two fingertip frames"),
+        ]
+        if not all(ok for _, ok, _ in out):
+            return out
+        try:
+            robot = compose(self)
+        except FileNotFoundError as exc:
+            key = "arm_urdf" if self.arm_urdf in str(exc) else "hand_urdf"
+            return out + [(key, False, str(exc))]
+        except KinematicsError as exc:
+            return out + [(_key_of(self, exc.key), False, str(exc))]
+        out.append(("arm_posture", len(self.arm_posture) == len(robot.arm_joints),
+                    f"{len(robot.arm_joints)} angles, one per arm joint {robot.arm_joints}"))
+        return out
+
+
+def _key_of(robot: RobotConfig, key: str) -> str:
+    """The config key of a :class:`KinematicsError` key (a frame or a joint name)."""
+    if key.startswith("tips["):
+        return "tips"
+    if key in ("flange", "palm"):
+        return key
+    try:
+        arm = pin.buildModelFromUrdf(data_path(robot.arm_urdf))
+        if arm.existJointName(key):
+            return "arm_urdf"
+    except Exception:  # noqa: BLE001 - the hand's then
+        pass
+    return "hand_urdf"
+
+
+@dataclass
+class ObjectConfig:
+    """The cylinder (thesis code: r 0.04, half-height 0.1, mu 2, 4 edges, Q_w)."""
+
+    radius: float = 0.04
+    half_height: float = 0.1
+    band: float = 0.09
+    offset_in_palm: list[float] = field(default_factory=lambda: [0.08, -0.045, 0.05])
+    axis_in_palm: list[float] = field(default_factory=lambda: [0.0, 1.0, 0.0])
+    mu: float = 2.0
+    num_edges: int = 4
+    Q_w_diag: list[float] = field(default_factory=lambda: [10.0, 10.0, 10.0, 500.0, 500.0,
+                                                           500.0])
+
+    def checks(self) -> list[Check]:
+        return [("radius", self.radius > 0, "must be > 0"),
+                ("half_height", self.half_height > 0, "must be > 0"),
+                ("band", 0 < self.band <= self.half_height, "in (0, half_height]"),
+                ("offset_in_palm", len(self.offset_in_palm) == 3, "an [x, y, z]"),
+                ("axis_in_palm", len(self.axis_in_palm) == 3 and any(self.axis_in_palm),
+                 "a nonzero [x, y, z]"),
+                ("mu", self.mu > 0, "must be > 0"),
+                ("num_edges", self.num_edges >= 3, "must be >= 3"),
+                ("Q_w_diag", len(self.Q_w_diag) == 6 and min(self.Q_w_diag) > 0,
+                 "six positive entries")]
+
+    def geometry(self) -> Cylinder:
+        """The cylinder in the object frame (centre at the origin, axis z)."""
+        return Cylinder(np.zeros(3), self.radius, 2.0 * self.half_height,
+                        band=(-self.band, self.band))
+
+
+@dataclass
+class StartConfig:
+    """The tip grasp's fingertip targets (object frame) and least-squares settings."""
+
+    angles_deg: list[float] = field(default_factory=lambda: [-20.0, 170.0, 170.0])
+    heights_m: list[float] = field(default_factory=lambda: [0.06, 0.08, 0.05])
+    target_weight: float = 0.3
+    starts: int = 12
+
+    def checks(self) -> list[Check]:
+        return [("heights_m", len(self.heights_m) == len(self.angles_deg),
+                 "one height per angle"),
+                ("starts", self.starts >= 1, "must be >= 1"),
+                ("target_weight", self.target_weight > 0, "must be > 0")]
+
+
+@dataclass
+class AlternationConfig:
+    """:class:`cwslib.grasp_arm.alternation.ArmGraspSettings`."""
+
+    max_iterations: int = 50
+    bmi_tol: float = 1e-3
+    bmi_iterations: int = 150
+    alpha: float = 0.05
+    restarts: int = 0
+    stall_iterations: int | None = 10
+    trust_radius: float = 0.3
+    min_trust_radius: float = 0.02
+    joint_trust: float = 0.15
+    objective_weight: float = 2.0
+    rtol: float = 1e-3
+    time_limit_s: float | None = 280.0
+
+    def checks(self) -> list[Check]:
+        return [("max_iterations", self.max_iterations >= 1, "must be >= 1"),
+                ("bmi_tol", self.bmi_tol > 0, "must be > 0"),
+                ("alpha", self.alpha > 0, "must be > 0"),
+                ("trust_radius", self.trust_radius >= self.min_trust_radius > 0,
+                 "trust_radius >= min_trust_radius > 0"),
+                ("joint_trust", self.joint_trust > 0, "must be > 0")]
+
+    def settings(self) -> ArmGraspSettings:
+        return ArmGraspSettings(
+            max_iterations=self.max_iterations, bmi_tol=self.bmi_tol,
+            bmi_iterations=self.bmi_iterations, alpha=self.alpha, restarts=self.restarts,
+            stall_iterations=self.stall_iterations, trust_radius=self.trust_radius,
+            min_trust_radius=self.min_trust_radius, joint_trust=self.joint_trust,
+            objective_weight=self.objective_weight, rtol=self.rtol,
+            time_limit_s=self.time_limit_s)
+
+
+@dataclass
+class ArmGraspConfig:
+    """Arm grasp pipeline configuration (``conf/grasp_arm/config.yaml``)."""
+
+    out_dir: str = "results/grasp_arm"
+    seed: int = 0
+    move_arm: bool = True
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    object: ObjectConfig = field(default_factory=ObjectConfig)
+    start: StartConfig = field(default_factory=StartConfig)
+    alternation: AlternationConfig = field(default_factory=AlternationConfig)
+    penetration_depth_m: float = 1e-3
+
+    def checks(self) -> list[Check]:
+        return [("start.angles_deg", len(self.start.angles_deg) == len(self.robot.tips),
+                 f"one target per fingertip ({len(self.robot.tips)})"),
+                ("penetration_depth_m", self.penetration_depth_m >= 0, "must be >= 0")]
+
+
+ConfigStore.instance().store(name="grasp_arm_schema", node=ArmGraspConfig)
+
+
+# ----------------------------------------------------------------------------- setup
+def compose(robot: RobotConfig) -> ArmHand:
+    """The arm + hand model of the config (not yet placed)."""
+    arm = pin.buildModelFromUrdf(data_path(robot.arm_urdf))
+    hand = pin.buildModelFromUrdf(data_path(robot.hand_urdf))
+    pts = np.tile(np.asarray(robot.tip_point, dtype=float), (len(robot.tips), 1))
+    return compose_arm_hand(arm, hand, robot.flange, placement(robot.mount_xyz, robot.mount_rpy),
+                            robot.tips, pts, robot.tip_radius, robot.palm)
+
+
+@dataclass(frozen=True)
+class Setup:
+    """The placed robot, the start-posture reference, the cylinder and the joint sets."""
+
+    robot: ArmHand
+    reference: np.ndarray
+    geometry: Cylinder
+    finger_joints: list[str]
+    free: list[str]
+
+
+def build_setup(cfg: ArmGraspConfig) -> Setup:
+    """Compose, place the robot in the object frame, list the finger and free joints."""
+    robot = compose(cfg.robot)
+    q0 = robot.configuration(dict(zip(robot.arm_joints, cfg.robot.arm_posture, strict=True)))
+    robot = place_in_object_frame(robot, q0, cfg.object.offset_in_palm, cfg.object.axis_in_palm)
+    fingers: list[str] = []
+    for f, pt in zip(robot.tips, robot.tip_points, strict=True):
+        for j in kinematic_chain(robot.model, f, pt).joints:
+            if j.name in robot.hand_joints and j.name not in fingers:
+                fingers.append(j.name)
+    free = fingers + (list(robot.arm_joints) if cfg.move_arm else [])
+    return Setup(robot, q0, cfg.object.geometry(), fingers, free)
+
+
+# ----------------------------------------------------------------------------- tables
+def contact_rows(res: ArmGraspResult) -> pd.DataFrame:
+    """``contacts.csv``: accepted iterations' contacts (object frame) with both metrics."""
+    rows = []
+    for h in res.accepted:
+        rows += contacts_table_rows(h.contacts, iteration=h.iteration,
+                                    extra={"sos_eps": h.sos_eps, "exact_eps": h.exact_eps})
+    return pd.DataFrame(rows)
+
+
+def joint_rows(res: ArmGraspResult, robot: ArmHand) -> pd.DataFrame:
+    """``joints.csv``: ``iteration,joint,q`` of every accepted posture."""
+    return pd.DataFrame([{"iteration": h.iteration, "joint": n, "q": float(h.q[robot.idx_q(n)])}
+                         for h in res.accepted for n in robot.joints])
+
+
+def skeleton_rows(res: ArmGraspResult, robot: ArmHand) -> pd.DataFrame:
+    """``skeleton.csv``: the link segments of every accepted posture (for the figures)."""
+    rows = []
+    for h in res.accepted:
+        for k, (part, a, b) in enumerate(robot.skeleton(h.q)):
+            rows.append({"iteration": h.iteration, "segment": k, "part": part,
+                         "x0": a[0], "y0": a[1], "z0": a[2], "x1": b[0], "y1": b[1], "z1": b[2]})
+    return pd.DataFrame(rows)
+
+
+def iteration_rows(res: ArmGraspResult) -> pd.DataFrame:
+    """``iterations.csv``: every iteration (rejected ones carry the incumbent)."""
+    rows = []
+    for h in res.history:
+        z = [c.position[2] for c in h.contacts]
+        rows.append({"iteration": h.iteration, "accepted": h.accepted, "sos_eps": h.sos_eps,
+                     "exact_eps": h.exact_eps, "contact_height_m": h.contact_height_m,
+                     "contact_centroid_z_m": float(np.mean(z)),
+                     "fk_error_m": h.check.fk_error_m,
+                     "normal_error_deg": h.check.normal_error_deg,
+                     "sos_excess_rel": h.check.sos_excess_rel,
+                     "joint_limit_violation": h.check.joint_limit_violation,
+                     "bmi_status": h.bmi_status, "num_sdp": h.num_sdp, "attempts": h.attempts,
+                     "time_s": h.time_s, "note": h.note})
+    return pd.DataFrame(rows)
+
+
+def _penetration(cfg: ArmGraspConfig, setup: Setup, res: ArmGraspResult) -> pd.DataFrame:
+    rows = []
+    for tag, h in (("initial", res.accepted[0]), ("final", res.accepted[-1])):
+        rep = penetration_report(setup.robot, h.q, data_path(cfg.robot.arm_urdf),
+                                 data_path(cfg.robot.hand_urdf), setup.geometry,
+                                 cfg.robot.finger_links, cfg.penetration_depth_m)
+        for kind, d in (("object", rep.object), ("hand_arm", rep.hand_arm),
+                        ("fingers", rep.fingers)):
+            rows += [{"posture": tag, "kind": kind, "pair": k, "depth_m": v}
+                     for k, v in d.items()]
+        rows.append({"posture": tag, "kind": "frame_mismatch", "pair": "fingertips",
+                     "depth_m": rep.frame_mismatch_m})
+    return pd.DataFrame(rows, columns=["posture", "kind", "pair", "depth_m"])
+
+
+def metrics_of(res: ArmGraspResult, pen: pd.DataFrame) -> dict:
+    """The contract metrics (every accepted posture's checks, the penetration summary)."""
+    acc = res.accepted
+    first, last = acc[0], acc[-1]
+
+    def deepest(tag: str, kinds: tuple[str, ...]) -> float:
+        sel = pen[(pen["posture"] == tag) & pen["kind"].isin(kinds)]
+        return float(sel["depth_m"].max()) if len(sel) else 0.0
+
+    return {
+        "eps_initial": first.exact_eps, "eps_final": last.exact_eps,
+        "sos_eps_initial": first.sos_eps, "sos_eps_final": last.sos_eps,
+        "contact_height_initial_m": first.contact_height_m,
+        "contact_height_final_m": last.contact_height_m,
+        "contact_centroid_z_initial_m": float(np.mean([c.position[2] for c in first.contacts])),
+        "contact_centroid_z_final_m": float(np.mean([c.position[2] for c in last.contacts])),
+        "iterations": len(acc) - 1,
+        "iterations_run": len(res.history) - 1,
+        "stop_reason": res.stop_reason,
+        "wall_time_s": res.wall_time_s,
+        "num_sdp": int(sum(h.num_sdp for h in res.history)),
+        "fk_contact_error_max_m": max(h.check.fk_error_m for h in acc),
+        "normal_error_max_deg": max(h.check.normal_error_deg for h in acc),
+        "sos_excess_rel_max": max(h.check.sos_excess_rel for h in acc),
+        "joint_limit_violation_max": max(h.check.joint_limit_violation for h in acc),
+        "penetration_object_initial_m": deepest("initial", ("object",)),
+        "penetration_object_final_m": deepest("final", ("object",)),
+        "penetration_self_final_m": deepest("final", ("hand_arm", "fingers")),
+        "pybullet_frame_mismatch_max_m": float(
+            pen.loc[pen["kind"] == "frame_mismatch", "depth_m"].max()),
+    }
+
+
+# ----------------------------------------------------------------------------- run
+def run(cfg: ArmGraspConfig, writer) -> dict:  # noqa: ANN001 - ResultWriter
+    """Start, alternation, verification, penetration report, tables, figures."""
+    t0 = time.perf_counter()
+    setup = build_setup(cfg)
+    with stage("start"):
+        st = tip_start(setup.robot, setup.reference, setup.finger_joints, setup.geometry,
+                       cfg.start.angles_deg, cfg.start.heights_m,
+                       target_weight=cfg.start.target_weight, starts=cfg.start.starts,
+                       seed=cfg.seed)
+    if st.distance_error_m > 1e-4:
+        raise SolverError(f"the tip start does not touch the cylinder (fingertip "
+                          f"distance error {st.distance_error_m:.3g} m): move object.offset_in_"
+                          "palm or the start targets")
+    with stage("alternation"):
+        bar = tqdm(total=cfg.alternation.max_iterations + 1, desc="grasp_arm", disable=None)
+
+        def progress(h: ArmGraspIteration) -> None:
+            bar.update(1)
+            bar.set_postfix(eps=f"{h.exact_eps:.4f}", z=f"{h.contact_height_m:.3f}")
+
+        o = cfg.object
+        res = arm_grasp_alternation(setup.robot, setup.free, st.q, setup.geometry,
+                                    np.diag(o.Q_w_diag), o.mu, o.num_edges,
+                                    cfg.alternation.settings(), seed=cfg.seed, progress=progress)
+        bar.close()
+    with stage("penetration"):
+        pen = _penetration(cfg, setup, res)
+    writer.table("contacts", contact_rows(res))
+    writer.table("joints", joint_rows(res, setup.robot))
+    writer.table("iterations", iteration_rows(res))
+    writer.table("penetration", pen)
+    writer.table("skeleton", skeleton_rows(res, setup.robot))
+    record = {"arm_urdf": cfg.robot.arm_urdf, "hand_urdf": cfg.robot.hand_urdf,
+              "flange": cfg.robot.flange, "mount_xyz": list(cfg.robot.mount_xyz),
+              "mount_rpy": list(cfg.robot.mount_rpy), "tips": list(cfg.robot.tips),
+              "tip_point": list(cfg.robot.tip_point), "tip_radius": cfg.robot.tip_radius,
+              "base_xyz": setup.robot.base.translation.tolist(),
+              "base_rotation": setup.robot.base.rotation.tolist(),
+              "free_joints": setup.free, "cylinder": {"radius": o.radius,
+                                                      "half_height": o.half_height,
+                                                      "band": o.band}}
+    (writer.tables_dir / "robot.json").write_text(json.dumps(record, indent=2) + "\n")
+    metrics = metrics_of(res, pen)
+    metrics["start_distance_error_m"] = st.distance_error_m
+    metrics["move_arm"] = cfg.move_arm
+    with stage("figures"):
+        from experiments.plots.grasp_arm import plot_all
+
+        plot_all(writer.tables_dir, writer.figures_dir)
+    metrics["total_wall_time_s"] = time.perf_counter() - t0
+    return metrics
+
+
+@hydra.main(version_base="1.3", config_path="../conf/grasp_arm", config_name="config")
+def main(dcfg: DictConfig) -> None:
+    """Hydra entry point."""
+    run_app(dcfg, run, PIPELINE)
+
+
+if __name__ == "__main__":
+    main()
