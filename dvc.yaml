@@ -172,6 +172,33 @@ stages:
       - results/grasp_reachability/metrics.json:
           cache: false
           persist: true
+  grasp_arm:
+    # Fig. 5-21 to 5-23: UR5 + Allegro grasp of a cylinder, Algorithm 1 with the kinematic BMI.
+    cmd: python -m experiments.grasp_arm
+    deps:
+      - cwslib
+      - experiments/__init__.py
+      - experiments/grasp_arm.py
+      - experiments/app.py
+      - experiments/config.py
+      - experiments/io.py
+      - experiments/plots/__init__.py
+      - experiments/plots/grasp_arm.py
+      - experiments/plots/common.py
+    params:
+      - conf/grasp_arm/config.yaml:
+      - conf/grasp_arm/profile/full.yaml:
+    outs:
+      - results/grasp_arm/tables:
+          cache: false
+          persist: true
+      - results/grasp_arm/figures:
+          cache: false
+          persist: true
+    metrics:
+      - results/grasp_arm/metrics.json:
+          cache: false
+          persist: true
   walls:
     cmd: python -m experiments.walls
     deps:
@@ -259,6 +286,12 @@ plots:
       x: num_contacts
       y:
         results/grasp/tables/scaling.csv: num_sdp
+  - grasp_arm_epsilon_per_iteration:
+      template: linear
+      title: "Fig. 5-23: arm + hand grasp, exact epsilon per iteration"
+      x: iteration
+      y:
+        results/grasp_arm/tables/iterations.csv: exact_eps
   - posture_push:
       template: scatter
       title: "Push test: failure force per direction"

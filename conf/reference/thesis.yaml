@@ -784,6 +784,18 @@ claims:
   threshold: 1.0e-06
   unit: relative
   kind: claim
+- id: grasp_arm.fingertips_on_cylinder
+  pipeline: grasp_arm
+  metric: fk_contact_error_max_m
+  claim: 'Arm grasp: at every accepted iteration pinocchio FK of the recovered joint angles puts the
+    fingertips on the cylinder (converged BMIs are kinematically consistent)'
+  source: Sec. 5.2.2, 5.3.5; App. A.3, Lemma 3
+  value_source: none
+  thesis: 0.0
+  check: le
+  threshold: 0.001
+  unit: m
+  kind: claim
 - id: grasp_arm.time
   pipeline: grasp_arm
   metric: wall_time_s
