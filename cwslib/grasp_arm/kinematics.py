@@ -155,7 +155,7 @@ class TreeKinematics:
     def angles(self) -> dict[str, float]:
         """Joint angles ``2 atan2(s, c)`` of the free joints at the solved ``cs``."""
         out = {}
-        for jid, j in self.joints.items():
+        for j in self.joints.values():
             if j.name in self.cs:
                 c, s = np.asarray(self.cs[j.name].value, dtype=float)
                 out[j.name] = j.wrap(2.0 * np.arctan2(s, c))
@@ -164,7 +164,8 @@ class TreeKinematics:
     def configuration(self) -> NDArray[np.float64]:
         """The reference configuration with the recovered free angles."""
         q = self.reference.copy()
-        for jid, j in self.joints.items():
-            if j.name in self.cs:
-                q[j.idx_q] = self.angles()[j.name]
+        angles = self.angles()
+        for j in self.joints.values():
+            if j.name in angles:
+                q[j.idx_q] = angles[j.name]
         return q
