@@ -43,6 +43,9 @@ from cwslib.ik.quaternion import (
 
 __all__ = ["TreeKinematics"]
 
+_LIMIT_SLACK = 1e-6  # recovered angles this close outside a limit (the SDP's feasibility
+# tolerance on the half-angle bounds of Eq. 5.26b) are put on it
+
 
 def _rotate(Q: cp.Expression, v: NDArray[np.float64]) -> cp.Expression:
     """``R(q) v`` (Eq. 5.24) from the lifted ``Q = q q^T``."""
@@ -153,12 +156,16 @@ class TreeKinematics:
 
     # ------------------------------------------------------------------ recovery
     def angles(self) -> dict[str, float]:
-        """Joint angles ``2 atan2(s, c)`` of the free joints at the solved ``cs``."""
+        """Joint angles ``2 atan2(s, c)`` of the free joints at the solved ``cs`` (wrapped into
+        the limits; within ``1e-6`` rad outside a limit, put on it)."""
         out = {}
         for j in self.joints.values():
             if j.name in self.cs:
                 c, s = np.asarray(self.cs[j.name].value, dtype=float)
-                out[j.name] = j.wrap(2.0 * np.arctan2(s, c))
+                th = j.wrap(2.0 * np.arctan2(s, c))
+                if j.lower - _LIMIT_SLACK <= th <= j.upper + _LIMIT_SLACK:
+                    th = float(np.clip(th, j.lower, j.upper))
+                out[j.name] = th
         return out
 
     def configuration(self) -> NDArray[np.float64]:

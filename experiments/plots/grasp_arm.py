@@ -31,6 +31,26 @@ VIEWS = ((20.0, -60.0), (70.0, 30.0))  # (elevation, azimuth) of the two views
 RADIUS, HALF_HEIGHT = 0.04, 0.1
 
 
+BOX = 0.16  # half-side of the drawn cube about the object centre (m)
+
+
+def _clip(a: np.ndarray, b: np.ndarray, h: float = BOX) -> tuple[np.ndarray, np.ndarray] | None:
+    """The part of segment ``ab`` inside the cube ``|x|_inf <= h`` (Liang-Barsky), or None."""
+    t0, t1, d = 0.0, 1.0, b - a
+    for k in range(3):
+        for p, q in ((-d[k], a[k] + h), (d[k], h - a[k])):
+            if abs(p) < 1e-15:
+                if q < 0:
+                    return None
+                continue
+            t = q / p
+            if p < 0:
+                t0 = max(t0, t)
+            else:
+                t1 = min(t1, t)
+    return (a + t0 * d, a + t1 * d) if t0 < t1 else None
+
+
 def _cylinder(ax, r: float, h: float) -> None:  # noqa: ANN001 - Axes3D
     th, z = np.meshgrid(np.linspace(0, 2 * np.pi, 40), np.linspace(-h, h, 2))
     ax.plot_surface(r * np.cos(th), r * np.sin(th), z, color="tab:orange", alpha=0.25,
@@ -51,20 +71,19 @@ def _cones(ax, rows: pd.DataFrame, scale: float = 0.03) -> None:  # noqa: ANN001
 def _grasp(tables: Path, figures: Path, which: str, name: str, title: str) -> Path:
     contacts, skel = read_table(tables, "contacts"), read_table(tables, "skeleton")
     it = int(contacts["iteration"].min() if which == "initial" else contacts["iteration"].max())
-    rows, seg = contacts[contacts["iteration"] == it], skel[skel["iteration"] == it]
+    rows, segs = contacts[contacts["iteration"] == it], skel[skel["iteration"] == it]
     fig = plt.figure(figsize=(10, 5))
     for k, (elev, azim) in enumerate(VIEWS):
         ax = fig.add_subplot(1, 2, k + 1, projection="3d")
         _cylinder(ax, RADIUS, HALF_HEIGHT)
-        for _, s in seg.iterrows():
-            a, b = s[["x0", "y0", "z0"]].to_numpy(float), s[["x1", "y1", "z1"]].to_numpy(float)
-            if max(np.linalg.norm(a), np.linalg.norm(b)) > 0.35:
-                continue  # the arm beyond the hand: off the drawing
-            ax.plot(*np.c_[a, b], color="grey" if s["part"] == "arm" else "black", lw=1.5)
+        for _, s in segs.iterrows():
+            seg = _clip(s[["x0", "y0", "z0"]].to_numpy(float),
+                        s[["x1", "y1", "z1"]].to_numpy(float))
+            if seg is not None:  # the arm beyond the drawn cube is left out
+                ax.plot(*np.c_[seg[0], seg[1]], color="grey" if s["part"] == "arm" else "black",
+                        lw=1.5)
         _cones(ax, rows)
-        pts = np.vstack([rows[["px", "py", "pz"]].to_numpy(float),
-                         [[RADIUS, RADIUS, HALF_HEIGHT], [-RADIUS, -RADIUS, -HALF_HEIGHT]]])
-        equal_axes_3d(ax, pts, pad=0.06)
+        equal_axes_3d(ax, np.array([[BOX] * 3, [-BOX] * 3]))
         ax.view_init(elev, azim)
         ax.set(xlabel="x (m)", ylabel="y (m)", zlabel="z (m)")
     eps = float(rows["exact_eps"].iloc[0])
