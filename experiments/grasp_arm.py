@@ -2,7 +2,10 @@
 
 The UR5 with the Allegro right hand on its flange (:mod:`cwslib.grasp_arm.model`) grasps a
 cylinder (r 0.04 m, half-height 0.1 m, mu 2, 4 cone edges, ``Q_w = diag(10, 10, 10, 500, 500,
-500)``: the thesis code's values) with three fingertips (thumb, index, middle). The robot is
+500)``: the thesis code's values) with three fingertips (thumb, index, middle). The Allegro
+fingertips are spheres (r 0.012 m in the URDF): a fingertip touches the side when its centre is
+at ``r + 0.012`` from the axis, and the contact normal is radial, so the cone axis needs no
+orientation constraint on the finger (the thesis' Robotiq fingertips are flat faces). The robot is
 placed so that the cylinder sits at ``object.offset_in_palm`` from the palm at the start
 posture; every position is in the object frame (centre at the origin, axis z). The start is a
 force-closure grasp near one end (the "tip" grasp, :func:`cwslib.grasp_arm.start.tip_start`);
