@@ -54,3 +54,7 @@ alternation:                     # thesis code: res_tol 0.001 / 150 its in the c
   rtol: 1.0e-3
   time_limit_s: 280.0            # no new iteration after this (issue: <= 5 min)
 penetration_depth_m: 1.0e-3      # overlaps reported beyond this depth
+
+hydra:
+  run:
+    dir: outputs/grasp_arm/${now:%Y-%m-%d_%H-%M-%S}
