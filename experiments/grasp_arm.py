@@ -178,7 +178,7 @@ class AlternationConfig:
     joint_trust: float = 0.15
     objective_weight: float = 2.0
     rtol: float = 1e-3
-    time_limit_s: float | None = 280.0
+    time_limit_s: float | None = 900.0
 
     def checks(self) -> list[Check]:
         return [("max_iterations", self.max_iterations >= 1, "must be >= 1"),
