@@ -259,7 +259,26 @@ stages:
     # Fig. 5-21 to 5-23: UR5 + Allegro grasp of a cylinder, Algorithm 1 with the kinematic BMI.
     cmd: python -m experiments.grasp_arm
     deps:
-      - cwslib
+      - cwslib/__init__.py
+      - cwslib/bmi
+      - cwslib/contact_geometry.py
+      - cwslib/contact_sets.py
+      - cwslib/contacts.py
+      - cwslib/errors.py
+      - cwslib/geometry.py
+      - cwslib/grasp
+      - cwslib/grasp_arm
+      - cwslib/ik
+      - cwslib/margin.py
+      - cwslib/polygon.py
+      - cwslib/polyhedron.py
+      - cwslib/posture
+      - cwslib/robots
+      - cwslib/sim
+      - cwslib/solvers.py
+      - cwslib/sos.py
+      - cwslib/sos_margin.py
+      - cwslib/wrench_set.py
       - experiments/__init__.py
       - experiments/grasp_arm.py
       - experiments/app.py
@@ -339,6 +358,7 @@ stages:
       - results/posture/metrics.json
       - results/grasp_reachability/metrics.json
       - results/walls/metrics.json
+      - results/grasp_arm/metrics.json
     outs:
       - results/summary.md:
           cache: false
