@@ -196,16 +196,35 @@ def test_reduced_binary_search_is_a_named_option():
         binary_search(diamond_polyhedron(), [], POLYHEDRON_Q_W, variant="other")
 
 
+def even_equator_grasp() -> list[Contact]:
+    """3 contacts at 0/120/240 deg on the equator, edge 0 tangent horizontal (hand-built)."""
+    out = []
+    for az in np.radians([0.0, 120.0, 240.0]):
+        u = np.array([np.cos(az), np.sin(az), 0.0])
+        out.append(Contact(SPHERE.radius * u, -u, 1.0, 4,
+                           tangent=np.array([-np.sin(az), np.cos(az), 0.0])))
+    return out
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 11: from the fc start the alternation stalls 10.5 deg from even "
-                          "(eps 0.4317 of 0.4945 after 19 iterations, gains < 0.1 %)", strict=False)
-def test_alternation_reaches_the_even_grasp_from_a_force_closure_start():
+@pytest.mark.parametrize("start", ["fc", "degenerate"])
+def test_alternation_reaches_the_even_grasp(start):
+    """Fig. 5-15: the 3 contacts end within 5 deg of 120 deg apart and the exact eps within 2 %
+    of the even grasp's (the best 3-contact grasp, test_best_sphere_grasp_is_the_even_one)."""
     from experiments.grasp import sphere_fc_start
 
-    start = sphere_fc_start(SPHERE, 1.0, 4)
-    assert exact_eps(start, SPHERE_Q_W) > 0.3  # non-degenerate
-    res = bilinear_alternation(SPHERE, start, SPHERE_Q_W, max_iterations=25)
+    if start == "fc":
+        init = sphere_fc_start(SPHERE, 1.0, 4)
+        assert exact_eps(init, SPHERE_Q_W) > 0.3  # non-degenerate
+    else:  # the pipeline's synthesized start: two contacts ~16 deg apart, eps ~0.036
+        init = synthesize_force_closure(SPHERE, 3, 1.0, 4, Q_w=SPHERE_Q_W,
+                                        seeds=(0, 1, 2)).contacts
+    res = bilinear_alternation(SPHERE, init, SPHERE_Q_W, max_iterations=40)
+    best = exact_eps(even_equator_grasp(), SPHERE_Q_W)
+    assert best == pytest.approx(0.494540, rel=1e-5)
     assert np.max(np.abs(pairwise_angles(res.contacts, SPHERE.centre) - 120.0)) <= 5.0
+    assert exact_eps(res.contacts, SPHERE_Q_W) >= 0.98 * best
+    assert res.eps_sos[-1] <= exact_eps(res.contacts, SPHERE_Q_W) * (1 + 1e-6)
 
 
 def test_best_sphere_grasp_is_the_even_one():

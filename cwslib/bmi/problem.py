@@ -267,6 +267,24 @@ class BMIProblem:
         """Sides ``n_k + 1`` of the blocks ``M_k``."""
         return [c.block_size for c in self.components]
 
+    def component_points(self, values: Mapping[str, Any]) -> list[NDArray[np.float64]]:
+        """``x_k`` of every component at the point ``values`` (declared name -> value).
+
+        Declared variables missing from ``values`` count as zero. Used as the directions
+        ``w_k`` of a warm-started step 0 (``solve_bmi(..., initial=values)``).
+        """
+        flat = np.zeros(self._nscalar)
+        names = {d.name: d for d in self._declared}
+        for name, val in values.items():
+            if name not in names:
+                raise KeyError(f"no declared variable {name!r}")
+            d = names[name]
+            arr = np.asarray(val, dtype=float)
+            if arr.size != d.var.size:
+                raise ValueError(f"{name!r} needs {d.var.size} entries, got {arr.size}")
+            flat[d.offset : d.offset + d.var.size] = arr.reshape(-1, order="F")
+        return [flat[c.indices] for c in self.components]
+
     def is_dpp(self) -> bool:
         """Whether the SDP is DPP, i.e. re-solves only substitute parameter values."""
         return self.sdp.is_dpp()

@@ -181,9 +181,12 @@ def sample_direction(
     return x + vec @ (std * rng.standard_normal(len(x)))
 
 
-def _trace_heuristic(run: _Run, s: _Settings) -> BMIResult | tuple[_Iterate, list[Block]]:
-    """Step 0: ``w = 0``. A finished result, or the incumbent and the step-0 blocks."""
-    zeros = [np.zeros(c.size) for c in run.components]
+def _trace_heuristic(
+    run: _Run, s: _Settings, initial: Sequence[NDArray[np.float64]] | None = None
+) -> BMIResult | tuple[_Iterate, list[Block]]:
+    """Step 0: ``w = 0`` (or the warm start ``initial``). A finished result, or the
+    incumbent and the step-0 blocks."""
+    zeros = [np.zeros(c.size) for c in run.components] if initial is None else list(initial)
     status = run.solve(zeros)
     if status == cp.INFEASIBLE:
         run.record_failure()
@@ -270,6 +273,7 @@ def solve_bmi(
     stall_iterations: int | None = None,
     stop_on: str = "gap",
     solver_options: Mapping[str, Any] | None = None,
+    initial: Mapping[str, Any] | None = None,
 ) -> BMIResult:
     """Run Algorithm 4 (trace heuristic, then linearized iterations with randomization).
 
@@ -308,6 +312,11 @@ def solve_bmi(
         ``t_k`` of Lemma 3, which is ``gap + |x^(k) - w^(k-1)|^2`` and hence stricter.
     solver_options : mapping, optional
         Keyword arguments passed to ``cvxpy.Problem.solve``.
+    initial : mapping, optional
+        A warm start: values of declared variables (name -> value, missing ones zero), e.g. a
+        known solution of a nearby BMI. Step 0 then minimizes ``trace(X_k) - 2 w_k^T x_k``
+        with ``w_k`` this point (a proximal term around it) instead of the plain trace
+        heuristic; its infeasibility still certifies the BMI infeasible (not in the thesis).
 
     Returns
     -------
@@ -342,7 +351,8 @@ def solve_bmi(
     opts = default_solver_options(solver, **(solver_options or {}))
     compile_time = problem.canonicalize(solver, opts)
     run = _Run(problem, solver, opts, compile_time, start)
-    step0 = _trace_heuristic(run, s)
+    w0 = None if initial is None else problem.component_points(initial)
+    step0 = _trace_heuristic(run, s, w0)
     if isinstance(step0, BMIResult):
         return step0
     best, blocks0 = step0

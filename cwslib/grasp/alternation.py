@@ -2,9 +2,10 @@
 
 Maximizes the SOS lower bound of the epsilon metric, Eq. (5.41) (linearized cones, unit-length
 edges) or Eq. (5.42) (second-order cones), over the contact points and cone axes (Fig. 5-14 to
-5-17). Start from a force-closure grasp; ``l0`` is fixed once from its certificate (``l0 = 1``
-for linearized cones, where that is tight; the ``l0`` of a bisection certificate with ``l0``
-free for second-order cones). Then repeat
+5-17). Start from a force-closure grasp; ``l0`` is fixed from its certificate (the ``l0`` of a
+bisection certificate with ``l0 - 1`` SOS; ``l0 = 1`` is loose near the even grasp, see
+``bilinear_alternation``'s ``l0``) and re-fixed at the incumbent whenever the alternation stalls
+(the thesis' step 1 takes ``l0`` from step 2). Then repeat
 
 1. fix ``p_i, c_i, l0``; maximize ``eps`` over ``l1`` and the SOS multipliers ``l2`` (``l3``):
    an SDP (:func:`cwslib.grasp.sos_bound.grasp_epsilon_sos`);
@@ -39,11 +40,12 @@ from cwslib.bmi import CONVERGED
 from cwslib.contact_geometry import ContactGeometry
 from cwslib.contacts import Contact
 from cwslib.errors import SolverError
-from cwslib.grasp.certificate_bmi import build_certificate_bmi
+from cwslib.grasp.certificate_bmi import build_certificate_bmi, incumbent_point
 from cwslib.grasp.examples import SPHERE_Q_W
 from cwslib.grasp.records import IterationRecord, OptimizationResult, SDPTimings
 from cwslib.grasp.sos_bound import (
     GraspSOSCertificate,
+    certificate_solver_options,
     exact_epsilon,
     grasp_epsilon_sos,
     whitening,
@@ -59,18 +61,19 @@ from cwslib.grasp.steps import (
 __all__ = ["bilinear_alternation"]
 
 
-@dataclass(frozen=True)
+@dataclass
 class _Problem:
     """What stays fixed during a run: the object, the metric, ``l0`` and the settings."""
 
     geometry: ContactGeometry
     Q: NDArray[np.float64]
     Qh: NDArray[np.float64]
-    l0: Any
+    l0: Any  # replaced when refreshed (bilinear_alternation's l0_refreshes)
     bmi: BMISettings
     accept_tol: float
     step2: str
     stats: SDPTimings
+    warm_start: bool = True
 
 
 @dataclass
@@ -106,7 +109,7 @@ def _attempt(ctx: _Problem, st: _State, it: int, best: IterationRecord, seed: in
             st.contacts,
             ctx.Qh,
             st.cert,
-            eps=best.eps_sos,
+            eps=min(best.eps_sos, st.cert.eps),
             free_l0=True,
             trust_radius=st.rho,
         )
@@ -116,13 +119,17 @@ def _attempt(ctx: _Problem, st: _State, it: int, best: IterationRecord, seed: in
             st.contacts,
             ctx.Qh,
             st.cert,
-            eps_floor=best.eps_sos,
+            eps_floor=min(best.eps_sos, st.cert.eps),
             trust_radius=st.rho,
         )
         prob.maximize(eps_var, weight=st.weight)
     prob.compile()
+    initial = None
+    if ctx.warm_start:
+        pt = incumbent_point(ctx.geometry, st.contacts, ctx.Qh)
+        initial = {k: v for k, v in pt.items() if k in prob.variables}
     build_s = time.perf_counter() - t_build
-    res = ctx.bmi.solve(prob, seed)
+    res = ctx.bmi.solve(prob, seed, initial)
     ctx.stats.add_bmi(res, build_s)
     out = _Attempt(res.num_sdp, res.status)
     if res.status != CONVERGED:
@@ -224,7 +231,7 @@ def bilinear_alternation(
     max_iterations: int = 8,
     trust_radius: float = 0.3,
     min_trust_radius: float = 0.02,
-    objective_weight: float = 2.0,
+    objective_weight: float = 20.0,
     rtol: float = 1e-3,
     accept_tol: float = 1e-9,
     bmi_tol: float = 1e-4,
@@ -236,6 +243,8 @@ def bilinear_alternation(
     time_limit_s: float | None = None,
     step2: str = "maximize",
     extrapolate: Sequence[float] = (),
+    warm_start: bool = True,
+    l0_refreshes: int = 3,
 ) -> OptimizationResult:
     """Algorithm 1: maximize the SOS epsilon bound by alternating an SDP and a BMI.
 
@@ -248,8 +257,11 @@ def bilinear_alternation(
     Q_w : array_like, optional
         Disturbance metric (:data:`~cwslib.grasp.examples.SPHERE_Q_W` by default).
     l0 : {"auto", "one", "feasibility", "bisection"}
-        How ``l0`` is fixed once at the start (:func:`grasp_epsilon_sos`; ``"auto"``: 1 for
-        linearized cones, a bisection certificate's ``l0`` for second-order cones).
+        How ``l0`` is fixed at the start (:func:`grasp_epsilon_sos`; ``"auto"`` is
+        ``"bisection"``, the ``l0`` of a certificate with ``l0 - 1`` SOS, for both cone
+        models: ``l0 = 1`` is tight on generic grasps but 7 % low on the even sphere grasp,
+        where its ``l1`` grows to ~2500 and the step-2 SDPs fail, so the alternation with
+        ``l0 = 1`` stalls about 10 deg from even).
     max_iterations : int
         Alternation iterations (each one SDP for step 1 plus one BMI for step 2, more when a
         step is retried with a smaller trust region).
@@ -259,9 +271,13 @@ def bilinear_alternation(
     objective_weight : float
         Weight of ``-eps`` in the BMI's objective; halved (with the trust radius scaled by
         0.7) whenever the BMI does not converge, and recovered by 1.5x after an accepted step.
+        Against the proximal term ``|x - x_k|^2`` of the warm-started Algorithm 4 it sets the
+        step length (20: about twice the progress per iteration of 2 on the sphere; 100 makes
+        a third of the BMIs fail).
     rtol : float
-        Stop when an accepted iteration improves the SOS bound by less than ``rtol``
-        (relative).
+        An iteration that improves the SOS bound by less than ``rtol`` (relative) stalls:
+        ``l0`` is refreshed (below) and the run goes on; it stops at a stall after
+        ``l0_refreshes`` refreshes.
     accept_tol : float
         Relative slack of the monotonicity test of an iteration.
     bmi_tol, bmi_iterations, bmi_restarts, stall_iterations, seed, solver
@@ -277,6 +293,17 @@ def bilinear_alternation(
         step (projected on the surface; the best by the exact metric, kept if step 1 certifies
         it no worse; :func:`_extrapolate`). Empty (default): the plain alternation.
 
+    warm_start : bool
+        Start each BMI's Algorithm 4 at the incumbent grasp (step 0 minimizes
+        ``trace(X) - 2 x_k^T x`` around it, :func:`cwslib.grasp.certificate_bmi.
+        incumbent_point`) instead of the plain trace heuristic: one SDP per step 2 instead of
+        two to three (not in the thesis).
+    l0_refreshes : int
+        At most this many times, when an iteration stalls, re-fix ``l0`` at the incumbent
+        from a certificate with ``l0`` free (:func:`_refresh_l0`; the thesis' step 1 takes
+        ``l0`` from the previous step 2); the run goes on after each. 0: ``l0`` fixed for
+        the whole run.
+
     Returns
     -------
     OptimizationResult
@@ -287,18 +314,22 @@ def bilinear_alternation(
     Q = np.asarray(SPHERE_Q_W if Q_w is None else Q_w, dtype=float)
     Qh = whitening(Q)
     contacts = list(initial)
+    if isinstance(l0, str) and l0 == "auto":
+        l0 = "bisection"
     cert = grasp_epsilon_sos(contacts, Q, reference_point=geometry, l0=l0, solver=solver)
     if not np.isfinite(cert.eps):
         raise ValueError("the initial grasp has no SOS certificate (not in force closure?)")
     if step2 not in ("maximize", "feasibility"):
         raise ValueError(f"step2 must be 'maximize' or 'feasibility', got {step2!r}")
-    bmi = BMISettings(bmi_tol, bmi_iterations, bmi_restarts, stall_iterations, solver)
+    bmi = BMISettings(bmi_tol, bmi_iterations, bmi_restarts, stall_iterations, solver,
+                      certificate_solver_options(solver))
     out = OptimizationResult("bilinear_alternation", variant=step2)
     out.timings.add_certificate(cert)
-    # l0 is fixed for the rest of the run (step 1 of every iteration)
-    ctx = _Problem(geometry, Q, Qh, cert.l0, bmi, accept_tol, step2, out.timings)
+    # l0 is fixed in step 1 of every iteration, refreshed when the alternation stalls
+    ctx = _Problem(geometry, Q, Qh, cert.l0, bmi, accept_tol, step2, out.timings, warm_start)
     st = _State(contacts, cert, trust_radius, objective_weight)
     out.history.append(initial_record(contacts, cert, Q, geometry, t_start))
+    refreshes = 0
     for it in range(1, max_iterations + 1):
         if time_limit_s is not None and time.perf_counter() - t_start > time_limit_s:
             break
@@ -307,13 +338,43 @@ def bilinear_alternation(
         rec = _iteration(ctx, st, it, best, min_trust_radius, seed + it)
         if rec.accepted and extrapolate:
             _extrapolate(ctx, st, best, rec, extrapolate)
+        stalled = not rec.accepted or rec.eps_sos - best.eps_sos < rtol * max(
+            abs(best.eps_sos), 1e-12
+        )
+        if stalled and refreshes < l0_refreshes:
+            refreshes += 1
+            stalled = not _refresh_l0(ctx, st, rec, rtol)
         rec.time_s = time.perf_counter() - t_it
         out.history.append(rec)
-        if not rec.accepted:
-            break
-        if rec.eps_sos - best.eps_sos < rtol * max(abs(best.eps_sos), 1e-12):
+        if stalled:
             break
         st.rho = min(trust_radius, 1.5 * st.rho)
         st.weight = min(objective_weight, 1.5 * st.weight)
     out.solve_time_s = time.perf_counter() - t_start
     return out
+
+
+def _refresh_l0(ctx: _Problem, st: _State, rec: IterationRecord, rtol: float) -> bool:
+    """Re-fix ``l0`` at the incumbent grasp from a certificate with ``l0`` free (``l0 - 1``
+    SOS): bisection on ``eps`` from ``(1 - rtol)`` times the incumbent's bound up to the exact
+    metric. Its ``l0`` is used in step 1 from the next iteration on (as the thesis' step 1
+    uses the ``l0`` found by step 2) and its ``l2`` in the next step 2, whose floor is that
+    certificate's level. ``rec`` (the incumbent's record) keeps the larger bound; True when
+    that rose by more than ``rtol`` (relative)."""
+    try:
+        cert = grasp_epsilon_sos(
+            st.contacts, ctx.Q, reference_point=ctx.geometry, l0="bisection",
+            bisection_from=rec.eps_sos * (1.0 - rtol), refine_rtol=0.5 * rtol,
+            solver=ctx.bmi.solver,
+        )
+    except SolverError:
+        return False
+    ctx.stats.add_certificate(cert)
+    rec.num_sdp += cert.num_sdp
+    if not np.isfinite(cert.eps):
+        return False
+    rec.eps_sos = max(rec.eps_sos, cert.eps)
+    rec.note = (rec.note + "; " if rec.note else "") + "l0 refreshed"
+    ctx.l0, st.cert = cert.l0, cert
+    st.rho = max(st.rho, 0.5)  # let the next step 2 move again (capped by trust_radius)
+    return True

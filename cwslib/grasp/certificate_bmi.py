@@ -24,8 +24,8 @@ from numpy.typing import NDArray
 
 from cwslib.bmi import BMIProblem
 from cwslib.contact_geometry import ContactGeometry
-from cwslib.contacts import Contact
-from cwslib.geometry import skew_expr
+from cwslib.contacts import Contact, friction_cone_edges
+from cwslib.geometry import skew_expr, tangent_basis
 from cwslib.grasp.sos_bound import (
     NVARS,
     GraspSOSCertificate,
@@ -38,15 +38,24 @@ from cwslib.grasp.synthesis import (
     add_contact_variables,
     characteristic_length,
 )
+from cwslib.polyhedron import ConvexPolyhedron
 from cwslib.sos import Polynomial, SOSProgram
 
-__all__ = ["MULTIPLIER_MODES", "build_certificate_bmi", "edge_multiplier_products"]
+__all__ = [
+    "MULTIPLIER_MODES",
+    "build_certificate_bmi",
+    "edge_multiplier_products",
+    "incumbent_point",
+]
 
-MULTIPLIER_MODES = ("fixed", "scaled_diagonal", "full")
+MULTIPLIER_MODES = ("fixed", "scaled", "scaled_diagonal", "full")
 """How the edge multipliers ``l2_ij`` enter the certificate BMI (:func:`build_certificate_bmi`).
 
 * ``"fixed"``: the incumbent certificate's ``l2_ij`` (step 2 of Algorithm 1; the *reduced*
   Algorithm 2);
+* ``"scaled"``: ``l2_ij = s_ij l2_ij^ref`` (``s_ij >= 0``) searched jointly with the contacts
+  (the products ``s_ij v~_ij`` lifted, one 8 x 8 block per edge): the certificate's multipliers
+  re-weighted, the lightest joint search;
 * ``"scaled_diagonal"``: ``l2_ij = s_ij l2_ij^ref + m^T diag(d_ij) m`` (``s, d >= 0``,
   ``m = [1; a~; b]``), searched jointly with the contacts: the products ``s_ij v~_ij`` and
   ``d_ij v~_ij`` are lifted, one 16 x 16 PSD block per edge;
@@ -81,6 +90,8 @@ def _gram_entries(
         q[k, j] = q[j, k] = 1.0
         return Polynomial.quadratic(q[1:, 1:], 2.0 * q[0, 1:], q[0, 0])
 
+    if mode == "scaled":
+        return [], []
     if mode == "scaled_diagonal":
         d = prob.variable(f"{name}_d", n, nonneg=True)
         return [(d[k], mono(k, k)) for k in range(n)], []
@@ -184,7 +195,9 @@ def build_certificate_bmi(
         ``L`` of the normalized frame.
     multipliers : {"fixed", "scaled_diagonal", "full"}
         How ``l2_ij`` enters (:data:`MULTIPLIER_MODES`); anything but ``"fixed"`` needs
-        linearized cones and a fixed ``eps`` (Algorithm 2's joint search).
+        linearized cones (Algorithm 2's joint search with a fixed ``eps``; with ``eps`` a
+        variable and ``l0`` fixed, ``l0 eps`` stays linear: Algorithm 1's step 2 with the
+        multipliers re-weighted).
 
     Returns
     -------
@@ -194,8 +207,8 @@ def build_certificate_bmi(
     if multipliers not in MULTIPLIER_MODES:
         raise ValueError(f"multipliers must be one of {MULTIPLIER_MODES}, got {multipliers!r}")
     joint = multipliers != "fixed"
-    if joint and (eps is None or reference[0].num_edges is None):
-        raise ValueError("joint multipliers need linearized cones and a fixed eps")
+    if joint and reference[0].num_edges is None:
+        raise ValueError("joint multipliers need linearized cones")
     centre = np.asarray(geometry.centre, float)
     L = characteristic_length(geometry) if length is None else float(length)
     mu = reference[0].mu
@@ -255,3 +268,55 @@ def build_certificate_bmi(
     )
     prob.add_constraints(cons, prog.constraints)
     return prob, cvs, eps_var
+
+
+def _quaternion(R: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Unit quaternion ``(w, x, y, z)`` of a rotation matrix (the convention of
+    :func:`cwslib.grasp.synthesis.quaternion_rotation`)."""
+    from scipy.spatial.transform import Rotation
+
+    x, y, z, w = Rotation.from_matrix(R).as_quat()
+    return np.array([w, x, y, z])
+
+
+def incumbent_point(
+    geometry: ContactGeometry,
+    contacts: Sequence[Contact],
+    Qh: NDArray[np.float64],
+    *,
+    length: float | None = None,
+    multipliers: str = "fixed",
+) -> dict[str, NDArray[np.float64] | float]:
+    """Values of the contact variables of :func:`build_certificate_bmi` at ``contacts``.
+
+    The warm start of the certificate BMI (``solve_bmi(..., initial=...)``): normalized
+    positions ``p_i'``, rotations ``R_i = [t1, t2, c]`` and quaternions ``z_i``, the
+    polyhedron's offsets ``d_i = c_i^T p_i'`` (Eq. 5.34), the second-order ``c_i, g_i``, and
+    for a joint search the edge wrenches ``u_ij = [e_ij; L p_i' x e_ij]`` with the multiplier
+    scales ``s_ij = 1`` (the incumbent certificate itself); Gram entries start at zero.
+    Keep only the names the BMI declares (``prob.variables``; e.g. an ellipsoid has no
+    ``p_i``).
+    """
+    centre = np.asarray(geometry.centre, float)
+    L = characteristic_length(geometry) if length is None else float(length)
+    out: dict[str, NDArray[np.float64] | float] = {}
+    for i, c in enumerate(contacts):
+        p = (np.asarray(c.position, float) - centre) / L
+        out[f"p{i}"] = p
+        n = np.asarray(c.normal, float)
+        if c.num_edges is None:
+            out[f"c{i}"] = n
+            out[f"g{i}"] = Qh @ np.r_[n, L * np.cross(p, n)]
+            continue
+        t1, t2, nn = tangent_basis(n, c.tangent)
+        R = np.column_stack([t1, t2, nn])
+        out[f"R{i}"], out[f"z{i}"] = R, _quaternion(R)
+        if isinstance(geometry, ConvexPolyhedron):
+            out[f"d{i}"] = float(nn @ p)
+        if multipliers != "fixed":
+            E0 = friction_cone_edges([0.0, 0.0, 1.0], c.mu, c.num_edges, [1.0, 0.0, 0.0])
+            for j, e0 in enumerate(E0):
+                e = R @ e0
+                out[f"u{i}_{j}"] = np.r_[e, L * np.cross(p, e)]
+                out[f"l2_{i * c.num_edges + j}_s"] = 1.0
+    return out

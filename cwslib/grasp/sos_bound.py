@@ -58,6 +58,7 @@ axes as BMI variables.
 from __future__ import annotations
 
 import time
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -79,7 +80,8 @@ from cwslib.grasp.quality import (
     soc_epsilon_bracket,
 )
 from cwslib.margin import disturbance_metric
-from cwslib.sos import Polynomial, SOSProgram, monomial_basis, solve_sdp
+from cwslib.solvers import solver_options
+from cwslib.sos import Polynomial, SOSProgram, monomial_basis
 
 __all__ = [
     "NVARS",
@@ -92,6 +94,7 @@ __all__ = [
     "add_certificate",
     "grasp_epsilon_sos",
     "exact_epsilon",
+    "certificate_solver_options",
 ]
 
 NVARS = 7
@@ -389,9 +392,32 @@ def exact_epsilon(
 _SOLVER_CLOCK = [0.0]  # the solver's own time of the SDPs of the running grasp_epsilon_sos
 
 
+def certificate_solver_options(solver: str) -> dict[str, Any]:
+    """Solver options of the certificate SDPs and BMIs (Eq. 5.41 / 5.42).
+
+    Their largest block is the 35 x 35 Gram matrix of (5.41a), a dense 630 x 630 block of
+    the KKT matrix: Clarabel's ``faer`` factorization solves it about twice as fast as
+    ``qdldl`` (0.82 s against 1.80 s on the sphere's start certificate, the same 19
+    iterations; ``benchmarks/grasp.py``), the reverse of the sparse force-closure SDPs for
+    which :data:`cwslib.solvers.CLARABEL_OPTIONS` picks ``qdldl``.
+    """
+    if solver.upper() == "CLARABEL":
+        return solver_options(solver, direct_solve_method="faer")
+    return solver_options(solver)
+
+
 def _solve_timed(prob: cp.Problem, solver: str) -> tuple[str, float]:
-    """:func:`cwslib.sos.solve_sdp`, adding the solver's own time to ``_SOLVER_CLOCK``."""
-    st, dt = solve_sdp(prob, solver)
+    """Solve ``prob`` (status, wall time) with :func:`certificate_solver_options`, adding the
+    solver's own time to ``_SOLVER_CLOCK``; failures are reported through the status."""
+    t0 = time.perf_counter()
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+            prob.solve(solver=solver, **certificate_solver_options(solver))
+        st = str(prob.status)
+    except cp.error.SolverError as exc:
+        st = f"solver error: {exc}"
+    dt = time.perf_counter() - t0
     stats = prob.solver_stats
     own = getattr(stats, "solve_time", None) if stats is not None else None
     _SOLVER_CLOCK[0] += float(own) if own is not None else 0.0
@@ -406,8 +432,9 @@ def grasp_epsilon_sos(
     """SOS lower bound of the grasp epsilon metric, Eq. (5.41) or (5.42).
 
     Keyword arguments as :func:`_epsilon_sos` (``reference_point``, ``l0``, ``l0_floor``,
-    ``refine``, ``refine_rtol``, ``max_refine``, ``solver``); the returned certificate also
-    splits its time into build / canonicalize / solver (:class:`GraspSOSCertificate`).
+    ``refine``, ``refine_rtol``, ``max_refine``, ``solver``, ``bisection_from``); the returned
+    certificate also splits its time into build / canonicalize / solver
+    (:class:`GraspSOSCertificate`).
     """
     t0 = time.perf_counter()
     _SOLVER_CLOCK[0] = 0.0
@@ -429,6 +456,7 @@ def _epsilon_sos(
     refine_rtol: float = 2e-3,
     max_refine: int = 12,
     solver: str = "CLARABEL",
+    bisection_from: float = 0.0,
 ) -> GraspSOSCertificate:
     """SOS lower bound of the grasp epsilon metric, Eq. (5.41) or (5.42).
 
@@ -453,6 +481,8 @@ def _epsilon_sos(
         Relative tolerance and step limit of that bisection.
     solver : str
         cvxpy SDP solver.
+    bisection_from : float
+        Lowest level of ``l0="bisection"`` (tested first; ``-inf`` bound when it fails).
 
     Returns
     -------
@@ -475,7 +505,8 @@ def _epsilon_sos(
         l0 = "one" if model == "linearized" else "bisection"
     if isinstance(l0, str) and l0 == "bisection":
         return _bisection(
-            contacts, Q_w, r, lin, quad, model, 0.0, None, refine_rtol, max_refine, solver
+            contacts, Q_w, r, lin, quad, model, float(bisection_from), None, refine_rtol,
+            max_refine, solver,
         )
     if isinstance(l0, str):
         if l0 == "one":

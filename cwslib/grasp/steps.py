@@ -9,7 +9,7 @@ certificate BMI (:class:`BMISettings`), the contacts read back from a solved BMI
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -37,9 +37,9 @@ class BMISettings:
 
     Attributes
     ----------
-    tol, iterations, restarts, stall_iterations, solver
-        ``tol``, ``max_iterations``, ``restarts``, ``stall_iterations`` and ``solver`` of
-        :func:`cwslib.bmi.sequential.solve_bmi`.
+    tol, iterations, restarts, stall_iterations, solver, solver_options
+        ``tol``, ``max_iterations``, ``restarts``, ``stall_iterations``, ``solver`` and
+        ``solver_options`` of :func:`cwslib.bmi.sequential.solve_bmi`.
     """
 
     tol: float
@@ -47,16 +47,20 @@ class BMISettings:
     restarts: int
     stall_iterations: int | None
     solver: str
+    solver_options: Mapping[str, Any] | None = None
 
-    def solve(self, prob: BMIProblem, seed: int) -> BMIResult:
-        """Algorithm 4 on ``prob`` with these settings and ``seed``."""
+    def solve(self, prob: BMIProblem, seed: int, initial: Any = None) -> BMIResult:
+        """Algorithm 4 on ``prob`` with these settings and ``seed`` (warm start ``initial``:
+        declared name -> value, :func:`cwslib.grasp.certificate_bmi.incumbent_point`)."""
         return prob.solve(
+            initial=initial,
             solver=self.solver,
             tol=self.tol,
             max_iterations=self.iterations,
             restarts=self.restarts,
             seed=seed,
             stall_iterations=self.stall_iterations,
+            solver_options=self.solver_options,
         )
 
 
