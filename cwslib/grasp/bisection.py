@@ -25,10 +25,15 @@ from numpy.typing import ArrayLike, NDArray
 from cwslib.bmi import CONVERGED
 from cwslib.contact_geometry import ContactGeometry
 from cwslib.contacts import Contact
-from cwslib.grasp.certificate_bmi import build_certificate_bmi
+from cwslib.grasp.certificate_bmi import build_certificate_bmi, incumbent_point
 from cwslib.grasp.examples import POLYHEDRON_Q_W
 from cwslib.grasp.records import IterationRecord, OptimizationResult, SDPTimings
-from cwslib.grasp.sos_bound import GraspSOSCertificate, exact_epsilon, whitening
+from cwslib.grasp.sos_bound import (
+    GraspSOSCertificate,
+    certificate_solver_options,
+    exact_epsilon,
+    whitening,
+)
 from cwslib.grasp.steps import (
     BMISettings,
     certify,
@@ -51,6 +56,7 @@ class _Search:
     bmi: BMISettings
     multipliers: str
     stats: SDPTimings
+    warm_start: bool = False
 
 
 @dataclass
@@ -84,8 +90,12 @@ def _test_level(
         multipliers=ctx.multipliers,
     )
     prob.compile()
+    initial = None
+    if ctx.warm_start:
+        pt = incumbent_point(geometry, contacts, ctx.Qh, multipliers=ctx.multipliers)
+        initial = {k: v for k, v in pt.items() if k in prob.variables}
     build_s = time.perf_counter() - t_build
-    res = ctx.bmi.solve(prob, seed)
+    res = ctx.bmi.solve(prob, seed, initial)
     ctx.stats.add_bmi(res, build_s)
     n_sdp = res.num_sdp
     if res.status != CONVERGED:
@@ -127,6 +137,7 @@ def binary_search(
     time_limit_s: float | None = None,
     variant: str = "joint",
     multipliers: str = "scaled_diagonal",
+    warm_start: bool = False,
 ) -> OptimizationResult:
     """Algorithm 2: bisection on ``eps`` with a BMI feasibility problem per step.
 
@@ -158,9 +169,13 @@ def binary_search(
         ``"joint"``: the thesis' Algorithm 2, the multipliers ``l2_ij`` searched together with
         the contacts (``multipliers``); ``"reduced"``: ``l2_ij`` held at the incumbent's
         certificate (only ``l0``, ``l1`` and the contacts searched).
-    multipliers : {"scaled_diagonal", "full"}
+    multipliers : {"scaled", "scaled_diagonal", "full"}
         The family of ``l2_ij`` of the joint search
         (:data:`cwslib.grasp.certificate_bmi.MULTIPLIER_MODES`).
+    warm_start : bool
+        Start each BMI's Algorithm 4 at the incumbent grasp and certificate
+        (:func:`cwslib.grasp.certificate_bmi.incumbent_point`) instead of the plain trace
+        heuristic (not in the thesis).
 
     Returns
     -------
@@ -174,10 +189,11 @@ def binary_search(
     contacts = list(initial)
     if variant not in ("joint", "reduced"):
         raise ValueError(f"variant must be 'joint' or 'reduced', got {variant!r}")
-    bmi = BMISettings(bmi_tol, bmi_iterations, bmi_restarts, stall_iterations, solver)
+    bmi = BMISettings(bmi_tol, bmi_iterations, bmi_restarts, stall_iterations, solver,
+                      certificate_solver_options(solver))
     out = OptimizationResult("binary_search", variant=variant)
     mode = multipliers if variant == "joint" else "fixed"
-    ctx = _Search(geometry, Q, Qh, trust_radius, bmi, mode, out.timings)
+    ctx = _Search(geometry, Q, Qh, trust_radius, bmi, mode, out.timings, warm_start)
     cert = certify(contacts, Q, geometry, "one", solver)
     out.timings.add_certificate(cert)
     rec = initial_record(contacts, cert, Q, geometry, t_start)
