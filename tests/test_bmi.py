@@ -316,3 +316,22 @@ def test_solver_times_are_recorded_per_sdp():
     res = prob.solve()
     assert len(res.solver_times_s) == len(res.sdp_times_s) == res.num_sdp
     assert all(0 <= t <= s for t, s in zip(res.solver_times_s, res.sdp_times_s, strict=True))
+
+
+def test_warm_start_at_a_solution_converges_in_one_sdp_to_it():
+    """Step 0 at ``initial = x*`` minimizes ``|x - x*|^2 + gap`` (up to a constant): a
+    rank-one solution is its optimum, found in one SDP. x* is the closed-form IK solution."""
+    target = np.array([1.2, 0.6])
+    r2 = target @ target
+    c2 = (r2 - L1**2 - L2**2) / (2 * L1 * L2)
+    t2 = np.arccos(c2)
+    t1 = np.arctan2(target[1], target[0]) - np.arctan2(L2 * np.sin(t2), L1 + L2 * c2)
+    q1, q2 = np.array([np.cos(t1), np.sin(t1)]), np.array([np.cos(t2), np.sin(t2)])
+    np.testing.assert_allclose(end_effector(q1, q2), target, atol=1e-12)
+    prob = two_link(target)
+    res = prob.solve(initial={"q1": q1, "q2": q2})
+    assert res.status == CONVERGED and res.num_sdp == 1
+    np.testing.assert_allclose(res.x["q1"], q1, atol=1e-4)
+    np.testing.assert_allclose(res.x["q2"], q2, atol=1e-4)
+    with pytest.raises(KeyError, match="nope"):
+        prob.component_points({"nope": 1.0})

@@ -176,8 +176,10 @@ def _cube_start():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 11: the joint BMI did not converge above the start level on "
-                          "the diamond; facet crossing not reproduced", strict=False)
+@pytest.mark.xfail(reason="issue 11: the joint BMI does not converge above the start level: "
+                          "diamond 0.0117, 0.0098 from 0.0078; cube 0.308, 0.257, 0.231 from "
+                          "0.2055 (scaled multipliers, warm start); no facet crossing",
+                   strict=False)
 def test_joint_binary_search_moves_a_contact_to_another_facet():
     from cwslib.grasp.records import facets_of
 
@@ -235,3 +237,31 @@ def test_best_sphere_grasp_is_the_even_one():
     assert best.eps == pytest.approx(0.494540, rel=1e-4) and best.eps >= best.eps_even
     assert exact_eps(best.contacts, SPHERE_Q_W) == pytest.approx(best.eps, rel=1e-6)
     np.testing.assert_allclose(pairwise_angles(best.contacts, SPHERE.centre), 120.0, atol=0.5)
+
+
+def test_incumbent_point_satisfies_the_contact_constraints():
+    """The warm start of the certificate BMI is the grasp itself: R(z) = [t1, t2, n] with the
+    edges e0 rotated onto the contact's edges, c = -p' on the sphere, d = c^T p' on a cube."""
+    from cwslib.contacts import friction_cone_edges
+    from cwslib.grasp.certificate_bmi import incumbent_point
+    from cwslib.grasp.sos_bound import whitening
+    from cwslib.grasp.synthesis import characteristic_length, quaternion_rotation
+
+    E0 = friction_cone_edges([0.0, 0.0, 1.0], 1.0, 4, [1.0, 0.0, 0.0])
+    cube, cube_start = _cube_start()
+    for geom, contacts in ((SPHERE, poor_sphere_grasp(4)), (cube, cube_start)):
+        L = characteristic_length(geom)
+        pt = incumbent_point(geom, contacts, whitening(SPHERE_Q_W), multipliers="scaled")
+        for i, c in enumerate(contacts):
+            z, R, p = pt[f"z{i}"], pt[f"R{i}"], pt[f"p{i}"]
+            assert z @ z == pytest.approx(1.0)
+            np.testing.assert_allclose(np.array(quaternion_rotation(np.outer(z, z))), R,
+                                       atol=1e-12)
+            np.testing.assert_allclose(E0 @ R.T, c.edges, atol=1e-12)
+            np.testing.assert_allclose(c.position, geom.centre + L * p, atol=1e-15)
+            u = pt[f"u{i}_1"]
+            np.testing.assert_allclose(u, np.r_[c.edges[1], L * np.cross(p, c.edges[1])])
+            if geom is SPHERE:
+                np.testing.assert_allclose(R[:, 2], -p, atol=1e-12)
+            else:
+                assert pt[f"d{i}"] == pytest.approx(R[:, 2] @ p)
