@@ -91,7 +91,7 @@ class OptimizationConfig:
                 ("binary_search_variant", lambda: self.binary_search_variant in
                  ("joint", "reduced"), f"joint or reduced, got {self.binary_search_variant}"),
                 ("joint_multipliers", lambda: self.joint_multipliers in
-                 ("scaled_diagonal", "full"), f"got {self.joint_multipliers}"),
+                 ("scaled", "scaled_diagonal", "full"), f"got {self.joint_multipliers}"),
                 ("soc_alternation_iterations", lambda: self.soc_alternation_iterations >= 0,
                  "must be >= 0 (0 skips Fig. 5-17)"),
                 *positive(self, "soc_time_limit_s"),
@@ -194,6 +194,7 @@ def _alternation_metrics(prefix: str, res: OptimizationResult, centre: np.ndarra
                                        and np.all(np.diff(sos) >= -1e-9)),
         f"{prefix}.iterations": len(res.history) - 1,
         f"{prefix}.accepted_iterations": len(hist) - 1,
+        f"{prefix}.l0_refreshes": sum("l0 refreshed" in (h.note or "") for h in res.history),
         f"{prefix}.num_sdp": int(res.num_sdp),
         f"{prefix}.wall_time_s": float(res.solve_time_s),
         f"{prefix}.sos_above_lower_rel_max": float(np.max((sos - exact) / np.abs(exact))),

@@ -11,14 +11,17 @@ synthesis:
   num_edges: 4          # linearized cones, unit-length edges (thesis code), mu = 1 (cylinder 2)
   seeds: [0, 1, 2]      # randomizations of the sequential SDP tried in turn
 optimization:
-  alternation_iterations: 40      # Algorithm 1, linearized cones (Fig. 5-14 to 5-16)
+  # Algorithm 1, linearized cones (Fig. 5-14 to 5-16): l0 from an l0-free certificate,
+  # refreshed at stalls, warm-started step 2 (cwslib.grasp.alternation)
+  alternation_iterations: 40
   soc_alternation_iterations: 4   # Algorithm 1, second-order cones (Fig. 5-17)
   soc_time_limit_s: 120.0
   binary_search_steps: 8          # Algorithm 2 on the diamond (Fig. 5-18 to 5-20)
   sphere_start: fc                # sphere_lin from a non-degenerate force-closure grasp
   extra_sphere_cases: true        # + sphere_lin_degenerate (synthesized start), sphere_lin_feasibility
   # joint (Algorithm 2: multipliers l2 and contacts in one BMI) did not converge on the diamond
-  # (levels 0.0117 and 0.0098 from 0.0078, ~10 s per SDP, 340 s per level): reduced holds l2 at
+  # (levels 0.0117 and 0.0098 from 0.0078, ~10 s per SDP, 340 s per level) nor on a cube with
+  # scaled multipliers and a warm start (0.308, 0.257, 0.231 from 0.2055): reduced holds l2 at
   # the incumbent's certificate. Switch with optimization.binary_search_variant=joint.
   binary_search_variant: reduced
   joint_multipliers: scaled_diagonal
