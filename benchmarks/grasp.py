@@ -8,8 +8,9 @@
   MOSEK on an Intel i7; target here 10 s, issue 11);
 * the 4-contact diamond binary search (Algorithm 2, ``--variant joint`` or ``reduced``; thesis
   about an hour; target 6 min);
-* one SOS certificate SDP (Eq. 5.41) and one force-closure synthesis per geometry (polyhedron
-  target 2 s).
+* one SOS certificate SDP (Eq. 5.41) with Clarabel's ``faer`` and ``qdldl`` factorizations
+  (:func:`cwslib.grasp.sos_bound.certificate_solver_options` picks ``faer``) and one
+  force-closure synthesis per geometry (polyhedron target 2 s).
 
 For every optimization the time per SDP is split into build (cvxpy expressions), canonicalize
 (cvxpy, with unpacking), solve (wall of the solves) and Clarabel's own solve time
@@ -24,15 +25,18 @@ from __future__ import annotations
 import argparse
 import time
 import warnings
+from unittest import mock
 
 import numpy as np
 
+from cwslib.grasp import sos_bound
 from cwslib.grasp.alternation import bilinear_alternation
 from cwslib.grasp.bisection import binary_search
 from cwslib.grasp.examples import POLYHEDRON_Q_W, SPHERE_Q_W
 from cwslib.grasp.sos_bound import grasp_epsilon_sos
 from cwslib.grasp.synthesis import synthesize_force_closure
-from experiments.grasp import geometries
+from cwslib.solvers import solver_options
+from experiments.grasp import geometries, sphere_fc_start
 
 THESIS = {"sphere alternation": "172 s (MOSEK, i7)", "diamond binary search": "~1 h (MOSEK, i7)"}
 TARGET = {"sphere alternation": "10 s", "diamond binary search": "360 s",
@@ -76,19 +80,25 @@ def main() -> None:
         starts[name] = res.contacts
         _row(f"synthesis {name}", times, f"{res.num_sdp} SDPs, found {res.success}")
     sphere = geo["sphere"][0]
+    fc = sphere_fc_start(sphere, 1.0, 4)
+    for method in ("faer", "qdldl"):  # the certificate's 35 x 35 Gram block: dense KKT part
+        times = []
+        opts = solver_options("CLARABEL", direct_solve_method=method)
+        with mock.patch.object(sos_bound, "certificate_solver_options", lambda _s, o=opts: o):
+            for _ in range(args.repeats):
+                cert = grasp_epsilon_sos(fc, SPHERE_Q_W, reference_point=sphere, l0="one")
+                times.append(cert.solve_time_s)
+        _row(f"SOS certificate, {method}", times,
+             f"one SDP, eps {cert.eps:.4f}, Clarabel's own {cert.solver_time_s:.3f} s")
     times = []
     for _ in range(args.repeats):
-        cert = grasp_epsilon_sos(starts["sphere"], SPHERE_Q_W, reference_point=sphere, l0="one")
-        times.append(cert.solve_time_s)
-    _row("SOS certificate (5.41)", times, f"one SDP, eps {cert.eps:.4f}")
-    times = []
-    for _ in range(args.repeats):
-        alt = bilinear_alternation(sphere, starts["sphere"], SPHERE_Q_W,
+        alt = bilinear_alternation(sphere, fc, SPHERE_Q_W,
                                    max_iterations=args.alternation_iterations)
         times.append(alt.solve_time_s)
+    refreshed = sum("l0 refreshed" in (h.note or "") for h in alt.history)
     _row("sphere alternation", times,
-         f"{len(alt.history) - 1} iterations, {alt.num_sdp} SDPs, eps "
-         f"{alt.eps_exact[0]:.4f} -> {alt.eps_exact[-1]:.4f}")
+         f"{len(alt.history) - 1} iterations ({refreshed} l0 refreshes), {alt.num_sdp} SDPs, "
+         f"eps {alt.eps_exact[0]:.4f} -> {alt.eps_exact[-1]:.4f}")
     _split(alt)
     if not args.skip_binary_search:
         diamond = geo["polyhedron"][0]
@@ -101,8 +111,8 @@ def main() -> None:
              f"{len(bs.history) - 1} steps, {bs.num_sdp} SDPs, eps "
              f"{bs.eps_exact[0]:.4f} -> {bs.eps_exact[-1]:.4f}")
         _split(bs)
-    print("\nwall s: median over repeats; the optimizations start from the synthesized grasps "
-          "(seeds 0, 1, 2), as the pipeline does.")
+    print("\nwall s: median over repeats; the sphere alternation starts from the pipeline's "
+          "fc grasp, the diamond search from the synthesized grasp, as the pipeline does.")
 
 
 if __name__ == "__main__":
