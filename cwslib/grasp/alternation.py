@@ -15,7 +15,14 @@ bisection certificate with ``l0 - 1`` SOS; ``l0 = 1`` is loose near the even gra
    The thesis fixes ``eps`` here and only asks for a feasible point ("quality no worse"); this
    implementation keeps ``eps >= eps_k`` as that requirement and adds ``eps`` to the BMI
    objective (weight ``objective_weight``) so that the step makes progress
-   (``step2="feasibility"`` runs the thesis' step instead).
+   (``step2="feasibility"`` runs the thesis' step instead). Its Algorithm 4 starts at the
+   incumbent grasp (``warm_start``), so a step usually costs one SDP.
+
+Measured on the 3-contact sphere from a non-degenerate start (``experiments.grasp``): with
+``l0 = 1`` the alternation stalls about 10 deg from even (eps 87 % of the optimum, the step-1
+multipliers ``l1`` growing to ~600); with the ``l0`` of an ``l0``-free certificate, refreshed
+at stalls, it ends within 2 deg and 2 % of the even grasp. The line search below lands on kinks
+where the fixed-``l0`` bound is loose and stalls earlier (0.437 against 0.488).
 
 Optionally (``extrapolate``) each accepted step is followed by a line search along it, scored
 by the exact metric and certified by step 1 (not in the thesis).
