@@ -138,6 +138,7 @@ def binary_search(
     variant: str = "joint",
     multipliers: str = "scaled_diagonal",
     warm_start: bool = False,
+    regrow_upper: bool = False,
 ) -> OptimizationResult:
     """Algorithm 2: bisection on ``eps`` with a BMI feasibility problem per step.
 
@@ -176,6 +177,11 @@ def binary_search(
         Start each BMI's Algorithm 4 at the incumbent grasp and certificate
         (:func:`cwslib.grasp.certificate_bmi.incumbent_point`) instead of the plain trace
         heuristic (not in the thesis).
+    regrow_upper : bool
+        After every accepted level, re-open the upper end to at least ``upper_factor`` times
+        the new lower end (a failed BMI proves nothing, and the new grasp changes what is
+        reachable): with a small ``upper_factor`` and ``warm_start`` the search becomes a
+        certified ascent in steps of at most ``upper_factor`` (not in the thesis).
 
     Returns
     -------
@@ -212,8 +218,8 @@ def binary_search(
         out.levels_converged += level.record.bmi_status == CONVERGED
         if level.cert is not None:
             lo = max(lo, level.cert.eps)  # the re-certified bound (l0 = 1), not mid
-            if lo >= hi:  # a BMI failure above is no proof: search higher
-                hi = upper_factor * lo
+            if lo >= hi or regrow_upper:  # a BMI failure above is no proof: search higher
+                hi = max(hi if lo < hi else 0.0, upper_factor * lo)
             contacts, cert = level.record.contacts, level.cert
         else:
             hi = mid
