@@ -81,6 +81,14 @@ class OptimizationConfig:
     #: Algorithm 2 on the diamond: ``joint`` (multipliers and contacts together) or ``reduced``
     binary_search_variant: str = "joint"
     joint_multipliers: str = "scaled_diagonal"
+    #: Algorithm 2's BMIs start at the incumbent grasp (``binary_search(warm_start=)``)
+    binary_search_warm_start: bool = False
+    #: upper end ``upper_factor`` x the incumbent's eps, re-opened after every accepted level
+    #: when ``binary_search_regrow_upper`` (a certified ascent in steps of that factor)
+    binary_search_upper_factor: float = 2.0
+    binary_search_regrow_upper: bool = False
+    #: stop when the bracket is narrower than this (relative)
+    binary_search_rtol: float = 0.02
     #: Nelder-Mead starts of the independent best-grasp search (``sphere_lin.eps_even_optimum``)
     best_grasp_starts: int = 2
 
@@ -95,6 +103,9 @@ class OptimizationConfig:
                 ("soc_alternation_iterations", lambda: self.soc_alternation_iterations >= 0,
                  "must be >= 0 (0 skips Fig. 5-17)"),
                 *positive(self, "soc_time_limit_s"),
+                ("binary_search_upper_factor", lambda: self.binary_search_upper_factor > 1.0,
+                 f"must be > 1, got {self.binary_search_upper_factor}"),
+                *positive(self, "binary_search_rtol"),
                 *at_least(self, 1, "binary_search_steps")]
 
 
@@ -472,7 +483,11 @@ def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
                                                   POLYHEDRON_Q_W,
                                                   max_steps=cfg.binary_search_steps,
                                                   variant=cfg.binary_search_variant,
-                                                  multipliers=cfg.joint_multipliers)
+                                                  multipliers=cfg.joint_multipliers,
+                                                  warm_start=cfg.binary_search_warm_start,
+                                                  upper_factor=cfg.binary_search_upper_factor,
+                                                  regrow_upper=cfg.binary_search_regrow_upper,
+                                                  rtol=cfg.binary_search_rtol)
         metrics.update(_binary_search_metrics(diamond, results["polyhedron"]))
         metrics.update(psd_ratio_joint_over_alternation(diamond, found["polyhedron_lin"],
                                                         cfg.joint_multipliers))

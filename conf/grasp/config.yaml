@@ -16,15 +16,20 @@ optimization:
   alternation_iterations: 40
   soc_alternation_iterations: 4   # Algorithm 1, second-order cones (Fig. 5-17)
   soc_time_limit_s: 120.0
-  binary_search_steps: 8          # Algorithm 2 on the diamond (Fig. 5-18 to 5-20)
+  binary_search_steps: 12         # Algorithm 2 on the diamond (Fig. 5-18 to 5-20)
   sphere_start: fc                # sphere_lin from a non-degenerate force-closure grasp
   extra_sphere_cases: true        # + sphere_lin_degenerate (synthesized start), sphere_lin_feasibility
-  # joint (Algorithm 2: multipliers l2 and contacts in one BMI) did not converge on the diamond
-  # (levels 0.0117 and 0.0098 from 0.0078, ~10 s per SDP, 340 s per level) nor on a cube with
-  # scaled multipliers and a warm start (0.308, 0.257, 0.231 from 0.2055): reduced holds l2 at
-  # the incumbent's certificate. Switch with optimization.binary_search_variant=joint.
-  binary_search_variant: reduced
+  # Algorithm 2 on the diamond: joint (l2 = s l2_ref + m^T diag(d) m and contacts in one BMI),
+  # each BMI warm-started at the incumbent, levels at most 1.3 x the incumbent's eps (the
+  # upper end re-opened after each accepted level). From w = 0 and levels 2 x above, the joint
+  # BMI did not converge (diamond 0.0117, 0.0098 from 0.0078; cube 0.308, 0.257, 0.231 from
+  # 0.2055). The reduced variant (l2 held) stays an option: binary_search_variant=reduced.
+  binary_search_variant: joint
   joint_multipliers: scaled_diagonal
+  binary_search_warm_start: true
+  binary_search_upper_factor: 1.3
+  binary_search_regrow_upper: true
+  binary_search_rtol: 0.002
   best_grasp_starts: 2            # Nelder-Mead starts of the independent optimum search
 scaling:
   enabled: true

@@ -2,4 +2,4 @@
 optimization:
   alternation_iterations: 40    # stops earlier once an iteration gains < 0.1 %
   soc_alternation_iterations: 4
-  binary_search_steps: 8
+  binary_search_steps: 12
