@@ -163,7 +163,9 @@ def test_former_import_path_reexports_algorithms_1_and_2():
 
 def _cube_start():
     """4 contacts on a cube, two of them on the +x facet: moving one to the -y facet (the
-    only one pushing +y) raises the epsilon metric."""
+    only one pushing +y) raises the epsilon metric (0.2055 -> 0.2995, best of a 7 x 7 grid on
+    that facet); sliding within the facets raises it too (0.32 by the joint search), so this
+    start does not force a crossing."""
     from cwslib.polyhedron import ConvexPolyhedron
 
     w = 0.05
@@ -175,18 +177,35 @@ def _cube_start():
                   for p, n in zip(pts, normals, strict=True)]
 
 
+def _joint_search(geom, start, steps):
+    return binary_search(geom, start, POLYHEDRON_Q_W, max_steps=steps, variant="joint",
+                         multipliers="scaled", warm_start=True, upper_factor=1.1,
+                         regrow_upper=True, rtol=0.002, bmi_iterations=15)
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 11: the joint BMI does not converge above the start level: "
-                          "diamond 0.0117, 0.0098 from 0.0078; cube 0.308, 0.257, 0.231 from "
-                          "0.2055 (scaled multipliers, warm start); no facet crossing",
-                   strict=False)
+def test_joint_binary_search_raises_eps_on_the_cube():
+    """Algorithm 2 with the multipliers searched (l2 = s l2_ref), warm-started BMIs and levels
+    at most 10 % above the incumbent: certified levels rise (exact eps by this file's qhull)."""
+    cube, start = _cube_start()
+    res = _joint_search(cube, start, 3)
+    assert res.variant == "joint" and res.levels_converged >= 2
+    e0, e1 = exact_eps(start, POLYHEDRON_Q_W), exact_eps(res.contacts, POLYHEDRON_Q_W)
+    assert e1 >= 1.05 * e0
+    assert res.eps_sos[-1] <= e1 * (1 + 1e-6)
+    assert max(cube.distance_to_surface(c.position) for c in res.contacts) <= 1e-6
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="issue 11: no facet crossing: on this cube sliding within the facets "
+                          "raises eps 0.2055 -> 0.3215 in 10 levels with every contact on its "
+                          "facet; on the diamond 0 of 4 contacts change facet", strict=False)
 def test_joint_binary_search_moves_a_contact_to_another_facet():
     from cwslib.grasp.records import facets_of
 
     cube, start = _cube_start()
     assert exact_eps(start, POLYHEDRON_Q_W) > 0
-    res = binary_search(cube, start, POLYHEDRON_Q_W, max_steps=2, variant="joint",
-                        bmi_iterations=15)
+    res = _joint_search(cube, start, 4)
     f0, f1 = facets_of(cube, start), facets_of(cube, res.contacts)
     moved = sum(a != b for a, b in zip(f0, f1, strict=True))
     assert res.variant == "joint" and res.levels_tried >= 1
