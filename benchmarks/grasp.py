@@ -60,10 +60,10 @@ def _split(res: object) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--alternation-iterations", type=int, default=20)
-    ap.add_argument("--binary-search-steps", type=int, default=8)
+    ap.add_argument("--binary-search-steps", type=int, default=12)
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--skip-binary-search", action="store_true")
-    ap.add_argument("--variant", choices=("joint", "reduced"), default="reduced")
+    ap.add_argument("--variant", choices=("joint", "reduced"), default="joint")
     args = ap.parse_args()
     warnings.filterwarnings("ignore")
     geo = geometries()
@@ -104,8 +104,9 @@ def main() -> None:
         diamond = geo["polyhedron"][0]
         times = []
         for _ in range(args.repeats):
-            bs = binary_search(diamond, starts["polyhedron"], POLYHEDRON_Q_W,
-                               max_steps=args.binary_search_steps, variant=args.variant)
+            bs = binary_search(diamond, starts["polyhedron"], POLYHEDRON_Q_W,  # as conf/grasp
+                               max_steps=args.binary_search_steps, variant=args.variant,
+                               warm_start=True, upper_factor=1.3, regrow_upper=True, rtol=0.002)
             times.append(bs.solve_time_s)
         _row("diamond binary search", times,
              f"{len(bs.history) - 1} steps, {bs.num_sdp} SDPs, eps "
