@@ -163,7 +163,9 @@ def test_former_import_path_reexports_algorithms_1_and_2():
 
 def _cube_start():
     """4 contacts on a cube, two of them on the +x facet: moving one to the -y facet (the
-    only one pushing +y) raises the epsilon metric."""
+    only one pushing +y) raises the epsilon metric (0.2055 -> 0.2995, best of a 7 x 7 grid on
+    that facet); sliding within the facets raises it too (0.32 by the joint search), so this
+    start does not force a crossing."""
     from cwslib.polyhedron import ConvexPolyhedron
 
     w = 0.05
@@ -175,16 +177,35 @@ def _cube_start():
                   for p, n in zip(pts, normals, strict=True)]
 
 
+def _joint_search(geom, start, steps):
+    return binary_search(geom, start, POLYHEDRON_Q_W, max_steps=steps, variant="joint",
+                         multipliers="scaled", warm_start=True, upper_factor=1.1,
+                         regrow_upper=True, rtol=0.002, bmi_iterations=15)
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 11: the joint BMI did not converge above the start level on "
-                          "the diamond; facet crossing not reproduced", strict=False)
+def test_joint_binary_search_raises_eps_on_the_cube():
+    """Algorithm 2 with the multipliers searched (l2 = s l2_ref), warm-started BMIs and levels
+    at most 10 % above the incumbent: certified levels rise (exact eps by this file's qhull)."""
+    cube, start = _cube_start()
+    res = _joint_search(cube, start, 3)
+    assert res.variant == "joint" and res.levels_converged >= 2
+    e0, e1 = exact_eps(start, POLYHEDRON_Q_W), exact_eps(res.contacts, POLYHEDRON_Q_W)
+    assert e1 >= 1.05 * e0
+    assert res.eps_sos[-1] <= e1 * (1 + 1e-6)
+    assert max(cube.distance_to_surface(c.position) for c in res.contacts) <= 1e-6
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(reason="issue 11: no facet crossing: on this cube sliding within the facets "
+                          "raises eps 0.2055 -> 0.3215 in 10 levels with every contact on its "
+                          "facet; on the diamond 0 of 4 contacts change facet", strict=False)
 def test_joint_binary_search_moves_a_contact_to_another_facet():
     from cwslib.grasp.records import facets_of
 
     cube, start = _cube_start()
     assert exact_eps(start, POLYHEDRON_Q_W) > 0
-    res = binary_search(cube, start, POLYHEDRON_Q_W, max_steps=2, variant="joint",
-                        bmi_iterations=15)
+    res = _joint_search(cube, start, 4)
     f0, f1 = facets_of(cube, start), facets_of(cube, res.contacts)
     moved = sum(a != b for a, b in zip(f0, f1, strict=True))
     assert res.variant == "joint" and res.levels_tried >= 1
@@ -196,16 +217,35 @@ def test_reduced_binary_search_is_a_named_option():
         binary_search(diamond_polyhedron(), [], POLYHEDRON_Q_W, variant="other")
 
 
+def even_equator_grasp() -> list[Contact]:
+    """3 contacts at 0/120/240 deg on the equator, edge 0 tangent horizontal (hand-built)."""
+    out = []
+    for az in np.radians([0.0, 120.0, 240.0]):
+        u = np.array([np.cos(az), np.sin(az), 0.0])
+        out.append(Contact(SPHERE.radius * u, -u, 1.0, 4,
+                           tangent=np.array([-np.sin(az), np.cos(az), 0.0])))
+    return out
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 11: from the fc start the alternation stalls 10.5 deg from even "
-                          "(eps 0.4317 of 0.4945 after 19 iterations, gains < 0.1 %)", strict=False)
-def test_alternation_reaches_the_even_grasp_from_a_force_closure_start():
+@pytest.mark.parametrize("start", ["fc", "degenerate"])
+def test_alternation_reaches_the_even_grasp(start):
+    """Fig. 5-15: the 3 contacts end within 5 deg of 120 deg apart and the exact eps within 2 %
+    of the even grasp's (the best 3-contact grasp, test_best_sphere_grasp_is_the_even_one)."""
     from experiments.grasp import sphere_fc_start
 
-    start = sphere_fc_start(SPHERE, 1.0, 4)
-    assert exact_eps(start, SPHERE_Q_W) > 0.3  # non-degenerate
-    res = bilinear_alternation(SPHERE, start, SPHERE_Q_W, max_iterations=25)
+    if start == "fc":
+        init = sphere_fc_start(SPHERE, 1.0, 4)
+        assert exact_eps(init, SPHERE_Q_W) > 0.3  # non-degenerate
+    else:  # the pipeline's synthesized start: two contacts ~16 deg apart, eps ~0.036
+        init = synthesize_force_closure(SPHERE, 3, 1.0, 4, Q_w=SPHERE_Q_W,
+                                        seeds=(0, 1, 2)).contacts
+    res = bilinear_alternation(SPHERE, init, SPHERE_Q_W, max_iterations=40)
+    best = exact_eps(even_equator_grasp(), SPHERE_Q_W)
+    assert best == pytest.approx(0.494540, rel=1e-5)
     assert np.max(np.abs(pairwise_angles(res.contacts, SPHERE.centre) - 120.0)) <= 5.0
+    assert exact_eps(res.contacts, SPHERE_Q_W) >= 0.98 * best
+    assert res.eps_sos[-1] <= exact_eps(res.contacts, SPHERE_Q_W) * (1 + 1e-6)
 
 
 def test_best_sphere_grasp_is_the_even_one():
@@ -216,3 +256,31 @@ def test_best_sphere_grasp_is_the_even_one():
     assert best.eps == pytest.approx(0.494540, rel=1e-4) and best.eps >= best.eps_even
     assert exact_eps(best.contacts, SPHERE_Q_W) == pytest.approx(best.eps, rel=1e-6)
     np.testing.assert_allclose(pairwise_angles(best.contacts, SPHERE.centre), 120.0, atol=0.5)
+
+
+def test_incumbent_point_satisfies_the_contact_constraints():
+    """The warm start of the certificate BMI is the grasp itself: R(z) = [t1, t2, n] with the
+    edges e0 rotated onto the contact's edges, c = -p' on the sphere, d = c^T p' on a cube."""
+    from cwslib.contacts import friction_cone_edges
+    from cwslib.grasp.certificate_bmi import incumbent_point
+    from cwslib.grasp.sos_bound import whitening
+    from cwslib.grasp.synthesis import characteristic_length, quaternion_rotation
+
+    E0 = friction_cone_edges([0.0, 0.0, 1.0], 1.0, 4, [1.0, 0.0, 0.0])
+    cube, cube_start = _cube_start()
+    for geom, contacts in ((SPHERE, poor_sphere_grasp(4)), (cube, cube_start)):
+        L = characteristic_length(geom)
+        pt = incumbent_point(geom, contacts, whitening(SPHERE_Q_W), multipliers="scaled")
+        for i, c in enumerate(contacts):
+            z, R, p = pt[f"z{i}"], pt[f"R{i}"], pt[f"p{i}"]
+            assert z @ z == pytest.approx(1.0)
+            np.testing.assert_allclose(np.array(quaternion_rotation(np.outer(z, z))), R,
+                                       atol=1e-12)
+            np.testing.assert_allclose(E0 @ R.T, c.edges, atol=1e-12)
+            np.testing.assert_allclose(c.position, geom.centre + L * p, atol=1e-15)
+            u = pt[f"u{i}_1"]
+            np.testing.assert_allclose(u, np.r_[c.edges[1], L * np.cross(p, c.edges[1])])
+            if geom is SPHERE:
+                np.testing.assert_allclose(R[:, 2], -p, atol=1e-12)
+            else:
+                assert pt[f"d{i}"] == pytest.approx(R[:, 2] @ p)
