@@ -1,0 +1,221 @@
+"""One SOS program of Algorithm 3 (Eq. 6.31-6.34) with any of its blocks fixed or searched.
+
+The blocks are the Lyapunov function ``V``, the controller ``u = K y + b``, the level ``rho``,
+the S-procedure multipliers and the outer ellipsoid ``G_O``. Each condition ``c`` of
+:data:`~cwslib.lyapunov.conditions.CONDITIONS` becomes
+
+    -dV_c - L_c (V - rho) - sum_h sigma_{c,h} h - sum_e tau_{c,e} e - delta |z - z*|^2  SOS,
+
+the containment (Eq. 6.12) ``1 - x^T G_O x - sigma_0 (rho - V)`` SOS, and, when ``V`` is
+searched, ``V - eps |z|^2 + c`` SOS (Eq. 6.11 read as radial unboundedness, ``c`` free). Every
+product has one numeric factor, so each step of the alternation is an SDP (cvxpy + Clarabel,
+SCS as a second opinion), built on :class:`cwslib.sos.SOSProgram`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import cvxpy as cp
+import numpy as np
+from numpy.typing import NDArray
+
+from cwslib.lyapunov.conditions import (
+    CONDITIONS,
+    control_polynomials,
+    decrease,
+    domain,
+    quadratic_polynomial,
+)
+from cwslib.lyapunov.model import PusherBlock
+from cwslib.sos import Polynomial, SOSProgram, monomial_basis, solve_sdp
+
+__all__ = ["Options", "Certificate", "StepResult", "solve_step", "STEPS", "SEARCHED"]
+
+#: What each step searches (the rest is fixed at the current certificate).
+SEARCHED: dict[str, set[str]] = {
+    "multipliers": {"mults", "G"},          # Algorithm 3, line 1
+    "feasibility": {"mults"},               # the rho bisection (no G_O)
+    "step1": {"ctrl", "G", "rho"},
+    "step2": {"V", "G", "rho"},
+    "step3": {"ctrl", "mults"},
+    "v_search": {"V", "mults"},             # a variant: V with L = 0 (decrease everywhere)
+    "v_init": {"V", "G", "rho", "dmults"},  # a variant: V with L, sigma_0 fixed constants
+}
+STEPS = ("step1", "step2", "step3")
+
+
+@dataclass(frozen=True)
+class Options:
+    """Switches of the formulation (the variants of the diagnostic table)."""
+
+    degree: int = 2                  # degree of V
+    domains: bool = True             # S-procedure multipliers for the mode domains
+    products: bool = False           # pairwise products of the domain constraints
+    strict: float = 0.0              # delta of a strict decrease -delta |z - z*|^2
+    impact: str = "infinitesimal"    # or "jump" (V(x+) <= V(x-))
+    region: float | None = None      # bound |z - z*| <= region on every condition
+    epsilon: float = 1.0e-3          # V >= eps |z|^2 - c when V is searched
+    conditions: tuple[str, ...] = CONDITIONS
+    solver: str = "CLARABEL"
+    free_domain_multipliers: bool = False   # search the domain multipliers in steps 1 and 2
+    level_multiplier: float = 1.0           # L_c of the v_init variant (sigma_0 = 1)
+
+
+@dataclass
+class Certificate:
+    """The blocks of Algorithm 3 (numeric). ``V`` is in the scaled state ``z``."""
+
+    V: Polynomial
+    K: NDArray[np.float64]
+    b: NDArray[np.float64]
+    rho: float
+    scale: NDArray[np.float64]
+    center: NDArray[np.float64]
+    G: NDArray[np.float64] | None = None
+    mults: dict[str, Polynomial] = field(default_factory=dict)
+
+    def copy(self, **changes) -> Certificate:
+        """A shallow copy with ``changes``."""
+        return replace(self, mults=dict(self.mults), **changes)
+
+
+@dataclass
+class StepResult:
+    """Status, wall time and (on success) the updated certificate of one SDP."""
+
+    step: str
+    solver: str
+    status: str
+    time_s: float
+    certificate: Certificate | None
+    trace_G: float = float("nan")
+
+
+def _ok(status: str) -> bool:
+    return status == "optimal"
+
+
+def _multiplier(prog: SOSProgram, degree: int, name: str, free: bool = False) -> Polynomial:
+    if free:
+        return prog.free_polynomial(max(degree, 0))
+    return prog.sos_polynomial(max(degree - degree % 2, 0), name=f"mult:{name}")
+
+
+def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
+               solver: str | None = None) -> StepResult:
+    """Build and solve one SDP of Algorithm 3 (see :data:`SEARCHED`)."""
+    searched = SEARCHED[step]
+    solver = solver or opts.solver
+    prog = SOSProgram(8)
+    D, zc = cert.scale, cert.center / cert.scale
+    n_v = len(monomial_basis(8, opts.degree, 1))
+    if "V" in searched:
+        cV = cp.Variable(n_v)
+        V = Polynomial(8, monomial_basis(8, opts.degree, 1), cV)
+    else:
+        V = cert.V
+    if "ctrl" in searched:
+        K, b = cp.Variable((2, 6)), cp.Variable(2)
+    else:
+        K, b = cert.K, cert.b
+    rho = cp.Variable() if "rho" in searched else cert.rho
+    u = control_polynomials(K, b, D)
+    one = Polynomial.constant(8, 1.0)
+    V_minus_rho = V + one * (-rho) if "rho" in searched else V + (-rho)
+    new_mults: dict[str, Polynomial] = {}
+
+    domain_search = "dmults" in searched or (opts.free_domain_multipliers
+                                             and step in ("step1", "step2"))
+
+    def mult(name: str, degree: int, free: bool = False) -> Polynomial:
+        level = name.endswith(":L") or name == "contain"
+        if "mults" in searched or (domain_search and not level):
+            p = _multiplier(prog, degree, name, free)
+            new_mults[name] = p
+            return p
+        return cert.mults[name]
+
+    if step == "v_init":
+        cert = cert.copy()
+        for c in opts.conditions:
+            cert.mults[f"{c}:L"] = Polynomial.constant(8, opts.level_multiplier)
+        cert.mults["contain"] = Polynomial.constant(8, 1.0)
+    for c in opts.conditions:
+        dV = decrease(c, V, u, params, D, opts.impact)
+        dom = domain(c, params, D, opts.products, opts.region, cert.center, opts.domains)
+        top = max(dV.degree, opts.degree)
+        top += top % 2
+        expr = -dV
+        if step != "v_search":
+            expr = expr - mult(f"{c}:L", top - opts.degree) * V_minus_rho
+        for h, hname in zip(dom.ineq, dom.names, strict=True):
+            expr = expr - mult(f"{c}:{hname}", top - h.degree) * h
+        for k, e in enumerate(dom.eq):
+            expr = expr - mult(f"{c}:eq{k}", top - e.degree, free=True) * e
+        if opts.strict > 0:
+            for j in range(8):
+                lin = Polynomial.linear(np.eye(8)[j], -zc[j])
+                expr = expr - (lin * lin) * opts.strict
+        prog.add_sos(expr, name=f"cond:{c}")
+    G = None
+    if "G" in searched or (step == "step3" and cert.G is not None):
+        G = cp.Variable((8, 8), PSD=True) if "G" in searched else cert.G
+        sigma = mult("contain", 0)
+        rho_minus_V = (-1.0) * V_minus_rho
+        prog.add_sos(one - quadratic_polynomial(G, D) - sigma * rho_minus_V, name="contain")
+    if "V" in searched:
+        c0 = cp.Variable()
+        pos = V + one * c0
+        for j in range(8):
+            zj = Polynomial.linear(np.eye(8)[j])
+            pos = pos - (zj * zj) * opts.epsilon
+        prog.add_sos(pos, name="positive")
+    objective = cp.Maximize(cp.trace(G)) if isinstance(G, cp.Variable) else cp.Minimize(0)
+    cons = list(prog.constraints)
+    if isinstance(rho, cp.Variable):
+        cons.append(rho >= 0)
+    problem = cp.Problem(objective, cons)
+    t0 = time.perf_counter()
+    status, _ = solve_sdp(problem, solver)
+    elapsed = time.perf_counter() - t0
+    if not _ok(status):
+        return StepResult(step, solver, status, elapsed, None)
+    out = cert.copy()
+    if "V" in searched:
+        out.V = V.value()
+    if "ctrl" in searched:
+        out.K, out.b = np.asarray(K.value), np.asarray(b.value).reshape(2)
+    if isinstance(rho, cp.Variable):
+        out.rho = float(rho.value)
+    if isinstance(G, cp.Variable):
+        out.G = np.asarray(G.value)
+    for name, p in new_mults.items():
+        out.mults[name] = p.value()
+    trace = float(np.trace(out.G)) if out.G is not None else float("nan")
+    return StepResult(step, solver, status, elapsed, out, trace)
+
+
+def bisect_rho(cert: Certificate, params: PusherBlock, opts: Options, lo: float, hi: float,
+               iterations: int) -> tuple[float | None, list[StepResult]]:
+    """The smallest level ``rho`` in ``[lo, hi]`` for which the multipliers exist (the
+    conditions are monotone in ``rho``: a larger level leaves fewer states to certify)."""
+    log = []
+    res = solve_step("feasibility", cert.copy(rho=hi), params, opts)
+    log.append(res)
+    if not _ok(res.status):
+        return None, log
+    best = hi
+    for _ in range(iterations):
+        mid = 0.5 * (lo + best)
+        res = solve_step("feasibility", cert.copy(rho=mid), params, opts)
+        log.append(res)
+        if _ok(res.status):
+            best = mid
+        else:
+            lo = mid
+    return best, log
+
+
+__all__ += ["bisect_rho"]
