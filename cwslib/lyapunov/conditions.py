@@ -58,7 +58,7 @@ def control_polynomials(K: NDArray | cp.Expression, b: NDArray | cp.Expression,
     for i in range(2):
         if isinstance(K, cp.Expression) or isinstance(b, cp.Expression):
             lin = cp.multiply(K[i, :] @ C, scale)
-            coeffs = cp.hstack([cp.reshape(b[i], (1,)), lin])
+            coeffs = cp.hstack([cp.reshape(b[i], (1,), order="F"), lin])
         else:
             coeffs = np.concatenate([[b[i]], (K[i] @ C) * scale])
         out.append(Polynomial(8, [(0,) * 8] + [tuple(np.eye(8, dtype=int)[j])

@@ -61,6 +61,8 @@ class Options:
     solver: str = "CLARABEL"
     free_domain_multipliers: bool = False   # search the domain multipliers in steps 1 and 2
     level_multiplier: float = 1.0           # L_c of the v_init variant (sigma_0 = 1)
+    impact_level: bool = True               # the V >= rho multiplier on the impact conditions
+    ball_level: float | None = None         # kappa: {V <= kappa rho} inside the region ball
 
 
 @dataclass
@@ -130,7 +132,7 @@ def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
                                              and step in ("step1", "step2"))
 
     def mult(name: str, degree: int, free: bool = False) -> Polynomial:
-        level = name.endswith(":L") or name == "contain"
+        level = name.endswith(":L") or name in ("contain", "ball")
         if "mults" in searched or (domain_search and not level):
             p = _multiplier(prog, degree, name, free)
             new_mults[name] = p
@@ -141,6 +143,8 @@ def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
         cert = cert.copy()
         for c in opts.conditions:
             cert.mults[f"{c}:L"] = Polynomial.constant(8, opts.level_multiplier)
+        cert.mults.pop("contain", None)
+        cert.mults["ball"] = Polynomial.constant(8, opts.level_multiplier)
         cert.mults["contain"] = Polynomial.constant(8, 1.0)
     for c in opts.conditions:
         dV = decrease(c, V, u, params, D, opts.impact)
@@ -148,13 +152,14 @@ def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
         top = max(dV.degree, opts.degree)
         top += top % 2
         expr = -dV
-        if step != "v_search":
+        level = opts.impact_level or not c.startswith("impact")
+        if step != "v_search" and level:
             expr = expr - mult(f"{c}:L", top - opts.degree) * V_minus_rho
         for h, hname in zip(dom.ineq, dom.names, strict=True):
             expr = expr - mult(f"{c}:{hname}", top - h.degree) * h
         for k, e in enumerate(dom.eq):
             expr = expr - mult(f"{c}:eq{k}", top - e.degree, free=True) * e
-        if opts.strict > 0:
+        if opts.strict > 0 and not c.startswith("impact"):
             for j in range(8):
                 lin = Polynomial.linear(np.eye(8)[j], -zc[j])
                 expr = expr - (lin * lin) * opts.strict
@@ -165,6 +170,15 @@ def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
         sigma = mult("contain", 0)
         rho_minus_V = (-1.0) * V_minus_rho
         prog.add_sos(one - quadratic_polynomial(G, D) - sigma * rho_minus_V, name="contain")
+    if opts.region is not None and opts.ball_level is not None and step != "feasibility":
+        # R^2 - |z - z*|^2 - sigma_b (kappa rho - V) SOS: {V <= kappa rho} inside the ball
+        ball = Polynomial.constant(8, opts.region ** 2)
+        for j in range(8):
+            lin = Polynomial.linear(np.eye(8)[j], -zc[j])
+            ball = ball - lin * lin
+        kappa_rho_minus_V = (-1.0) * (V + one * (-opts.ball_level * rho)) \
+            if "rho" in searched else (-1.0) * (V + (-opts.ball_level * rho))
+        prog.add_sos(ball - mult("ball", 0) * kappa_rho_minus_V, name="ball")
     if "V" in searched:
         c0 = cp.Variable()
         pos = V + one * c0

@@ -1,0 +1,69 @@
+# Chapter 6: force-feedback grasp controller with an SOS Lyapunov certificate (Eq. 6.1-6.36,
+# Algorithm 3). Schema and range checks: experiments/lyapunov_config.py (LyapunovConfig).
+# The thesis gives only the sensor gain k = 50 (20 ms); every other model and controller value
+# below is an ASSUMPTION (no chapter-6 code is public).
+defaults:
+  - lyapunov_schema
+  - _self_
+  - profile: full        # after _self_: a profile overrides the values below
+
+out_dir: results/lyapunov
+seed: 0
+model:
+  m: 1.0        # assumption: block mass (kg)
+  m1: 0.5       # assumption: pusher masses (kg)
+  m2: 0.5
+  l: 0.05       # assumption: block half-width (m)
+  mu: 0.4       # assumption: table friction
+  g: 9.81
+  k: 50.0       # thesis: 20 ms sensor
+controller:     # Eq. 6.35-6.36: LQR per pusher towards [-l, 0, l, 0] plus +-gamma zeta
+  q_pos: 1.0e4  # assumption: LQR weights (kp = 100 N/m, closed loop ~14 rad/s)
+  q_vel: 1.0
+  r: 1.0
+  gamma: 0.5    # assumption: thesis says strictly in (0, 1)
+# state scaling x = D z for the SOS programs (m, m, m, N, N, m/s, m/s, m/s); V is reported in x
+scale: [0.1, 0.1, 0.1, 4.0, 4.0, 1.0, 1.0, 1.0]
+sos:
+  iterations: 5
+  rel_tol: 1.0e-3
+  rho_bounds: [1.0e-3, 1.0e4]
+  bisect_iterations: 12
+  second_solver: SCS
+# the formulation as written: V0 = LQR cost-to-go, S-procedure for V >= rho and the mode
+# domains, the infinitesimal impact conditions (6.29-6.30), dV <= 0, unbounded state space
+thesis:
+  name: thesis
+  init: lqr
+# "make it work": each a switch of the diagnostic table (variants.csv)
+variants:
+  - {name: thesis_no_domains, init: lqr, domains: false}
+  - {name: vinit_unbounded, init: v_init, products: true, strict: 0.01}
+  - {name: vinit_region, init: v_init, products: true, region: 2.0}
+  - {name: vinit_region_strict, init: v_init, products: true, region: 2.0, strict: 0.01}
+  - {name: vinit_region_jump_strict, init: v_init, products: true, region: 2.0, strict: 0.01,
+     impact: jump}
+  - {name: vinit_region_jump_strict_freedom, init: v_init, products: true, region: 2.0,
+     strict: 0.01, impact: jump, free_domain_multipliers: true}
+  - {name: vinit_region_jump_strict_sealed, init: v_init, products: true, region: 2.0,
+     strict: 0.01, impact: jump, ball_level: 2.0}
+  - {name: vinit_unscaled_region_jump_strict, init: v_init, products: true, region: 2.0,
+     strict: 0.01, impact: jump, scaled: false}
+verify:
+  falsify_samples: 1000000   # issue 14: >= 1e6 per mode
+  variant_samples: 20000     # per mode, for the diagnostic table
+  sample_radius: 2.0         # scaled ball sampled for formulations without a region
+  sim_runs: 200
+  sim_t_end: 3.0
+  steps_runs: 3
+  pybullet_runs: 200
+  pybullet_dt: 1.0e-3
+  containment_samples: 100000
+  tol: 1.0e-8
+
+hydra:
+  run:
+    dir: outputs/lyapunov/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/lyapunov/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}

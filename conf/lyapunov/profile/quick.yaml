@@ -1,0 +1,16 @@
+# @package _global_
+# The same code path, smaller: two variants, fewer samples and runs.
+sos:
+  iterations: 2
+  bisect_iterations: 4
+variants:
+  - {name: vinit_region_jump_strict, init: v_init, products: true, region: 2.0, strict: 0.01,
+     impact: jump}
+verify:
+  falsify_samples: 20000
+  variant_samples: 5000
+  sim_runs: 10
+  sim_t_end: 2.0
+  steps_runs: 1
+  pybullet_runs: 3
+  containment_samples: 10000

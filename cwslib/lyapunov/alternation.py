@@ -1,0 +1,128 @@
+"""Algorithm 3 (tri-linear alternation) from an initial guess, with every SDP's solver status.
+
+:func:`run_variant` starts either from the thesis's guess (LQR policy, ``V0`` the LQR
+cost-to-go, ``rho`` by bisection, then the multipliers maximizing ``trace G_O``) or from the
+``v_init`` SDP (``V``, ``rho``, ``G_O`` and the domain multipliers searched with the level
+multipliers fixed to constants), then runs steps 1-3 until ``trace G_O`` stops growing.
+:func:`thesis_steps` runs each step once from the initial guess, as Sec. 6.3 reports.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cwslib.lyapunov.model import PusherBlock
+from cwslib.lyapunov.program import STEPS, Certificate, Options, StepResult, bisect_rho, solve_step
+
+__all__ = ["Record", "VariantResult", "run_variant", "thesis_steps"]
+
+
+@dataclass
+class Record:
+    """A row of ``alternation.csv``."""
+
+    variant: str
+    iteration: int
+    step: str
+    solver: str
+    status: str
+    rho: float
+    trace_G: float
+    time_s: float
+
+
+@dataclass
+class VariantResult:
+    """The records, the initial and final certificates (None when none was found)."""
+
+    name: str
+    records: list[Record] = field(default_factory=list)
+    initial: Certificate | None = None
+    final: Certificate | None = None
+    init_status: str = ""
+
+
+def _record(out: VariantResult, it: int, res: StepResult, rho: float) -> None:
+    cert = res.certificate
+    out.records.append(Record(out.name, it, res.step, res.solver, res.status,
+                              cert.rho if cert is not None else rho,
+                              res.trace_G, res.time_s))
+
+
+def run_variant(name: str, guess: Certificate, params: PusherBlock, opts: Options, init: str,
+                iterations: int, rel_tol: float, rho_bounds: tuple[float, float],
+                bisect_iterations: int, second_solver: str | None = "SCS") -> VariantResult:
+    """One row group of the diagnostic table (see the module docstring)."""
+    out = VariantResult(name)
+    if init == "lqr":
+        rho, log = bisect_rho(guess, params, opts, *rho_bounds, bisect_iterations)
+        for r in log:
+            _record(out, 0, r, float("nan"))
+        if rho is None:
+            out.init_status = f"no feasible rho in [{rho_bounds[0]:g}, {rho_bounds[1]:g}]" \
+                              f" ({log[0].status} at the largest)"
+            return out
+        start = guess.copy(rho=rho)
+    elif init == "v_init":
+        res = solve_step("v_init", guess, params, opts)
+        _record(out, 0, res, float("nan"))
+        if res.certificate is None:
+            out.init_status = f"v_init {res.status}"
+            return out
+        start = res.certificate
+    else:
+        raise ValueError(f"init {init!r}: 'lqr' or 'v_init'")
+    res = solve_step("multipliers", start, params, opts)
+    _record(out, 0, res, start.rho)
+    if res.certificate is None and second_solver:
+        res = solve_step("multipliers", start, params, opts, solver=second_solver)
+        _record(out, 0, res, start.rho)
+    if res.certificate is None:
+        out.init_status = f"multipliers {res.status}"
+        return out
+    out.init_status = "ok"
+    out.initial = out.final = res.certificate
+    current, trace = res.certificate, res.trace_G
+    for it in range(1, iterations + 1):
+        for step in STEPS:
+            res = solve_step(step, current, params, opts)
+            _record(out, it, res, current.rho)
+            if res.certificate is not None:
+                current = res.certificate
+        new = float(np.trace(current.G))
+        out.final = current
+        if abs(new - trace) <= rel_tol * max(abs(trace), 1e-12):
+            break
+        trace = new
+    return out
+
+
+def thesis_steps(name: str, initial: Certificate | None, guess: Certificate,
+                 params: PusherBlock, opts: Options,
+                 solvers: tuple[str, ...] = ("CLARABEL", "SCS")) -> tuple[list[Record], int, int]:
+    """Steps 1-3 of Algorithm 3, each directly from the initial guess (Sec. 6.3), with each
+    solver. Steps 1 and 2 need the initial multipliers, so they are formed only when the
+    initial guess exists; step 3 searches them and is always formed (with ``G_O`` from the
+    initial guess, or without the containment). Returns the records, how many steps were
+    formed and how many failed (not ``optimal`` with the first solver)."""
+    records, formed, failed = [], 0, 0
+    for step in STEPS:
+        base = initial
+        if base is None:
+            if step != "step3":
+                for solver in solvers:
+                    records.append(Record(name, 1, step, solver, "not formed: no initial "
+                                          "multipliers", float("nan"), float("nan"), 0.0))
+                continue
+            base = guess.copy(rho=guess.rho if np.isfinite(guess.rho) else 1.0, G=None)
+        formed += 1
+        for k, solver in enumerate(solvers):
+            res = solve_step(step, base, params, opts, solver=solver)
+            rho = res.certificate.rho if res.certificate is not None else base.rho
+            records.append(Record(name, 1, step, solver, res.status, rho, res.trace_G,
+                                  res.time_s))
+            if k == 0 and res.status != "optimal":
+                failed += 1
+    return records, formed, failed

@@ -1,0 +1,257 @@
+"""Chapter 6 pipeline: a force-feedback grasp controller with an SOS Lyapunov certificate.
+
+``python -m experiments.lyapunov`` (dvc stage ``lyapunov``): the pusher-block model
+(:mod:`cwslib.lyapunov`), the thesis's initial guess (LQR + gamma zeta, ``V0`` the LQR
+cost-to-go, ``rho`` by bisection) and Algorithm 3 as written, each step's solver status
+recorded (Clarabel, SCS as second opinion); then the "make it work" variants of the
+diagnostic table; the best variant that survives the independent checks (sampled
+falsification, containment by eigenvalues and sampling, event-driven and pybullet
+simulations) is the final certificate. Writes ``results/lyapunov/``.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from typing import Any
+
+import hydra
+import numpy as np
+import pandas as pd
+from omegaconf import DictConfig
+from tqdm import tqdm
+
+from cwslib.lyapunov.alternation import VariantResult, run_variant, thesis_steps
+from cwslib.lyapunov.checks import (
+    check_run,
+    containment_eig,
+    containment_sampled,
+    initial_states,
+    level_in_ball,
+)
+from cwslib.lyapunov.falsify import FALSIFY_MODES, falsify, superposition_residual
+from cwslib.lyapunov.initial import initial_certificate
+from cwslib.lyapunov.model import STATE, Controller, PusherBlock
+from cwslib.lyapunov.polynomials import rescale
+from cwslib.lyapunov.program import Certificate, Options, solve_step
+from cwslib.lyapunov.simulate import simulate_events, simulate_steps
+from experiments.app import run_app
+from experiments.io import ResultWriter, stage
+from experiments.lyapunov_config import LyapunovConfig, VariantConfig
+
+__all__ = ["run", "options"]
+
+
+def options(v: VariantConfig) -> Options:
+    """The library options of a variant."""
+    return Options(degree=v.degree, domains=v.domains, products=v.products, strict=v.strict,
+                   impact=v.impact, region=v.region, level_multiplier=v.level_multiplier,
+                   free_domain_multipliers=v.free_domain_multipliers,
+                   impact_level=v.impact_level, ball_level=v.ball_level)
+
+
+def _guess(cfg: LyapunovConfig, params: PusherBlock, v: VariantConfig) -> Certificate:
+    c = cfg.controller
+    scale = np.asarray(cfg.scale, float) if v.scaled else np.ones(8)
+    return initial_certificate(params, c.q_pos, c.q_vel, c.r, c.gamma, scale)
+
+
+def _quick_checks(cert: Certificate, params: PusherBlock, v: VariantConfig, n: int,
+                  radius: float, tol: float, rng: np.random.Generator) -> dict[str, Any]:
+    r = v.region if v.region is not None else radius
+    fr = (1.0,) if v.impact == "jump" else (0.1, 0.25, 0.5, 0.75, 1.0)
+    res = falsify(cert, params, n, rng, r, tol, fractions=fr)
+    out = {"falsify_counterexamples": int(sum(f.count for f in res)),
+           "falsify_max_dV": float(np.nanmax([f.max_dV for f in res])),
+           "containment_eig": containment_eig(cert) if cert.V.degree <= 2 else float("nan"),
+           "level_in_region": level_in_ball(cert, v.region) if v.region else float("inf")}
+    out["region_covers_level"] = bool(out["level_in_region"] > cert.rho)
+    return out
+
+
+def _variant_row(res: VariantResult, v: VariantConfig, checks: dict[str, Any]) -> dict:
+    ok = [r for r in res.records if r.status == "optimal"]
+    return {"variant": res.name, "init": v.init, "domains": v.domains, "products": v.products,
+            "strict": v.strict, "impact": v.impact, "region": v.region, "scaled": v.scaled,
+            "free_domain_multipliers": v.free_domain_multipliers,
+            "init_status": res.init_status, "sdp_solves": len(res.records),
+            "sdp_optimal": len(ok),
+            "initial_trace_G": float(np.trace(res.initial.G)) if res.initial else np.nan,
+            "final_trace_G": float(np.trace(res.final.G)) if res.final else np.nan,
+            "rho": res.final.rho if res.final else np.nan, **checks}
+
+
+def _v_table(cert: Certificate) -> pd.DataFrame:
+    Vx = rescale(cert.V, cert.scale)
+    rows = [dict(zip([f"e{j}" for j in range(8)], m, strict=True)) | {"coef": c}
+            for m, c in zip(Vx.monomials, Vx.coeffs, strict=True) if c != 0.0]
+    return pd.DataFrame(rows)
+
+
+def _simulate(cfg: LyapunovConfig, cert: Certificate, params: PusherBlock, radius: float,
+              rng: np.random.Generator) -> tuple[pd.DataFrame, dict[str, Any], np.ndarray]:
+    level = level_in_ball(cert, radius) if np.isfinite(radius) else np.inf
+    X0 = initial_states(rng, cfg.verify.sim_runs, cert, params, level, radius)
+    ctrl = Controller(cert.K, cert.b)
+    rows, conv, finals, incomplete = [], 0, [], 0
+    for run_id, x0 in enumerate(tqdm(X0, desc="event-driven runs", leave=False)):
+        traj = simulate_events(x0, ctrl, params, cfg.verify.sim_t_end, dt_out=0.02)
+        incomplete += traj.t[-1] < cfg.verify.sim_t_end - 1e-9
+        chk = check_run(cert, traj)
+        conv += chk.converged
+        finals.append(traj.x[-1])
+        for t, x, V, mode in zip(traj.t, traj.x, chk.V, traj.mode, strict=True):
+            rows.append({"simulator": "events", "run": run_id, "t": t,
+                         **{f"x{j}": x[j] for j in range(8)}, "V": V, "mode": mode})
+    diffs = []
+    for run_id, x0 in enumerate(X0[:cfg.verify.steps_runs]):
+        ev = simulate_events(x0, ctrl, params, cfg.verify.sim_t_end, dt_out=0.02)
+        st = simulate_steps(x0, ctrl, params, cfg.verify.sim_t_end, dt=2e-4, dt_out=0.02)
+        n = min(len(ev.t), len(st.t))
+        diffs.append(float(np.max(np.abs(ev.x[:n, :3] - st.x[:n, :3]))))
+    metrics = {"sim.runs": len(X0), "sim.converged_frac": conv / max(len(X0), 1),
+               "sim.incomplete_runs": int(incomplete), "sim.start_level": float(level),
+               "steps_check.runs": len(diffs),
+               "steps_check.max_position_diff_m": max(diffs) if diffs else 0.0}
+    return pd.DataFrame(rows), metrics, np.array(finals)
+
+
+def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
+    """The thesis formulation, the variants, the checks, tables and figures."""
+    rng = np.random.default_rng(cfg.seed)
+    params = PusherBlock(**asdict(cfg.model))
+    metrics: dict[str, Any] = {}
+    records, rows, results = [], [], {}
+    with stage("thesis"):
+        v = cfg.thesis
+        guess, opts = _guess(cfg, params, v), options(v)
+        metrics["superposition_residual"] = superposition_residual(guess.copy(rho=1.0),
+                                                                   params, rng)
+        cond_rows = []
+        for c in opts.conditions:
+            for dom in (True, False):
+                o = Options(conditions=(c,), domains=dom)
+                r = solve_step("feasibility", guess.copy(rho=cfg.sos.rho_bounds[1]), params, o)
+                cond_rows.append({"condition": c, "domains": dom, "rho": cfg.sos.rho_bounds[1],
+                                  "status": r.status, "time_s": r.time_s})
+        writer.table("conditions", pd.DataFrame(cond_rows))
+        res = run_variant(v.name, guess, params, opts, v.init, cfg.sos.iterations,
+                          cfg.sos.rel_tol, tuple(cfg.sos.rho_bounds),
+                          cfg.sos.bisect_iterations, cfg.sos.second_solver)
+        steps, formed, failed = thesis_steps(v.name, res.initial, guess, params, opts)
+        records += res.records + steps
+        metrics["initial_rho_feasible"] = int(res.initial is not None)
+        metrics["steps_formed"], metrics["steps_failed"] = formed, failed
+        metrics["thesis_formulation.status"] = res.init_status + "; steps from the guess: " \
+            + ", ".join(f"{r.step}/{r.solver}: {r.status}" for r in steps)
+        results[v.name] = (res, v)
+    for v in tqdm(cfg.variants, desc="variants", leave=False):
+        with stage(f"variant/{v.name}"):
+            res = run_variant(v.name, _guess(cfg, params, v), params, options(v), v.init,
+                              cfg.sos.iterations, cfg.sos.rel_tol,
+                              tuple(cfg.sos.rho_bounds), cfg.sos.bisect_iterations,
+                              cfg.sos.second_solver)
+            records += res.records
+            results[v.name] = (res, v)
+    best = None
+    for name, (res, v) in results.items():
+        with stage(f"quick_checks/{name}"):
+            chk = {}
+            if res.final is not None:
+                chk = _quick_checks(res.final, params, v, cfg.verify.variant_samples,
+                                    cfg.verify.sample_radius, cfg.verify.tol, rng)
+                passes = (chk["falsify_counterexamples"] == 0 and chk["containment_eig"] >= 0
+                          and chk["region_covers_level"] and v.strict > 0)
+                chk["passes_quick_checks"] = bool(passes)
+                gain = np.trace(res.final.G)
+                if passes and (best is None or gain > np.trace(results[best][0].final.G)):
+                    best = name
+            rows.append(_variant_row(res, v, chk))
+    writer.table("variants", pd.DataFrame(rows))
+    writer.table("alternation", pd.DataFrame([asdict(r) for r in records]))
+    name = best or max((n for n, (r, _) in results.items() if r.final is not None),
+                       key=lambda n: np.trace(results[n][0].final.G), default=None)
+    metrics["final.variant"] = name or "none"
+    if name is None:
+        metrics.update({"final.certified": False, "initial.rho": -1.0,
+                        "initial.trace_G": 0.0, "final.trace_G": 0.0})
+        return metrics
+    res, v = results[name]
+    cert = res.final
+    metrics["initial.rho"], metrics["initial.trace_G"] = res.initial.rho, float(
+        np.trace(res.initial.G))
+    metrics["final.trace_G"], metrics["final.rho"] = float(np.trace(cert.G)), cert.rho
+    with stage("falsification"):
+        r = v.region if v.region is not None else cfg.verify.sample_radius
+        fr = (1.0,) if v.impact == "jump" else (0.1, 0.25, 0.5, 0.75, 1.0)
+        fal = falsify(cert, params, cfg.verify.falsify_samples, rng, r, cfg.verify.tol,
+                      fractions=fr)
+        writer.table("falsification", pd.DataFrame(
+            [{"mode": f.mode, "samples": f.samples, "max_dV": f.max_dV,
+              "counterexamples": f.count} for f in fal]))
+        ce = [dict(zip(STATE, x, strict=True)) | {"mode": f.mode}
+              for f in fal for x in f.counterexamples]
+        writer.table("counterexamples", pd.DataFrame(ce, columns=[*STATE, "mode"]))
+        metrics["falsification.samples"] = int(min(f.samples for f in fal))
+        metrics["falsification.samples_total"] = int(sum(f.samples for f in fal))
+        metrics["falsification.max_dV"] = float(np.nanmax([f.max_dV for f in fal]))
+        metrics["falsification.counterexamples"] = int(sum(f.count for f in fal))
+        metrics["falsification.modes"] = ",".join(FALSIFY_MODES)
+    with stage("containment"):
+        metrics["containment.eig_margin"] = containment_eig(cert)
+        metrics["containment.sampled_max_xGx"] = containment_sampled(
+            cert, rng, cfg.verify.containment_samples)
+        metrics["certificate.region"] = v.region if v.region is not None else -1.0
+        metrics["certificate.level_in_region"] = level_in_ball(cert, v.region) \
+            if v.region else -1.0
+    with stage("simulation"):
+        radius = v.region if v.region is not None else cfg.verify.sample_radius
+        traj, sim_m, finals = _simulate(cfg, cert, params, radius, rng)
+        metrics.update(sim_m)
+    with stage("pybullet"):
+        from cwslib.lyapunov.pybullet_model import simulate_pybullet
+
+        X0 = initial_states(rng, cfg.verify.pybullet_runs, cert, params,
+                            sim_m["sim.start_level"], radius)
+        pb_rows, conv = [], 0
+        for run_id, x0 in enumerate(tqdm(X0, desc="pybullet runs", leave=False)):
+            tr = simulate_pybullet(x0, Controller(cert.K, cert.b), params,
+                                   cfg.verify.sim_t_end, cfg.verify.pybullet_dt)
+            chk = check_run(cert, tr)
+            conv += chk.converged
+            for t, x, V in zip(tr.t[::20], tr.x[::20], chk.V[::20], strict=True):
+                pb_rows.append({"simulator": "pybullet", "run": run_id, "t": t,
+                                **{f"x{j}": x[j] for j in range(8)}, "V": V, "mode": "pb"})
+        metrics["pybullet.runs"] = len(X0)
+        metrics["pybullet.converged_frac"] = conv / max(len(X0), 1)
+        traj = pd.concat([traj, pd.DataFrame(pb_rows)], ignore_index=True)
+    writer.table("trajectories", traj)
+    writer.table("finals", pd.DataFrame(finals.reshape(-1, 8), columns=list(STATE)))
+    writer.table("V", _v_table(cert))
+    Dinv = 1.0 / cert.scale
+    (writer.tables_dir / "certificate.json").write_text(json.dumps({
+        "rho": cert.rho, "G_O": cert.G.tolist(), "K": cert.K.tolist(), "b": cert.b.tolist(),
+        "model": asdict(cfg.model), "scale": cert.scale.tolist(),
+        "variant": name, "V_in": "unscaled state x (tables/V.csv)",
+        "note": f"the SOS programs use z = x * {Dinv.tolist()}"}, indent=2) + "\n")
+    metrics["final.certified"] = bool(
+        best == name and metrics["falsification.counterexamples"] == 0
+        and metrics["containment.eig_margin"] >= 0 and metrics["sim.converged_frac"] == 1.0
+        and metrics["pybullet.converged_frac"] == 1.0)
+    metrics["final.trace_gain"] = metrics["final.trace_G"] / max(metrics["initial.trace_G"],
+                                                                   1e-12)
+    with stage("figures"):
+        from experiments.plots.lyapunov import plot_all
+
+        plot_all(writer.tables_dir, writer.figures_dir)
+    return metrics
+
+
+@hydra.main(version_base="1.3", config_path="../conf/lyapunov", config_name="config")
+def main(dcfg: DictConfig) -> None:
+    """Hydra entry point."""
+    run_app(dcfg, run, "lyapunov")
+
+
+if __name__ == "__main__":
+    main()
