@@ -199,6 +199,31 @@ stages:
       - results/walls/metrics.json:
           cache: false
           persist: true
+  lyapunov:
+    cmd: python -m experiments.lyapunov
+    deps:
+      - cwslib
+      - experiments/__init__.py
+      - experiments/lyapunov.py
+      - experiments/lyapunov_config.py
+      - experiments/app.py
+      - experiments/config.py
+      - experiments/io.py
+      - experiments/plots/__init__.py
+      - experiments/plots/lyapunov.py
+      - experiments/plots/common.py
+      - conf/lyapunov
+    outs:
+      - results/lyapunov/tables:
+          cache: false
+          persist: true
+      - results/lyapunov/figures:
+          cache: false
+          persist: true
+    metrics:
+      - results/lyapunov/metrics.json:
+          cache: false
+          persist: true
   compare:
     cmd: python -m experiments.compare
     deps:
@@ -225,6 +250,12 @@ stages:
 # `dvc plots diff HEAD~1 --json` (or `dvc plots show --json`) or the PNG figures in
 # results/*/figures, and `python -m experiments.compare --baseline HEAD~1` for the numbers.
 plots:
+  - lyapunov_trace_G_per_step:
+      template: scatter
+      title: "Algorithm 3: trace G_O per SDP (all variants)"
+      x: iteration
+      y:
+        results/lyapunov/tables/alternation.csv: trace_G
   - walking_flat_margin_per_knot:
       template: linear
       title: "Flat ground: CWS margin (Eq. 4.8) per knot"

@@ -47,7 +47,8 @@ def options(v: VariantConfig) -> Options:
     return Options(degree=v.degree, domains=v.domains, products=v.products, strict=v.strict,
                    impact=v.impact, region=v.region, level_multiplier=v.level_multiplier,
                    free_domain_multipliers=v.free_domain_multipliers,
-                   impact_level=v.impact_level, ball_level=v.ball_level)
+                   impact_level=v.impact_level, ball_level=v.ball_level,
+                   gain_trust=v.gain_trust)
 
 
 def _guess(cfg: LyapunovConfig, params: PusherBlock, v: VariantConfig) -> Certificate:
@@ -177,7 +178,8 @@ def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
                         "initial.trace_G": 0.0, "final.trace_G": 0.0})
         return metrics
     res, v = results[name]
-    cert = res.final
+    # back off G_O by the solvers' tolerance before the independent checks (documented)
+    cert = res.final.copy(G=res.final.G * (1.0 - cfg.verify.G_backoff))
     metrics["initial.rho"], metrics["initial.trace_G"] = res.initial.rho, float(
         np.trace(res.initial.G))
     metrics["final.trace_G"], metrics["final.rho"] = float(np.trace(cert.G)), cert.rho

@@ -62,6 +62,7 @@ class VariantConfig:
     free_domain_multipliers: bool = False
     scaled: bool = True      # false: the SOS programs in the raw state (D = I)
     ball_level: float | None = None   # kappa: certify {V <= kappa rho} inside the region
+    gain_trust: float | None = None   # trust region on K, b per step (relative)
 
     def checks(self) -> list[Check]:
         return [
@@ -72,6 +73,7 @@ class VariantConfig:
             ("strict", self.strict >= 0, f"must be >= 0, got {self.strict}"),
             ("region", self.region is None or self.region > 0, "must be > 0 or null"),
             ("level_multiplier", self.level_multiplier > 0, "must be > 0"),
+            ("gain_trust", self.gain_trust is None or self.gain_trust > 0, "> 0 or null"),
             ("ball_level", self.ball_level is None or (self.ball_level > 1
                                                        and self.region is not None),
              "must be > 1 and needs a region"),
@@ -109,12 +111,14 @@ class ChecksConfig:
     pybullet_dt: float = 1.0e-3
     containment_samples: int = 100_000
     tol: float = 1.0e-8
+    G_backoff: float = 1.0e-5
 
     def checks(self) -> list[Check]:
         return at_least(self, 1, "falsify_samples", "variant_samples", "sim_runs",
                         "containment_samples") + at_least(self, 0, "steps_runs",
                                                           "pybullet_runs") + positive(
-            self, "sample_radius", "sim_t_end", "pybullet_dt", "tol")
+            self, "sample_radius", "sim_t_end", "pybullet_dt", "tol") + [
+            ("G_backoff", 0 <= self.G_backoff < 1, "must lie in [0, 1)")]
 
 
 @dataclass

@@ -65,3 +65,16 @@ def test_event_driven_and_time_stepping_agree():
     st = simulate_steps(x0, ctrl, PARAMS, 2.0, dt=2e-4)
     assert ev.impacts >= 1
     np.testing.assert_allclose(ev.x[-1, :3], st.x[-1, :3], atol=2e-3)
+
+
+def test_pybullet_model_agrees_with_the_event_driven_simulator():
+    from cwslib.lyapunov.pybullet_model import simulate_pybullet
+
+    ctrl, _ = lqr_controller(PARAMS, 1.0e4, 1.0, 1.0, 0.5)
+    x0 = np.array([0.1, -0.3, 0.4, 0.0, 0.0, 0.2, 0.0, 0.0])
+    pbt = simulate_pybullet(x0, ctrl, PARAMS, 2.0)
+    ev = simulate_events(x0, ctrl, PARAMS, 2.0)
+    np.testing.assert_allclose(pbt.x[-1, :3], ev.x[-1, :3], atol=2e-3)
+    x0 = np.array([0.0, -3.0, 3.0, 0.0, 0.0, 0.8, 0.0, 0.0])
+    slide = simulate_pybullet(x0, ZERO, PARAMS, 1.0)
+    assert slide.x[-1, 0] == pytest.approx(0.64 / (2 * PARAMS.mu * PARAMS.g), rel=0.02)

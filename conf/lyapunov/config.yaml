@@ -45,6 +45,8 @@ variants:
      impact: jump}
   - {name: vinit_region_jump_strict_freedom, init: v_init, products: true, region: 2.0,
      strict: 0.01, impact: jump, free_domain_multipliers: true}
+  - {name: vinit_region_jump_strict_trust, init: v_init, products: true, region: 2.0,
+     strict: 0.01, impact: jump, gain_trust: 0.2}
   - {name: vinit_region_jump_strict_sealed, init: v_init, products: true, region: 2.0,
      strict: 0.01, impact: jump, ball_level: 2.0}
   - {name: vinit_unscaled_region_jump_strict, init: v_init, products: true, region: 2.0,
@@ -60,6 +62,7 @@ verify:
   pybullet_dt: 1.0e-3
   containment_samples: 100000
   tol: 1.0e-8
+  G_backoff: 1.0e-5          # G_O scaled by 1 - this before the checks (solver tolerance)
 
 hydra:
   run:

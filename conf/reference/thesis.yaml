@@ -1058,3 +1058,90 @@ claims:
   unit: steps
   kind: claim
   note: a 'no' here (a step succeeds) is a finding
+- id: lyapunov.certified
+  pipeline: lyapunov
+  metric: final.certified
+  claim: 'Ours (issue 14): a controller u = K y + b with a Lyapunov certificate that survives every
+    independent check (falsification, containment, event-driven and pybullet runs; strict decrease;
+    the certified region holds a sublevel set above rho)'
+  source: issue 14 (success criterion); Sec. 6.2.2-6.2.3
+  value_source: none (the thesis has no certificate)
+  thesis: null
+  check: ge
+  threshold: 1
+  unit: bool
+  kind: check
+- id: lyapunov.trace_grows
+  pipeline: lyapunov
+  metric: final.trace_G
+  over: initial.trace_G
+  claim: 'Ours: Algorithm 3 enlarges trace G_O beyond its initial value (by more than the alternation
+    tolerance sos.rel_tol = 1e-3)'
+  source: issue 14; Algorithm 3
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1.001
+  unit: ratio
+  kind: check
+- id: lyapunov.falsification_clean
+  pipeline: lyapunov
+  metric: falsification.counterexamples
+  claim: 'Ours: sampled falsification of the final certificate finds no state with dV > 1e-8 (V >=
+    rho, every mode, impacts over the impulse range)'
+  source: issue 14 (independent checks)
+  value_source: none
+  thesis: null
+  check: le
+  threshold: 0
+  unit: states
+  kind: check
+- id: lyapunov.falsification_samples
+  pipeline: lyapunov
+  metric: falsification.samples
+  claim: 'Ours: at least 1e6 sampled states in every mode (fewest over the modes; a mode whose domain
+    holds no state with V >= rho inside the certified region gets none)'
+  source: issue 14 (>= 1e6 states per mode)
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1000000
+  unit: states
+  kind: check
+- id: lyapunov.region_sealed
+  pipeline: lyapunov
+  metric: certificate.level_in_region
+  over: final.rho
+  claim: 'Ours: the certified ball contains a sublevel set {V <= c} with c > rho (otherwise runs can
+    leave the region where dV <= 0 was proven, and the certificate proves nothing)'
+  source: this workspace (region variants of issue 14)
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1.0
+  unit: ratio
+  kind: check
+- id: lyapunov.sim_converged
+  pipeline: lyapunov
+  metric: sim.converged_frac
+  claim: 'Ours: every event-driven run (>= 200) enters {V <= rho}, stays, and ends in the outer
+    ellipsoid'
+  source: issue 14 (independent checks)
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1.0
+  unit: fraction
+  kind: check
+- id: lyapunov.pybullet_converged
+  pipeline: lyapunov
+  metric: pybullet.converged_frac
+  claim: 'Ours: every pybullet run (prismatic joints, sensed contact force) enters {V <= rho}, stays,
+    and ends in the outer ellipsoid'
+  source: issue 14 (independent checks)
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1.0
+  unit: fraction
+  kind: check

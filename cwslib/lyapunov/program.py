@@ -63,6 +63,7 @@ class Options:
     level_multiplier: float = 1.0           # L_c of the v_init variant (sigma_0 = 1)
     impact_level: bool = True               # the V >= rho multiplier on the impact conditions
     ball_level: float | None = None         # kappa: {V <= kappa rho} inside the region ball
+    gain_trust: float | None = None         # |K - K_cur| <= t (|K_cur| + 1), same for b
 
 
 @dataclass
@@ -190,6 +191,10 @@ def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
     cons = list(prog.constraints)
     if isinstance(rho, cp.Variable):
         cons.append(rho >= 0)
+    if "ctrl" in searched and opts.gain_trust is not None:
+        t = opts.gain_trust
+        cons += [cp.abs(K - cert.K) <= t * (np.abs(cert.K) + 1.0),
+                 cp.abs(b - cert.b) <= t * (np.abs(cert.b) + 1.0)]
     problem = cp.Problem(objective, cons)
     t0 = time.perf_counter()
     status, _ = solve_sdp(problem, solver)

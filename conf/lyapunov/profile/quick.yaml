@@ -5,7 +5,7 @@ sos:
   bisect_iterations: 4
 variants:
   - {name: vinit_region_jump_strict, init: v_init, products: true, region: 2.0, strict: 0.01,
-     impact: jump}
+     impact: jump, gain_trust: 0.2}
 verify:
   falsify_samples: 20000
   variant_samples: 5000

@@ -1,0 +1,102 @@
+"""The chapter-6 certificate machinery: the falsifier against closed forms and a wrong V, the
+superposition identity (Eq. 6.18-6.21), the containment tests, config errors, the pipeline."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from cwslib.lyapunov.checks import containment_eig, containment_sampled, level_in_ball
+from cwslib.lyapunov.falsify import falsify, superposition_residual
+from cwslib.lyapunov.initial import initial_certificate
+from cwslib.lyapunov.model import PusherBlock
+from cwslib.lyapunov.program import Options, solve_step
+from cwslib.sos import Polynomial
+
+PARAMS = PusherBlock()
+SCALE = np.array([0.1, 0.1, 0.1, 4.0, 4.0, 1.0, 1.0, 1.0])
+
+
+def _guess():
+    return initial_certificate(PARAMS, 1.0e4, 1.0, 1.0, 0.5, SCALE)
+
+
+def test_block_kinetic_energy_decreases_while_sliding_and_a_wrong_V_is_caught():
+    rng = np.random.default_rng(1)
+    z5 = Polynomial.linear(np.eye(8)[5])
+    ke = _guess().copy(V=z5 * z5, rho=1e-3)     # V = pd0^2: dV = -2 mu g |pd0| while sliding
+    res = {f.mode: f for f in falsify(ke, PARAMS, 5000, rng, 2.0,
+                                      modes=("free-slide+", "free-slide-"))}
+    assert all(f.count == 0 and f.samples == 5000 for f in res.values())
+    v = ke.copy(V=(-1.0) * (z5 * z5), rho=-10.0)   # sign flipped: increases while sliding
+    res = falsify(v, PARAMS, 5000, rng, 2.0, modes=("free-slide+",))
+    assert res[0].count > 0 and res[0].max_dV > 0
+
+
+def test_falsifier_finds_what_the_sos_program_rejects():
+    guess = _guess().copy(rho=1.0)
+    status = solve_step("feasibility", guess, PARAMS, Options(conditions=("impact1",))).status
+    assert status != "optimal"
+    res = falsify(guess, PARAMS, 20000, np.random.default_rng(2), 2.0, modes=("impact1",))
+    assert res[0].count > 0
+
+
+def test_halving_rho_of_a_certificate_breaks_it():
+    opts = Options(products=True, region=2.0, strict=0.01, impact="jump")
+    cert = solve_step("v_init", _guess(), PARAMS, opts).certificate
+    rng = np.random.default_rng(3)
+    ok = falsify(cert, PARAMS, 20000, rng, 2.0, fractions=(1.0,))
+    assert sum(f.count for f in ok) == 0
+    low = cert.copy(rho=cert.rho / 20)
+    bad = falsify(low, PARAMS, 20000, rng, 2.0, fractions=(1.0,))
+    # below its level the certificate claims nothing: a strict decrease fails near the grasp
+    assert sum(f.count for f in bad) > 0
+
+
+def test_superposition_identity():
+    assert superposition_residual(_guess().copy(rho=1.0), PARAMS,
+                                  np.random.default_rng(4)) < 1e-12
+
+
+def test_containment_tests_agree_on_a_ball():
+    cert = _guess()
+    zq = Polynomial.constant(8, 0.0)
+    for j in range(8):
+        zj = Polynomial.linear(np.eye(8)[j] / SCALE[j] * SCALE[j])
+        zq = zq + zj * zj
+    ball = cert.copy(V=zq, rho=1.0, scale=np.ones(8), center=np.zeros(8))
+    inside = ball.copy(G=np.eye(8) * 0.9)
+    outside = ball.copy(G=np.diag([1.1] + [0.5] * 7))
+    rng = np.random.default_rng(5)
+    assert containment_eig(inside) >= 0 and containment_sampled(inside, rng, 2000) <= 1
+    assert containment_eig(outside) < 0 and containment_sampled(outside, rng, 2000) > 1
+    assert level_in_ball(ball, 2.0) == pytest.approx(4.0, rel=1e-6)
+
+
+def test_bad_config_names_the_key(run_pipeline):
+    proc = run_pipeline("lyapunov", "controller.gamma=1.5")
+    assert proc.returncode == 2 and "controller.gamma" in proc.stderr
+
+
+@pytest.mark.slow
+def test_quick_profile_end_to_end(quick_pipeline):
+    out = quick_pipeline("lyapunov")
+    m = json.loads((out / "metrics.json").read_text())
+    for key in ("initial.rho", "initial.trace_G", "final.trace_G", "final.certified",
+                "final.variant", "thesis_formulation.status", "falsification.samples",
+                "falsification.max_dV", "falsification.counterexamples", "sim.runs",
+                "sim.converged_frac", "pybullet.runs", "pybullet.converged_frac",
+                "superposition_residual", "initial_rho_feasible", "steps_failed"):
+        assert key in m
+    tables = out / "tables"
+    for name in ("V.csv", "certificate.json", "alternation.csv", "trajectories.csv",
+                 "variants.csv", "falsification.csv"):
+        assert (tables / name).exists()
+    cert = json.loads((tables / "certificate.json").read_text())
+    assert np.asarray(cert["G_O"]).shape == (8, 8) and np.asarray(cert["K"]).shape == (2, 6)
+    header = (tables / "alternation.csv").read_text().splitlines()[0]
+    assert header == "variant,iteration,step,solver,status,rho,trace_G,time_s"
+    header = (tables / "trajectories.csv").read_text().splitlines()[0]
+    assert header.startswith("simulator,run,t,x0,x1,x2,x3,x4,x5,x6,x7,V,mode")
