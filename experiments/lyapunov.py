@@ -96,7 +96,8 @@ def _simulate(cfg: LyapunovConfig, cert: Certificate, params: PusherBlock, radiu
     ctrl = Controller(cert.K, cert.b)
     rows, conv, finals, incomplete = [], 0, [], 0
     for run_id, x0 in enumerate(tqdm(X0, desc="event-driven runs", leave=False)):
-        traj = simulate_events(x0, ctrl, params, cfg.verify.sim_t_end, dt_out=0.02)
+        traj = simulate_events(x0, ctrl, params, cfg.verify.sim_t_end, dt_out=0.02,
+                               max_norm=1e3)
         incomplete += traj.t[-1] < cfg.verify.sim_t_end - 1e-9
         chk = check_run(cert, traj)
         conv += chk.converged
@@ -105,8 +106,9 @@ def _simulate(cfg: LyapunovConfig, cert: Certificate, params: PusherBlock, radiu
             rows.append({"simulator": "events", "run": run_id, "t": t,
                          **{f"x{j}": x[j] for j in range(8)}, "V": V, "mode": mode})
     diffs = []
-    for run_id, x0 in enumerate(X0[:cfg.verify.steps_runs]):
-        ev = simulate_events(x0, ctrl, params, cfg.verify.sim_t_end, dt_out=0.02)
+    for x0 in X0[:cfg.verify.steps_runs]:
+        ev = simulate_events(x0, ctrl, params, cfg.verify.sim_t_end, dt_out=0.02,
+                             max_norm=1e3)
         st = simulate_steps(x0, ctrl, params, cfg.verify.sim_t_end, dt=2e-4, dt_out=0.02)
         n = min(len(ev.t), len(st.t))
         diffs.append(float(np.max(np.abs(ev.x[:n, :3] - st.x[:n, :3]))))
@@ -170,8 +172,10 @@ def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
             rows.append(_variant_row(res, v, chk))
     writer.table("variants", pd.DataFrame(rows))
     writer.table("alternation", pd.DataFrame([asdict(r) for r in records]))
-    name = best or max((n for n, (r, _) in results.items() if r.final is not None),
-                       key=lambda n: np.trace(results[n][0].final.G), default=None)
+    # no variant passes: the first of verify.fallback_variants (fixed in the config) that
+    # has a certificate goes through the full checks, for the record
+    name = best or next((n for n in cfg.verify.fallback_variants
+                         if n in results and results[n][0].final is not None), None)
     metrics["final.variant"] = name or "none"
     if name is None:
         metrics.update({"final.certified": False, "initial.rho": -1.0,

@@ -112,6 +112,7 @@ class ChecksConfig:
     containment_samples: int = 100_000
     tol: float = 1.0e-8
     G_backoff: float = 1.0e-5
+    fallback_variants: list[str] = field(default_factory=list)
 
     def checks(self) -> list[Check]:
         return at_least(self, 1, "falsify_samples", "variant_samples", "sim_runs",

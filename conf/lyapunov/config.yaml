@@ -63,6 +63,9 @@ verify:
   containment_samples: 100000
   tol: 1.0e-8
   G_backoff: 1.0e-5          # G_O scaled by 1 - this before the checks (solver tolerance)
+  # when no variant passes the quick checks, the first of these with a certificate gets the
+  # full checks (chosen before the run: the bounded-gain region variant)
+  fallback_variants: [vinit_region_jump_strict_trust, vinit_region_jump_strict]
 
 hydra:
   run:

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from cwslib.lyapunov.conditions import control_polynomials, decrease
 from cwslib.lyapunov.model import (
     P0,
     P1,
@@ -25,7 +26,6 @@ from cwslib.lyapunov.model import (
     guard_rates,
     impulse_direction,
 )
-from cwslib.lyapunov.conditions import control_polynomials, decrease
 from cwslib.lyapunov.polynomials import evaluate, gradient, quadratic_form
 from cwslib.lyapunov.program import Certificate
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from cwslib.lyapunov.model import V1, V2, P1, P2, PusherBlock, lqr_controller, target_state
+from cwslib.lyapunov.model import P1, P2, V1, V2, PusherBlock, lqr_controller, target_state
 from cwslib.lyapunov.polynomials import variables
 from cwslib.lyapunov.program import Certificate
 from cwslib.sos import Polynomial

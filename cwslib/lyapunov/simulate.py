@@ -118,9 +118,15 @@ def _mode_rhs(mode: Mode, ctrl: Controller, params: PusherBlock):
     return rhs
 
 
-def _mode_events(mode: Mode, ctrl: Controller, params: PusherBlock) -> list:
+def _mode_events(mode: Mode, ctrl: Controller, params: PusherBlock,
+                 max_norm: float = np.inf) -> list:
     fmax = params.mu * params.m * params.g
     events = []
+    if np.isfinite(max_norm):
+        def ev_norm(_t, x):
+            return max_norm - np.max(np.abs(x))
+        ev_norm.terminal, ev_norm.direction = True, -1
+        events.append(ev_norm)
 
     def force(i: int):
         return lambda _t, x: contact_forces(x, ctrl(x), mode.active, mode.friction, params)[0][i]
@@ -148,14 +154,18 @@ def _mode_events(mode: Mode, ctrl: Controller, params: PusherBlock) -> list:
 
 def simulate_events(x0: ArrayLike, ctrl: Controller, params: PusherBlock, t_end: float,
                     max_events: int = 400, dt_out: float = 0.01,
-                    rtol: float = 1e-8) -> Trajectory:
-    """Event-driven simulation from ``x0`` over ``[0, t_end]`` (output every ``dt_out``)."""
+                    rtol: float = 1e-8, max_norm: float = np.inf) -> Trajectory:
+    """Event-driven simulation from ``x0`` over ``[0, t_end]`` (output every ``dt_out``);
+    stops early (the last time below ``t_end``) after ``max_events`` events or when
+    ``|x|`` exceeds ``max_norm`` (a diverging run)."""
     x = np.asarray(x0, dtype=float).copy()
     t = 0.0
     ts, xs, modes = [0.0], [x.copy()], [""]
     impacts = 0
     previous: Mode | None = None
     for _ in range(max_events):
+        if not np.all(np.abs(x) < max_norm):
+            break
         phi, rate = guards(x, params), guard_rates(x)
         if np.any((phi <= 1e-7) & (rate < -1e-7)):
             x = impact_map(x, params)
@@ -169,8 +179,8 @@ def simulate_events(x0: ArrayLike, ctrl: Controller, params: PusherBlock, t_end:
         grid = np.append(np.arange(np.ceil(t / dt_out) * dt_out, t_end - 1e-9, dt_out), t_end)
         grid = grid[(grid > t) & (grid <= t_end)]
         sol = solve_ivp(_mode_rhs(mode, ctrl, params), (t, t_end), x, method="DOP853",
-                        t_eval=grid, events=_mode_events(mode, ctrl, params), rtol=rtol,
-                        atol=1e-10)
+                        t_eval=grid, events=_mode_events(mode, ctrl, params, max_norm),
+                        rtol=rtol, atol=1e-10)
         t_out = np.asarray(sol.t, dtype=float).reshape(-1)
         if t_out.size:
             ts.extend(t_out.tolist())

@@ -14,3 +14,4 @@ verify:
   steps_runs: 1
   pybullet_runs: 3
   containment_samples: 10000
+  fallback_variants: [vinit_region_jump_strict]
