@@ -73,13 +73,14 @@ def sample_states(rng: np.random.Generator, n: int, cert: Certificate, params: P
     state), physical (``phi >= 0``, ``zeta >= 0``) with ``V >= rho``: directions from the
     centre ``z*`` (where every guard and velocity pattern is homogeneous) carry the mode's
     pattern, the radius is drawn with density ``t^7`` on the part of the ray with
-    ``V >= rho`` (uniform in the ball there)."""
+    ``V >= rho`` (uniform in the ball there). Fewer than ``n`` (none) when 30 rounds (the
+    first round of ``1.3 n`` draws) do not find enough: the mode's domain barely meets ``{V >= rho}`` in the ball."""
     D, xc = cert.scale, cert.center
-    out, have = [], 0
-    for _ in range(100):
-        if have >= n:
+    out, have, rate = [], 0, 1.0
+    for it in range(30):
+        if have >= n or (it >= 1 and have == 0):   # an empty mode domain: stop early
             break
-        m = int(1.3 * (n - have)) + 100
+        m = int(min(1.3 * (n - have) / rate, 2_000_000)) + 100
         X = rng.standard_normal((m, 8)) * D          # unscaled direction
         X[:, [Z1, Z2]] = np.abs(X[:, [Z1, Z2]])
         # guards through the centre: phi_1 = (p0 - p1), phi_2 = (p2 - p0) along a direction
@@ -122,6 +123,7 @@ def sample_states(rng: np.random.Generator, n: int, cert: Certificate, params: P
             keep &= (Y[:, P0] - Y[:, P1] - params.l > 0) & (Y[:, P2] - Y[:, P0] - params.l > 0)
         out.append(Y[keep])
         have += int(keep.sum())
+        rate = max(float(keep.mean()), 0.01)
     return np.concatenate(out)[:n]
 
 
