@@ -73,14 +73,16 @@ def sample_states(rng: np.random.Generator, n: int, cert: Certificate, params: P
     state), physical (``phi >= 0``, ``zeta >= 0``) with ``V >= rho``: directions from the
     centre ``z*`` (where every guard and velocity pattern is homogeneous) carry the mode's
     pattern, the radius is drawn with density ``t^7`` on the part of the ray with
-    ``V >= rho`` (uniform in the ball there). None when the
-    first round of draws finds none: the mode's domain barely meets ``{V >= rho}`` in the ball."""
+    ``V >= rho`` (uniform in the ball there). Fewer when the
+    acceptance is below 5 % (a budget of ``20 n`` draws), none when the first round finds
+    none: the mode's domain barely meets ``{V >= rho}`` in the ball."""
     D, xc = cert.scale, cert.center
-    out, have, rate = [], 0, 1.0
+    out, have, rate, drawn = [], 0, 1.0, 0
     for it in range(5000):
-        if have >= n or (it >= 1 and have == 0):   # an empty mode domain: stop early
-            break
+        if have >= n or (it >= 1 and have == 0) or drawn > 20 * n + 100_000:
+            break          # done, an empty mode domain, or the draw budget spent
         m = int(min(1.3 * (n - have) / rate, 100_000)) + 100    # small arrays: no page churn
+        drawn += m
         X = rng.standard_normal((m, 8)) * D          # unscaled direction
         X[:, [Z1, Z2]] = np.abs(X[:, [Z1, Z2]])
         # guards through the centre: phi_1 = (p0 - p1), phi_2 = (p2 - p0) along a direction
