@@ -98,9 +98,10 @@ def _simulate(cfg: LyapunovConfig, cert: Certificate, params: PusherBlock, radiu
     for run_id, x0 in enumerate(tqdm(X0, desc="event-driven runs", leave=False)):
         traj = simulate_events(x0, ctrl, params, cfg.verify.sim_t_end, dt_out=0.02,
                                max_norm=1e3)
-        incomplete += traj.t[-1] < cfg.verify.sim_t_end - 1e-9
+        complete = traj.t[-1] >= cfg.verify.sim_t_end - 1e-9
+        incomplete += not complete
         chk = check_run(cert, traj)
-        conv += chk.converged
+        conv += chk.converged and complete     # a run cut short (event limit) does not count
         finals.append(traj.x[-1])
         for t, x, V, mode in zip(traj.t, traj.x, chk.V, traj.mode, strict=True):
             rows.append({"simulator": "events", "run": run_id, "t": t,
