@@ -347,7 +347,23 @@ stages:
   lyapunov:
     cmd: python -m experiments.lyapunov
     deps:
-      - cwslib
+      - cwslib/__init__.py
+      - cwslib/contact_geometry.py
+      - cwslib/contact_sets.py
+      - cwslib/contacts.py
+      - cwslib/errors.py
+      - cwslib/geometry.py
+      - cwslib/lyapunov
+      - cwslib/margin.py
+      - cwslib/polygon.py
+      - cwslib/polyhedron.py
+      - cwslib/posture
+      - cwslib/robots
+      - cwslib/sim
+      - cwslib/solvers.py
+      - cwslib/sos.py
+      - cwslib/sos_margin.py
+      - cwslib/wrench_set.py
       - experiments/__init__.py
       - experiments/lyapunov.py
       - experiments/lyapunov_config.py
@@ -384,6 +400,7 @@ stages:
       - results/grasp_reachability/metrics.json
       - results/walls/metrics.json
       - results/grasp_arm/metrics.json
+      - results/lyapunov/metrics.json
     outs:
       - results/summary.md:
           cache: false
