@@ -8,7 +8,7 @@ import pytest
 import scipy.linalg as sla
 
 from cwslib.lyapunov.model import Controller, PusherBlock, impact_map, lqr_controller
-from cwslib.lyapunov.simulate import simulate_events, simulate_steps
+from cwslib.lyapunov.simulate import Mode, find_mode, simulate_events, simulate_steps
 
 PARAMS = PusherBlock()
 ZERO = Controller(np.zeros((2, 6)), np.zeros(2))
@@ -78,3 +78,21 @@ def test_pybullet_model_agrees_with_the_event_driven_simulator():
     x0 = np.array([0.0, -3.0, 3.0, 0.0, 0.0, 0.8, 0.0, 0.0])
     slide = simulate_pybullet(x0, ZERO, PARAMS, 1.0)
     assert slide.x[-1, 0] == pytest.approx(0.64 / (2 * PARAMS.mu * PARAMS.g), rel=0.02)
+
+
+def test_block_at_the_friction_limit_starts_to_slide():
+    """Both pushers hold the block at rest with a net push of exactly mu m g: once the
+    sticking mode ends there (the event that ended it is ``avoid``), the only other
+    consistent mode is sliding along the push (acceleration zero at the limit). The
+    simulator used to reject it (strict ``acc > 0``) and re-enter sticking at the same
+    instant until its event limit."""
+    fmax = PARAMS.mu * PARAMS.m * PARAMS.g
+    x = np.array([0.0, -PARAMS.l, PARAMS.l, 0.0, 0.0, 0.0, 0.0, 0.0])
+    u = np.array([fmax + 2.0, -2.0])
+    stick = Mode((True, True), 0)
+    assert find_mode(x, u, PARAMS) in (stick, Mode((True, True), 1))
+    assert find_mode(x, u, PARAMS, avoid=stick) == Mode((True, True), 1)
+    assert find_mode(x, np.array([2.0, -fmax - 2.0]), PARAMS, avoid=stick) \
+        == Mode((True, True), -1)
+    # below the limit sticking stays the only consistent mode
+    assert find_mode(x, np.array([fmax + 0.5, -1.0]), PARAMS, avoid=stick) == stick

@@ -89,7 +89,7 @@ def find_mode(x: NDArray[np.float64], u: NDArray[np.float64], params: PusherBloc
                 if friction == 0:
                     ok &= abs(lam[0]) <= fmax * (1 + 1e-12)
                 elif abs(x[V0]) <= 1e-9:
-                    ok &= friction * acc[0] > 0
+                    ok &= friction * acc[0] > -1e-9    # at the friction limit: may start
                 if ok:
                     found.append(Mode(active, friction))
     if not found:
