@@ -28,7 +28,10 @@ from cwslib.lyapunov.checks import (
     containment_sampled,
     initial_states,
     level_in_ball,
+    physical_level,
+    sublevel_radius,
 )
+from cwslib.lyapunov.conditions import CONDITIONS
 from cwslib.lyapunov.falsify import FALSIFY_MODES, falsify, superposition_residual
 from cwslib.lyapunov.initial import initial_certificate
 from cwslib.lyapunov.model import STATE, Controller, PusherBlock
@@ -48,7 +51,11 @@ def options(v: VariantConfig) -> Options:
                    impact=v.impact, region=v.region, level_multiplier=v.level_multiplier,
                    free_domain_multipliers=v.free_domain_multipliers,
                    impact_level=v.impact_level, ball_level=v.ball_level,
-                   gain_trust=v.gain_trust)
+                   gain_trust=v.gain_trust, sublevel=v.sublevel,
+                   inner_radius=v.inner_radius, upper_multiplier=v.upper_multiplier,
+                   init_region=v.init_region, ball_domains=v.ball_domains,
+                   ball_multiplier=v.ball_multiplier, solver=v.solver,
+                   conditions=tuple(v.conditions) if v.conditions else CONDITIONS)
 
 
 def _guess(cfg: LyapunovConfig, params: PusherBlock, v: VariantConfig) -> Certificate:
@@ -57,15 +64,40 @@ def _guess(cfg: LyapunovConfig, params: PusherBlock, v: VariantConfig) -> Certif
     return initial_certificate(params, c.q_pos, c.q_vel, c.r, c.gamma, scale)
 
 
+def _region(cert: Certificate, v: VariantConfig, radius: float) -> tuple[float, float | None]:
+    """The sampling radius and the upper level of the set the SOS conditions cover: the ball
+    ``|z - z*| <= region`` (no level) or the sublevel set ``{V <= kappa rho}`` (a ball
+    around it, the level ``kappa rho``)."""
+    if v.sublevel is not None:
+        level = v.sublevel * cert.rho
+        return sublevel_radius(cert, level), level
+    return (v.region if v.region is not None else radius), None
+
+
+def _sealed_level(cert: Certificate, v: VariantConfig, params: PusherBlock) -> float:
+    """The level below which the sublevel set lies in the covered set: ``kappa rho`` for the
+    sublevel form, else the lowest ``V`` on the region's sphere (over the physical states,
+    by an SOS lower bound, when the variant seals on physical states)."""
+    if v.sublevel is not None:
+        return v.sublevel * cert.rho
+    if v.region is None:
+        return float("inf")
+    if v.ball_domains:
+        return physical_level(cert, v.region, params)
+    return level_in_ball(cert, v.region)
+
+
 def _quick_checks(cert: Certificate, params: PusherBlock, v: VariantConfig, n: int,
                   radius: float, tol: float, rng: np.random.Generator) -> dict[str, Any]:
-    r = v.region if v.region is not None else radius
+    r, level = _region(cert, v, radius)
     fr = (1.0,) if v.impact == "jump" else (0.1, 0.25, 0.5, 0.75, 1.0)
-    res = falsify(cert, params, n, rng, r, tol, fractions=fr)
+    res = falsify(cert, params, n, rng, r, tol, fractions=fr, level=level)
+    in_region = _sealed_level(cert, v, params)
     out = {"falsify_counterexamples": int(sum(f.count for f in res)),
+           "falsify_samples_min": int(min(f.samples for f in res)),
            "falsify_max_dV": float(np.nanmax([f.max_dV for f in res])),
            "containment_eig": containment_eig(cert) if cert.V.degree <= 2 else float("nan"),
-           "level_in_region": level_in_ball(cert, v.region) if v.region else float("inf")}
+           "level_in_region": in_region}
     out["region_covers_level"] = bool(out["level_in_region"] > cert.rho)
     return out
 
@@ -75,6 +107,9 @@ def _variant_row(res: VariantResult, v: VariantConfig, checks: dict[str, Any]) -
     return {"variant": res.name, "init": v.init, "domains": v.domains, "products": v.products,
             "strict": v.strict, "impact": v.impact, "region": v.region, "scaled": v.scaled,
             "free_domain_multipliers": v.free_domain_multipliers,
+            "sublevel": v.sublevel, "inner_radius": v.inner_radius,
+            "ball_level": v.ball_level, "ball_domains": v.ball_domains,
+            "conditions": ",".join(v.conditions) if v.conditions else "all",
             "init_status": res.init_status, "sdp_solves": len(res.records),
             "sdp_optimal": len(ok),
             "initial_trace_G": float(np.trace(res.initial.G)) if res.initial else np.nan,
@@ -90,8 +125,10 @@ def _v_table(cert: Certificate) -> pd.DataFrame:
 
 
 def _simulate(cfg: LyapunovConfig, cert: Certificate, params: PusherBlock, radius: float,
-              rng: np.random.Generator) -> tuple[pd.DataFrame, dict[str, Any], np.ndarray]:
-    level = level_in_ball(cert, radius) if np.isfinite(radius) else np.inf
+              rng: np.random.Generator, level: float | None = None
+              ) -> tuple[pd.DataFrame, dict[str, Any], np.ndarray]:
+    if level is None:
+        level = level_in_ball(cert, radius) if np.isfinite(radius) else np.inf
     X0 = initial_states(rng, cfg.verify.sim_runs, cert, params, level, radius)
     ctrl = Controller(cert.K, cert.b)
     rows, conv, finals, incomplete = [], 0, [], 0
@@ -165,7 +202,8 @@ def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
                 chk = _quick_checks(res.final, params, v, cfg.verify.variant_samples,
                                     cfg.verify.sample_radius, cfg.verify.tol, rng)
                 passes = (chk["falsify_counterexamples"] == 0 and chk["containment_eig"] >= 0
-                          and chk["region_covers_level"] and v.strict > 0)
+                          and chk["region_covers_level"] and v.strict > 0
+                          and v.conditions is None)
                 chk["passes_quick_checks"] = bool(passes)
                 gain = np.trace(res.final.G)
                 if passes and (best is None or gain > np.trace(results[best][0].final.G)):
@@ -189,10 +227,10 @@ def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
         np.trace(res.initial.G))
     metrics["final.trace_G"], metrics["final.rho"] = float(np.trace(cert.G)), cert.rho
     with stage("falsification"):
-        r = v.region if v.region is not None else cfg.verify.sample_radius
+        r, level = _region(cert, v, cfg.verify.sample_radius)
         fr = (1.0,) if v.impact == "jump" else (0.1, 0.25, 0.5, 0.75, 1.0)
         fal = falsify(cert, params, cfg.verify.falsify_samples, rng, r, cfg.verify.tol,
-                      fractions=fr)
+                      fractions=fr, level=level)
         writer.table("falsification", pd.DataFrame(
             [{"mode": f.mode, "samples": f.samples, "max_dV": f.max_dV,
               "counterexamples": f.count} for f in fal]))
@@ -209,11 +247,13 @@ def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
         metrics["containment.sampled_max_xGx"] = containment_sampled(
             cert, rng, cfg.verify.containment_samples)
         metrics["certificate.region"] = v.region if v.region is not None else -1.0
-        metrics["certificate.level_in_region"] = level_in_ball(cert, v.region) \
-            if v.region else -1.0
+        sealed = _sealed_level(cert, v, params)
+        metrics["certificate.level_in_region"] = sealed if np.isfinite(sealed) else -1.0
+        metrics["certificate.sealed"] = bool(sealed > cert.rho)
     with stage("simulation"):
-        radius = v.region if v.region is not None else cfg.verify.sample_radius
-        traj, sim_m, finals = _simulate(cfg, cert, params, radius, rng)
+        traj, sim_m, finals = _simulate(cfg, cert, params, r, rng,
+                                        sealed if np.isfinite(sealed) else None)
+        radius = r
         metrics.update(sim_m)
     with stage("pybullet"):
         from cwslib.lyapunov.pybullet_model import simulate_pybullet
@@ -242,7 +282,8 @@ def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
         "variant": name, "V_in": "unscaled state x (tables/V.csv)",
         "note": f"the SOS programs use z = x * {Dinv.tolist()}"}, indent=2) + "\n")
     metrics["final.certified"] = bool(
-        best == name and metrics["falsification.counterexamples"] == 0
+        best == name and metrics["certificate.sealed"]
+        and metrics["falsification.counterexamples"] == 0
         and metrics["containment.eig_margin"] >= 0 and metrics["sim.converged_frac"] == 1.0
         and metrics["pybullet.converged_frac"] == 1.0)
     metrics["final.trace_gain"] = metrics["final.trace_G"] / max(metrics["initial.trace_G"],

@@ -63,6 +63,14 @@ class VariantConfig:
     scaled: bool = True      # false: the SOS programs in the raw state (D = I)
     ball_level: float | None = None   # kappa: certify {V <= kappa rho} inside the region
     gain_trust: float | None = None   # trust region on K, b per step (relative)
+    sublevel: float | None = None     # kappa: the region is {V <= kappa rho} (ROA form)
+    inner_radius: float | None = None  # the scaled ball |z - z*| <= r inside {V <= kappa rho}
+    upper_multiplier: float = 0.5     # the (kappa rho - V) multiplier fixed in v_init
+    init_region: float | None = None  # sublevel variants: v_init on this ball instead
+    ball_domains: bool = False        # ball_level on physical states (guards, sensors >= 0)
+    ball_multiplier: float | None = None  # sigma_b fixed in v_init (null: level_multiplier)
+    conditions: list[str] | None = None   # a subset of the four conditions (diagnostic only)
+    solver: str = "CLARABEL"          # of every SDP of the variant (SCS: a second opinion)
 
     def checks(self) -> list[Check]:
         return [
@@ -77,6 +85,22 @@ class VariantConfig:
             ("ball_level", self.ball_level is None or (self.ball_level > 1
                                                        and self.region is not None),
              "must be > 1 and needs a region"),
+            ("sublevel", self.sublevel is None or self.sublevel > 1, "must be > 1 or null"),
+            ("inner_radius", self.inner_radius is None or (
+                self.inner_radius > 0
+                and (self.sublevel is not None or self.ball_level is not None)),
+             "must be > 0 and needs a sublevel or a ball_level"),
+            ("upper_multiplier", self.upper_multiplier > 0, "must be > 0"),
+            ("solver", self.solver in ("CLARABEL", "SCS"), f"CLARABEL or SCS, got {self.solver}"),
+            ("init_region", self.init_region is None or (self.init_region > 0
+                                                         and self.sublevel is not None),
+             "must be > 0 and needs a sublevel"),
+            ("ball_multiplier", self.ball_multiplier is None or self.ball_multiplier > 0,
+             "must be > 0 or null"),
+            ("conditions", self.conditions is None or (
+                len(self.conditions) > 0
+                and set(self.conditions) <= {"slide+", "slide-", "impact1", "impact2"}),
+             "a non-empty subset of slide+, slide-, impact1, impact2"),
         ]
 
 

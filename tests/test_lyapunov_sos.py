@@ -8,8 +8,14 @@ import json
 import numpy as np
 import pytest
 
-from cwslib.lyapunov.checks import containment_eig, containment_sampled, level_in_ball
-from cwslib.lyapunov.falsify import falsify, superposition_residual
+from cwslib.lyapunov.checks import (
+    containment_eig,
+    containment_sampled,
+    level_in_ball,
+    physical_level,
+    sublevel_radius,
+)
+from cwslib.lyapunov.falsify import falsify, sample_states, superposition_residual, value
 from cwslib.lyapunov.initial import initial_certificate
 from cwslib.lyapunov.model import PusherBlock
 from cwslib.lyapunov.program import Options, solve_step
@@ -53,6 +59,41 @@ def test_halving_rho_of_a_certificate_breaks_it():
     bad = falsify(low, PARAMS, 20000, rng, 2.0, fractions=(1.0,))
     # below its level the certificate claims nothing: a strict decrease fails near the grasp
     assert sum(f.count for f in bad) > 0
+
+
+def _ball_V(weights=None):
+    """``V = sum_j w_j (z_j - z*_j)^2`` of the guess's centre."""
+    cert = _guess()
+    zc = cert.center / cert.scale
+    w = np.ones(8) if weights is None else np.asarray(weights, float)
+    V = Polynomial.constant(8, 0.0)
+    for j in range(8):
+        lin = Polynomial.linear(np.eye(8)[j], -zc[j])
+        V = V + (lin * lin) * w[j]
+    return cert.copy(V=V, rho=0.5)
+
+
+def test_physical_level_of_a_round_V_is_the_squared_radius():
+    # V = |z - z*|^2 equals R^2 on the whole sphere: the SOS lower bound is exact
+    assert physical_level(_ball_V(), 2.0, PARAMS) == pytest.approx(4.0, rel=1e-5)
+    # an ellipsoid: the lowest V on the sphere is R^2 times the smallest weight, and the
+    # physical states reach that direction (the block velocity, free of the guards)
+    w = [1.0, 1.0, 1.0, 1.0, 1.0, 0.25, 1.0, 1.0]
+    assert physical_level(_ball_V(w), 2.0, PARAMS) == pytest.approx(1.0, rel=1e-4)
+
+
+def test_sublevel_sampling_stays_in_the_shell():
+    cert = _ball_V([1.0, 1.0, 1.0, 2.0, 2.0, 0.5, 1.0, 1.0])
+    level = 2.0
+    R = sublevel_radius(cert, level)
+    assert R == pytest.approx(np.sqrt(level / 0.5))    # longest semi-axis, centred minimum
+    rng = np.random.default_rng(3)
+    for kind in ("free-slide+", "impact1"):
+        X = sample_states(rng, 2000, cert, PARAMS, R, kind, level=level)
+        V = value(cert, X)
+        assert len(X) > 1000
+        assert V.min() >= cert.rho - 1e-12 and V.max() <= level + 1e-12
+        assert V.max() > 0.9 * level          # the samples reach the outer level
 
 
 def test_superposition_identity():

@@ -51,6 +51,35 @@ variants:
      strict: 0.01, impact: jump, ball_level: 2.0}
   - {name: vinit_unscaled_region_jump_strict, init: v_init, products: true, region: 2.0,
      strict: 0.01, impact: jump, scaled: false}
+  # region-sealed attempts (session 16). The ROA form: the conditions on {rho <= V <= kappa rho}
+  # (S-procedure on kappa rho - V, no ball); v_init with constant multipliers, or from the
+  # ball-region v_init with the multipliers then searched
+  - {name: roa_sublevel, init: v_init, products: true, strict: 0.01, impact: jump,
+     sublevel: 2.0, upper_multiplier: 0.1}
+  - {name: roa_sublevel_from_region, init: v_init, products: true, strict: 0.01, impact: jump,
+     sublevel: 1.5, init_region: 2.0, gain_trust: 0.2}
+  # the ball region sealed on physical states only: {V <= 1.05 rho} n {phi, zeta >= 0} inside
+  # the ball (sigma_b = 1 in v_init forces curvature >= 1, so a large fixed sigma_b)
+  - {name: region_sealed_physical, init: v_init, products: true, region: 2.0, strict: 0.01,
+     impact: jump, ball_level: 1.05, ball_domains: true, ball_multiplier: 300.0}
+  - {name: region5_sealed_physical, init: v_init, products: true, region: 5.0, strict: 0.01,
+     impact: jump, ball_level: 1.05, ball_domains: true, ball_multiplier: 3000.0}
+  # the impact jump without the V >= rho multiplier (a fixed L_c = 1 there demands
+  # V <= rho on the sphere at grazing impacts, against the seal), {V <= 1.5 rho} sealed and
+  # holding the ball |z - z*| <= 0.2
+  - {name: region_sealed_physical_impact_all, init: v_init, products: true, region: 2.0,
+     strict: 0.01, impact: jump, impact_level: false, ball_level: 1.5, ball_domains: true,
+     ball_multiplier: 100.0, inner_radius: 0.2}
+  # which conditions the seal is incompatible with (diagnostics, never a certificate)
+  - {name: sealed_slides_only, init: v_init, products: true, region: 2.0, strict: 0.01,
+     impact: jump, ball_level: 1.05, ball_domains: true, ball_multiplier: 300.0,
+     conditions: [slide+, slide-]}
+  - {name: sealed_impacts_only, init: v_init, products: true, region: 2.0, strict: 0.01,
+     impact: jump, ball_level: 1.05, ball_domains: true, ball_multiplier: 300.0,
+     conditions: [impact1, impact2]}
+  - {name: sealed_impacts_only_impact_all, init: v_init, products: true, region: 2.0,
+     strict: 0.01, impact: jump, impact_level: false, ball_level: 1.05, ball_domains: true,
+     ball_multiplier: 300.0, conditions: [impact1, impact2]}
 verify:
   falsify_samples: 1000000   # issue 14: >= 1e6 per mode
   variant_samples: 20000     # per mode, for the diagnostic table

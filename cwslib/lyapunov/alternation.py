@@ -9,7 +9,7 @@ multipliers fixed to constants), then runs steps 1-3 until ``trace G_O`` stops g
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -66,7 +66,11 @@ def run_variant(name: str, guess: Certificate, params: PusherBlock, opts: Option
             return out
         start = guess.copy(rho=rho)
     elif init == "v_init":
-        res = solve_step("v_init", guess, params, opts)
+        # a sublevel formulation starts from the ball-region v_init (constant level
+        # multipliers cannot carry both V >= rho and V <= kappa rho)
+        o = opts if opts.init_region is None else replace(
+            opts, region=opts.init_region, sublevel=None, inner_radius=None, sos_degree=2)
+        res = solve_step("v_init", guess, params, o)
         _record(out, 0, res, float("nan"))
         if res.certificate is None:
             out.init_status = f"v_init {res.status}"

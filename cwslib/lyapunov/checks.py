@@ -6,17 +6,21 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cvxpy as cp
 import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import minimize_scalar
 
+from cwslib.lyapunov.conditions import physical_constraints
 from cwslib.lyapunov.falsify import value
 from cwslib.lyapunov.model import PusherBlock, guards
 from cwslib.lyapunov.polynomials import quadratic_form
 from cwslib.lyapunov.program import Certificate
 from cwslib.lyapunov.simulate import Trajectory
 
-__all__ = ["containment_eig", "containment_sampled", "level_in_ball", "RunCheck",
+__all__ = ["containment_eig", "containment_sampled", "level_in_ball", "physical_level",
+           "sublevel_radius",
+           "RunCheck",
            "check_run", "initial_states"]
 
 
@@ -79,6 +83,44 @@ def level_in_ball(cert: Certificate, radius: float) -> float:
     res = minimize_scalar(lambda nu: -dual(nu), bounds=(hi - 1e6, hi), method="bounded",
                           options={"xatol": 1e-12})
     return float(dual(res.x))
+
+
+def physical_level(cert: Certificate, radius: float, params: PusherBlock) -> float:
+    """A lower bound on ``V`` over the physical states (guards and sensors ``>= 0``) outside
+    the ball ``|z - z*| >= radius``: the largest ``c`` with ``V - c - s (|z - z*|^2 - R^2) -
+    sum_k t_k h_k`` SOS, ``s, t >= 0`` (one SDP, ``V`` fixed; ``-inf`` when it fails). Every
+    physical state with ``V < c`` lies in the ball, so ``{V < c}`` seals the region."""
+    from cwslib.sos import Polynomial, SOSProgram, solve_sdp
+
+    zc = cert.center / cert.scale
+    prog = SOSProgram(8)
+    c, s = cp.Variable(), cp.Variable(nonneg=True)
+    out = Polynomial.constant(8, -radius ** 2)
+    for j in range(8):
+        lin = Polynomial.linear(np.eye(8)[j], -zc[j])
+        out = out + lin * lin
+    expr = cert.V + Polynomial.constant(8, 1.0) * (-c) - out * s
+    hs = physical_constraints(params, cert.scale)
+    t = cp.Variable(len(hs), nonneg=True)
+    for k, h in enumerate(hs):
+        expr = expr - h * t[k]
+    prog.add_sos(expr, name="level")
+    status, _ = solve_sdp(cp.Problem(cp.Maximize(c), prog.constraints))
+    return float(c.value) if status == "optimal" else float("-inf")
+
+
+def sublevel_radius(cert: Certificate, level: float) -> float:
+    """An upper bound on ``max |z - z*|`` over ``{V <= level}`` (quadratic ``V``, scaled
+    state): the distance from ``z*`` to the minimizer plus the longest semi-axis; ``inf``
+    when ``V`` is not strictly convex."""
+    S, s, s0 = quadratic_form(cert.V)
+    lam = np.linalg.eigvalsh(S)
+    if lam[0] <= 0:
+        return float("inf")
+    m = -0.5 * np.linalg.solve(S, s)
+    vmin = m @ S @ m + s @ m + s0
+    zc = cert.center / cert.scale
+    return float(np.linalg.norm(m - zc) + np.sqrt(max(level - vmin, 0.0) / lam[0]))
 
 
 @dataclass

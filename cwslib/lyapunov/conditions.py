@@ -35,7 +35,7 @@ from cwslib.lyapunov.polynomials import compose_linear, derivative, variables
 from cwslib.sos import Polynomial
 
 __all__ = ["CONDITIONS", "Domain", "control_polynomials", "decrease", "domain",
-           "impact_matrix", "quadratic_polynomial"]
+           "impact_matrix", "physical_constraints", "quadratic_polynomial"]
 
 #: The four dV conditions Algorithm 3 certifies (Eq. 6.27-6.30).
 CONDITIONS = ("slide+", "slide-", "impact1", "impact2")
@@ -164,3 +164,11 @@ def domain(name: str, params: PusherBlock, scale: NDArray, products: bool = Fals
         names.append("region")
     return Domain(ineq, eq, names)
 
+
+
+def physical_constraints(params: PusherBlock, scale: NDArray) -> list[Polynomial]:
+    """``phi_1, phi_2, zeta_1, zeta_2 >= 0`` (in ``z``) and their pairwise products: the
+    states the hybrid system can reach."""
+    x = variables(np.asarray(scale, dtype=float))
+    base = [x[P0] - x[P1] - params.l, x[P2] - x[P0] - params.l, x[Z1], x[Z2]]
+    return base + [base[a] * base[c] for a in range(4) for c in range(a + 1, 4)]

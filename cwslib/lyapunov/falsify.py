@@ -68,7 +68,7 @@ def _dV(cert: Certificate, X: NDArray, Xdot: NDArray) -> NDArray[np.float64]:
 
 
 def sample_states(rng: np.random.Generator, n: int, cert: Certificate, params: PusherBlock,
-                  radius: float, kind: str) -> NDArray[np.float64]:
+                  radius: float, kind: str, level: float | None = None) -> NDArray[np.float64]:
     """``n`` states (N, 8) of mode ``kind`` in the ball ``|z - z*| <= radius`` (scaled
     state), physical (``phi >= 0``, ``zeta >= 0``) with ``V >= rho``: directions from the
     centre ``z*`` (where every guard and velocity pattern is homogeneous) carry the mode's
@@ -117,10 +117,20 @@ def sample_states(rng: np.random.Generator, n: int, cert: Certificate, params: P
         disc = b * b - 4 * a * c
         with np.errstate(invalid="ignore", divide="ignore"):
             root = np.where(a > 0, (-b + np.sqrt(np.maximum(disc, 0))) / (2 * a), 0.0)
-        t_lo = np.where(c >= 0, 0.0, np.clip(np.nan_to_num(root, nan=radius), 0, radius))
-        t = (t_lo ** 8 + rng.random(m) * (radius ** 8 - t_lo ** 8)) ** (1 / 8)
+        R = np.full(m, float(radius))
+        if level is not None:       # the far root of V = level caps each ray
+            d2 = b * b - 4 * a * (v0 - level)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                hi = np.where((a > 0) & (d2 >= 0), (-b + np.sqrt(np.maximum(d2, 0))) / (2 * a),
+                              radius)
+            R = np.clip(np.nan_to_num(hi, nan=0.0), 0.0, radius)
+        t_lo = np.where(c >= 0, 0.0, np.clip(np.nan_to_num(root, nan=radius), 0, R))
+        t = (t_lo ** 8 + rng.random(m) * (R ** 8 - t_lo ** 8)) ** (1 / 8)
         Y = xc + t[:, None] * dirs
-        keep = (t_lo < radius) & (value(cert, Y) >= cert.rho)
+        VY = value(cert, Y)
+        keep = (t_lo < R) & (VY >= cert.rho)
+        if level is not None:
+            keep &= VY <= level
         if kind.startswith("free"):
             keep &= (Y[:, P0] - Y[:, P1] - params.l > 0) & (Y[:, P2] - Y[:, P0] - params.l > 0)
         out.append(Y[keep])
@@ -177,13 +187,13 @@ def batch_contact_flow(X: NDArray, U: NDArray, params: PusherBlock) -> NDArray[n
 def falsify(cert: Certificate, params: PusherBlock, n: int, rng: np.random.Generator,
             radius: float, tol: float = 1e-8, modes: tuple[str, ...] = FALSIFY_MODES,
             fractions: tuple[float, ...] = IMPULSE_FRACTIONS,
-            max_keep: int = 1000) -> list[Falsification]:
+            max_keep: int = 1000, level: float | None = None) -> list[Falsification]:
     """Draw ``n`` states per mode and evaluate the true ``dV`` (or the jump of ``V`` over
     ``fractions`` of the inelastic impulse; 1 is the physical inelastic impact)."""
     ctrl = Controller(cert.K, cert.b)
     out = []
     for mode in modes:
-        X = sample_states(rng, n, cert, params, radius, mode)
+        X = sample_states(rng, n, cert, params, radius, mode, level)
         U = ctrl(X)
         if mode.startswith("free"):
             lam = np.zeros((len(X), 3))

@@ -26,6 +26,7 @@ from cwslib.lyapunov.conditions import (
     control_polynomials,
     decrease,
     domain,
+    physical_constraints,
     quadratic_polynomial,
 )
 from cwslib.lyapunov.model import PusherBlock
@@ -64,6 +65,13 @@ class Options:
     impact_level: bool = True               # the V >= rho multiplier on the impact conditions
     ball_level: float | None = None         # kappa: {V <= kappa rho} inside the region ball
     gain_trust: float | None = None         # |K - K_cur| <= t (|K_cur| + 1), same for b
+    sublevel: float | None = None           # kappa: the region is {V <= kappa rho} (ROA form)
+    inner_radius: float | None = None       # {|z - z*| <= r} inside {V <= kappa rho}
+    upper_multiplier: float = 0.5           # the kappa rho - V multiplier of v_init
+    sos_degree: int = 2                     # least degree of each condition's SOS polynomial
+    init_region: float | None = None        # v_init with this ball and no sublevel
+    ball_domains: bool = False              # the ball_level condition on physical states only
+    ball_multiplier: float | None = None    # sigma_b of v_init (None: level_multiplier)
 
 
 @dataclass
@@ -128,12 +136,17 @@ def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
     one = Polynomial.constant(8, 1.0)
     V_minus_rho = V + one * (-rho) if "rho" in searched else V + (-rho)
     new_mults: dict[str, Polynomial] = {}
+    # kappa rho - V >= 0: the sublevel set the conditions cover (the ROA formulation)
+    cap = None
+    if opts.sublevel is not None:
+        cap = (-1.0) * (V + one * (-opts.sublevel * rho)) if "rho" in searched \
+            else (-1.0) * (V + (-opts.sublevel * rho))
 
     domain_search = "dmults" in searched or (opts.free_domain_multipliers
                                              and step in ("step1", "step2"))
 
     def mult(name: str, degree: int, free: bool = False) -> Polynomial:
-        level = name.endswith(":L") or name in ("contain", "ball")
+        level = name.endswith((":L", ":U")) or name in ("contain", "ball")
         if "mults" in searched or (domain_search and not level):
             p = _multiplier(prog, degree, name, free)
             new_mults[name] = p
@@ -144,18 +157,22 @@ def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
         cert = cert.copy()
         for c in opts.conditions:
             cert.mults[f"{c}:L"] = Polynomial.constant(8, opts.level_multiplier)
+            if opts.sublevel is not None:
+                cert.mults[f"{c}:U"] = Polynomial.constant(8, opts.upper_multiplier)
         cert.mults.pop("contain", None)
-        cert.mults["ball"] = Polynomial.constant(8, opts.level_multiplier)
+        cert.mults["ball"] = Polynomial.constant(8, opts.ball_multiplier or opts.level_multiplier)
         cert.mults["contain"] = Polynomial.constant(8, 1.0)
     for c in opts.conditions:
         dV = decrease(c, V, u, params, D, opts.impact)
         dom = domain(c, params, D, opts.products, opts.region, cert.center, opts.domains)
-        top = max(dV.degree, opts.degree)
+        top = max(dV.degree, opts.degree, opts.sos_degree)
         top += top % 2
         expr = -dV
         level = opts.impact_level or not c.startswith("impact")
         if step != "v_search" and level:
             expr = expr - mult(f"{c}:L", top - opts.degree) * V_minus_rho
+        if cap is not None:
+            expr = expr - mult(f"{c}:U", top - opts.degree) * cap
         for h, hname in zip(dom.ineq, dom.names, strict=True):
             expr = expr - mult(f"{c}:{hname}", top - h.degree) * h
         for k, e in enumerate(dom.eq):
@@ -179,7 +196,24 @@ def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
             ball = ball - lin * lin
         kappa_rho_minus_V = (-1.0) * (V + one * (-opts.ball_level * rho)) \
             if "rho" in searched else (-1.0) * (V + (-opts.ball_level * rho))
-        prog.add_sos(ball - mult("ball", 0) * kappa_rho_minus_V, name="ball")
+        expr = ball - mult("ball", 0) * kappa_rho_minus_V
+        if opts.ball_domains:      # only physical states (guards, sensors >= 0) must be inside
+            phys = physical_constraints(params, D)
+            t = cp.Variable(len(phys), nonneg=True)
+            for k, h in enumerate(phys):
+                expr = expr - h * t[k]
+        prog.add_sos(expr, name="ball")
+    kappa = opts.sublevel or opts.ball_level
+    if kappa is not None and opts.inner_radius is not None and step != "feasibility":
+        # kappa rho - V - s (r^2 - |z - z*|^2) SOS, s >= 0: the ball inside {V <= kappa rho}
+        cap = (-1.0) * (V + one * (-kappa * rho)) if "rho" in searched \
+            else (-1.0) * (V + (-kappa * rho))
+        ball = Polynomial.constant(8, opts.inner_radius ** 2)
+        for j in range(8):
+            lin = Polynomial.linear(np.eye(8)[j], -zc[j])
+            ball = ball - lin * lin
+        s_in = cp.Variable(nonneg=True)
+        prog.add_sos(cap - ball * s_in, name="inner")
     if "V" in searched:
         c0 = cp.Variable()
         pos = V + one * c0
