@@ -1145,6 +1145,18 @@ claims:
   threshold: 1.0
   unit: fraction
   kind: check
+- id: lyapunov.sim_complete
+  pipeline: lyapunov
+  metric: sim.incomplete_runs
+  claim: 'Ours: every event-driven run reaches the end time (no run stopped by the event limit; a
+    stalled run is a simulator failure, not a verdict on the certificate)'
+  source: this workspace (13 of 200 runs stalled at the friction limit before the fix)
+  value_source: none
+  thesis: null
+  check: le
+  threshold: 0
+  unit: runs
+  kind: check
 - id: lyapunov.pybullet_converged
   pipeline: lyapunov
   metric: pybullet.converged_frac

@@ -75,7 +75,8 @@ def sample_states(rng: np.random.Generator, n: int, cert: Certificate, params: P
     pattern, the radius is drawn with density ``t^7`` on the part of the ray with
     ``V >= rho`` (uniform in the ball there). Fewer when the
     acceptance is below 5 % (a budget of ``20 n`` draws), none when the first round finds
-    none: the mode's domain barely meets ``{V >= rho}`` in the ball."""
+    none: the mode's domain barely meets ``{V >= rho}`` in the ball. With ``level`` each
+    ray also stops where ``V`` reaches ``level`` (samples in ``{rho <= V <= level}``)."""
     D, xc = cert.scale, cert.center
     out, have, rate, drawn = [], 0, 1.0, 0
     for it in range(5000):

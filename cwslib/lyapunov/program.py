@@ -7,7 +7,11 @@ the S-procedure multipliers and the outer ellipsoid ``G_O``. Each condition ``c`
     -dV_c - L_c (V - rho) - sum_h sigma_{c,h} h - sum_e tau_{c,e} e - delta |z - z*|^2  SOS,
 
 the containment (Eq. 6.12) ``1 - x^T G_O x - sigma_0 (rho - V)`` SOS, and, when ``V`` is
-searched, ``V - eps |z|^2 + c`` SOS (Eq. 6.11 read as radial unboundedness, ``c`` free). Every
+searched, ``V - eps |z|^2 + c`` SOS (Eq. 6.11 read as radial unboundedness, ``c`` free).
+Region-sealing switches: ``sublevel`` (the ROA form, each condition also carries
+``- U_c (kappa rho - V)``: it must hold on ``{rho <= V <= kappa rho}`` only), ``ball_level``
+with ``ball_domains`` (``{V <= kappa rho}`` on the physical states inside the region ball) and
+``inner_radius`` (a ball around ``z*`` inside ``{V <= kappa rho}``). Every
 product has one numeric factor, so each step of the alternation is an SDP (cvxpy + Clarabel,
 SCS as a second opinion), built on :class:`cwslib.sos.SOSProgram`.
 """
