@@ -27,6 +27,7 @@ from cwslib.contact_geometry import ContactGeometry
 from cwslib.contacts import Contact
 from cwslib.grasp.certificate_bmi import build_certificate_bmi, incumbent_point
 from cwslib.grasp.examples import POLYHEDRON_Q_W
+from cwslib.grasp.facet_search import adjacent_facets, facet_moves
 from cwslib.grasp.records import IterationRecord, OptimizationResult, SDPTimings
 from cwslib.grasp.sos_bound import (
     GraspSOSCertificate,
@@ -41,6 +42,7 @@ from cwslib.grasp.steps import (
     read_contacts,
     unchanged_record,
 )
+from cwslib.polyhedron import ConvexPolyhedron
 
 __all__ = ["binary_search"]
 
@@ -57,6 +59,8 @@ class _Search:
     multipliers: str
     stats: SDPTimings
     warm_start: bool = False
+    facet_candidates: int = 0
+    neighbours: list[list[int]] | None = None
 
 
 @dataclass
@@ -118,6 +122,42 @@ def _test_level(
     return _Level(unchanged_record(step, best, mid, res.status, n_sdp, note), None)
 
 
+def _facet_search(
+    ctx: _Search, contacts: list[Contact], best: IterationRecord, mid: float, step: int, seed: int
+) -> _Level | None:
+    """Re-solve the level from grasps with one contact moved to an adjacent facet.
+
+    The ``ctx.facet_candidates`` single-contact moves of best exact metric above the
+    incumbent's (:func:`cwslib.grasp.facet_search.facet_moves`) are certified (one SDP each);
+    a move certified at ``mid`` or above passes the level as it is, otherwise the level's BMI
+    is solved warm-started at the moved grasp. A move certified above the incumbent but below
+    ``mid`` is kept when its BMI fails. None when no move improves on the incumbent.
+    """
+    moves = [m for m in facet_moves(ctx.geometry, contacts, ctx.Q, neighbours=ctx.neighbours)
+             if m.eps_exact > best.eps_exact][: ctx.facet_candidates]
+    kept: _Level | None = None
+    for m in moves:
+        cert = certify(m.contacts, ctx.Q, ctx.geometry, "one", ctx.bmi.solver)
+        ctx.stats.add_certificate(cert)
+        note = f"facet move: contact {m.contact} facet {m.source} -> {m.target}"
+        if cert.eps >= best.eps_sos and cert.eps >= mid:
+            rec = IterationRecord(step, m.contacts, cert.eps, m.eps_exact, m.eps_exact, True,
+                                  mid, "facet_move", cert.num_sdp, 0.0, note)
+            return _Level(rec, cert)
+        level = _test_level(ctx, m.contacts, cert, best, mid, step, seed)
+        level.record.num_sdp += cert.num_sdp
+        if level.cert is not None:
+            level.record.note = (note + "; " + level.record.note).rstrip("; ")
+            return level
+        if kept is None and cert.eps >= best.eps_sos:
+            rec = IterationRecord(step, m.contacts, cert.eps, m.eps_exact, m.eps_exact, True,
+                                  mid, "facet_move", cert.num_sdp, 0.0,
+                                  note + f" (certified {cert.eps:.6g} < level, BMI "
+                                  f"{level.record.bmi_status})")
+            kept = _Level(rec, cert)
+    return kept
+
+
 def binary_search(
     geometry: ContactGeometry,
     initial: Sequence[Contact],
@@ -139,6 +179,7 @@ def binary_search(
     multipliers: str = "scaled_diagonal",
     warm_start: bool = False,
     regrow_upper: bool = False,
+    facet_candidates: int = 0,
 ) -> OptimizationResult:
     """Algorithm 2: bisection on ``eps`` with a BMI feasibility problem per step.
 
@@ -182,6 +223,11 @@ def binary_search(
         the new lower end (a failed BMI proves nothing, and the new grasp changes what is
         reachable): with a small ``upper_factor`` and ``warm_start`` the search becomes a
         certified ascent in steps of at most ``upper_factor`` (not in the thesis).
+    facet_candidates : int
+        Polyhedra: when the level's BMI fails at the incumbent, try up to this many grasps
+        with one contact moved to an adjacent facet (:func:`_facet_search`,
+        :mod:`cwslib.grasp.facet_search`; the sequential SDP warm-started at the incumbent
+        never leaves the incumbent's facets). 0 (default) turns the facet search off.
 
     Returns
     -------
@@ -199,7 +245,12 @@ def binary_search(
                       certificate_solver_options(solver))
     out = OptimizationResult("binary_search", variant=variant)
     mode = multipliers if variant == "joint" else "fixed"
-    ctx = _Search(geometry, Q, Qh, trust_radius, bmi, mode, out.timings, warm_start)
+    if facet_candidates < 0:
+        raise ValueError(f"facet_candidates must be >= 0, got {facet_candidates}")
+    search_facets = facet_candidates > 0 and isinstance(geometry, ConvexPolyhedron)
+    ctx = _Search(geometry, Q, Qh, trust_radius, bmi, mode, out.timings, warm_start,
+                  facet_candidates if search_facets else 0,
+                  adjacent_facets(geometry) if search_facets else None)
     cert = certify(contacts, Q, geometry, "one", solver)
     out.timings.add_certificate(cert)
     rec = initial_record(contacts, cert, Q, geometry, t_start)
@@ -216,6 +267,12 @@ def binary_search(
         level = _test_level(ctx, contacts, cert, out.history[-1], mid, step, seed + step)
         out.levels_tried += 1
         out.levels_converged += level.record.bmi_status == CONVERGED
+        if level.cert is None and ctx.facet_candidates:
+            moved = _facet_search(ctx, contacts, out.history[-1], mid, step, seed + step)
+            if moved is not None:
+                moved.record.num_sdp += level.record.num_sdp
+                out.facet_moves += 1
+                level = moved
         if level.cert is not None:
             lo = max(lo, level.cert.eps)  # the re-certified bound (l0 = 1), not mid
             if lo >= hi or regrow_upper:  # a BMI failure above is no proof: search higher

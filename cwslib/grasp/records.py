@@ -177,6 +177,9 @@ class OptimizationResult:
         Build / canonicalize / solve split over every SDP of the run.
     levels_tried, levels_converged : int
         Binary search: levels whose BMI was solved, and those where it converged.
+    facet_moves : int
+        Binary search: levels passed through a facet move
+        (:mod:`cwslib.grasp.facet_search`).
     variant : str
         Binary search: ``"joint"`` (Algorithm 2) or ``"reduced"``.
     """
@@ -188,6 +191,7 @@ class OptimizationResult:
     timings: SDPTimings = field(default_factory=SDPTimings)
     levels_tried: int = 0
     levels_converged: int = 0
+    facet_moves: int = 0
     variant: str = ""
 
     @property
