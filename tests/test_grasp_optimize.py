@@ -196,20 +196,101 @@ def test_joint_binary_search_raises_eps_on_the_cube():
     assert max(cube.distance_to_surface(c.position) for c in res.contacts) <= 1e-6
 
 
+W_SMALL = 0.05
+"""Half side of the cube of the facet-crossing test (admissible squares of half side 5 mm)."""
+
+
+def _small_region_cube():
+    """A cube with shrink 0.9: each facet's admissible region is a square of half side
+    0.1 w about its centre, so contacts barely slide; the facet assignment decides eps."""
+    from cwslib.polyhedron import ConvexPolyhedron
+
+    w = W_SMALL
+    V = np.array([[sx, sy, sz] for sx in (-w, w) for sy in (-w, w) for sz in (-w, w)])
+    return ConvexPolyhedron(V, shrink=0.9, centre=np.zeros(3))
+
+
+def _face_contact(n, uv, twist):
+    """A contact on the cube facet of outward normal ``n`` (hand-built, not cwslib): in-plane
+    offset ``uv`` clipped to the admissible square, cone edge 0 rotated by ``twist``."""
+    n = np.asarray(n, float)
+    a = int(np.argmax(np.abs(n)))
+    u, v = np.eye(3)[(a + 1) % 3], np.eye(3)[(a + 2) % 3]
+    uv = np.clip(uv, -0.1 * W_SMALL, 0.1 * W_SMALL)
+    p = W_SMALL * n + uv[0] * u + uv[1] * v
+    return Contact(p, -n, 1.0, 4, tangent=np.cos(twist) * u + np.sin(twist) * v)
+
+
+def _best_on_facets(normals, starts=4, seed=0) -> float:
+    """Largest exact eps (this file's qhull) over placements and cone twists with every
+    contact kept on its facet's admissible square: Nelder-Mead from random starts."""
+    from scipy.optimize import minimize
+
+    def score(x):
+        cs = [_face_contact(n, x[3 * i:3 * i + 2], x[3 * i + 2]) for i, n in enumerate(normals)]
+        try:
+            return -max(0.0, exact_eps(cs, POLYHEDRON_Q_W))
+        except Exception:  # degenerate hull
+            return 0.0
+
+    rng = np.random.default_rng(seed)
+    best = 0.0
+    for _ in range(starts):
+        x0 = np.concatenate([np.r_[rng.uniform(-0.1, 0.1, 2) * W_SMALL, rng.uniform(0, np.pi / 2)]
+                             for _ in normals])
+        r = minimize(score, x0, method="Nelder-Mead", options={"maxfev": 1500})
+        best = max(best, -r.fun)
+    return best
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 11: no facet crossing: on this cube sliding within the facets "
-                          "raises eps 0.2055 -> 0.3215 in 10 levels with every contact on its "
-                          "facet; on the diamond 0 of 4 contacts change facet", strict=False)
 def test_joint_binary_search_moves_a_contact_to_another_facet():
+    """Two contacts on +x, one on -x, one on +y of a cube whose admissible squares are small:
+    no placement on those facets beats about 0.213 (qhull over placements); moving a +x
+    contact to -y allows about 0.35. Exceeding the on-facet optimum by 5 % needs a crossing,
+    which the warm-started sequential SDP alone never makes (it stays on its facets);
+    Algorithm 2 with the facet search (facet_candidates) makes it."""
     from cwslib.grasp.records import facets_of
 
-    cube, start = _cube_start()
-    assert exact_eps(start, POLYHEDRON_Q_W) > 0
-    res = _joint_search(cube, start, 4)
+    X, mX, Y, mY = (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0)
+    on_facets = _best_on_facets([X, X, mX, Y])
+    moved_best = _best_on_facets([mY, X, mX, Y])
+    assert moved_best > 1.3 * on_facets  # the premise: the neighbouring facet is better
+    cube = _small_region_cube()
+    start = [_face_contact(X, (0.002, 0.003), 0.0), _face_contact(X, (-0.003, -0.002), 0.0),
+             _face_contact(mX, (0.0, 0.0), 0.0), _face_contact(Y, (0.0, 0.0), 0.0)]
+    assert 0 < exact_eps(start, POLYHEDRON_Q_W) <= on_facets
+    res = binary_search(cube, start, POLYHEDRON_Q_W, max_steps=3, variant="joint",
+                        multipliers="scaled", warm_start=True, upper_factor=1.1,
+                        regrow_upper=True, rtol=0.002, bmi_iterations=15, facet_candidates=2)
     f0, f1 = facets_of(cube, start), facets_of(cube, res.contacts)
-    moved = sum(a != b for a, b in zip(f0, f1, strict=True))
-    assert res.variant == "joint" and res.levels_tried >= 1
-    assert moved >= 1 and res.eps_exact[-1] > res.eps_exact[0]
+    assert sum(a != b for a, b in zip(f0, f1, strict=True)) >= 1 and res.facet_moves >= 1
+    e1 = exact_eps(res.contacts, POLYHEDRON_Q_W)
+    assert e1 >= 1.05 * on_facets
+    assert res.eps_sos[-1] <= e1 * (1 + 1e-6)
+    assert max(cube.distance_to_surface(c.position) for c in res.contacts) <= 1e-6
+
+
+def test_facet_moves_rank_single_contact_moves_by_the_exact_metric():
+    from cwslib.grasp.facet_search import adjacent_facets, facet_moves
+
+    cube = _small_region_cube()
+    adj = adjacent_facets(cube)
+    assert all(len(a) == 4 for a in adj)  # a cube facet borders 4 others, not its opposite
+    for k, a in enumerate(adj):
+        assert all(abs(cube.facet_normals[k] @ cube.facet_normals[j]) < 1e-9 for j in a)
+    X, mX, Y = (1, 0, 0), (-1, 0, 0), (0, 1, 0)
+    start = [_face_contact(X, (0.002, 0.003), 0.0), _face_contact(X, (-0.003, -0.002), 0.0),
+             _face_contact(mX, (0.0, 0.0), 0.0), _face_contact(Y, (0.0, 0.0), 0.0)]
+    moves = facet_moves(cube, start, POLYHEDRON_Q_W)
+    assert len(moves) >= 1
+    vals = [exact_eps(m.contacts, POLYHEDRON_Q_W) for m in moves]
+    np.testing.assert_allclose(vals, [m.eps_exact for m in moves], rtol=1e-6)
+    assert vals == sorted(vals, reverse=True)
+    for m in moves:
+        c = m.contacts[m.contact]
+        assert cube.facet_index(c.position) == m.target != m.source
+        assert cube.distance_to_surface(c.position) <= 1e-9
 
 
 def test_reduced_binary_search_is_a_named_option():
