@@ -89,6 +89,9 @@ class OptimizationConfig:
     binary_search_regrow_upper: bool = False
     #: stop when the bracket is narrower than this (relative)
     binary_search_rtol: float = 0.02
+    #: facet search of Algorithm 2 (``binary_search(facet_candidates=)``): when a level's BMI
+    #: fails, up to this many grasps with one contact moved to an adjacent facet; 0 = off
+    binary_search_facet_candidates: int = 0
     #: Nelder-Mead starts of the independent best-grasp search (``sphere_lin.eps_even_optimum``)
     best_grasp_starts: int = 2
 
@@ -106,6 +109,9 @@ class OptimizationConfig:
                 ("binary_search_upper_factor", lambda: self.binary_search_upper_factor > 1.0,
                  f"must be > 1, got {self.binary_search_upper_factor}"),
                 *positive(self, "binary_search_rtol"),
+                ("binary_search_facet_candidates",
+                 lambda: self.binary_search_facet_candidates >= 0,
+                 f"must be >= 0, got {self.binary_search_facet_candidates}"),
                 *at_least(self, 1, "binary_search_steps")]
 
 
@@ -386,6 +392,7 @@ def _binary_search_metrics(diamond: object, res: OptimizationResult) -> dict:
         "polyhedron.algorithm": res.variant,
         "polyhedron.levels_tried": int(res.levels_tried),
         "polyhedron.levels_converged": int(res.levels_converged),
+        "polyhedron.facet_moves": int(res.facet_moves),
         "polyhedron.contact_resultant_final_over_initial": float(
             contact_resultant(hist[-1].contacts) / contact_resultant(hist[0].contacts)),
         **timing_metrics("polyhedron", res),
@@ -487,7 +494,9 @@ def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
                                                   warm_start=cfg.binary_search_warm_start,
                                                   upper_factor=cfg.binary_search_upper_factor,
                                                   regrow_upper=cfg.binary_search_regrow_upper,
-                                                  rtol=cfg.binary_search_rtol)
+                                                  rtol=cfg.binary_search_rtol,
+                                                  facet_candidates=(
+                                                      cfg.binary_search_facet_candidates))
         metrics.update(_binary_search_metrics(diamond, results["polyhedron"]))
         metrics.update(psd_ratio_joint_over_alternation(diamond, found["polyhedron_lin"],
                                                         cfg.joint_multipliers))

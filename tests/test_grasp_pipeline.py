@@ -133,3 +133,22 @@ def test_sweep_jobs_write_into_their_hydra_folder(run_pipeline, tmp_path: Path):
     assert not (tmp_path / "results").exists()
     assert find_point(tmp_path / "multirun", "single", 3, 10, 0) == record
     assert find_point(tmp_path, "single", 3, 10, 1) == tmp_path / "single" / "c3_f10_s1.json"
+
+
+def test_negative_facet_candidates_is_named():
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    import experiments.grasp  # noqa: F401  (registers grasp_schema)
+    from experiments.config import ConfigError, validate
+
+    conf = Path(__file__).resolve().parents[1] / "conf" / "grasp"
+    with initialize_config_dir(str(conf), version_base="1.3"):
+        full = OmegaConf.to_object(compose("config"))
+        bad = OmegaConf.to_object(compose(
+            "config", overrides=["optimization.binary_search_facet_candidates=-1"]))
+    validate(full)
+    assert full.optimization.binary_search_facet_candidates == 2
+    with pytest.raises(ConfigError) as exc:
+        validate(bad)
+    assert "binary_search_facet_candidates" in exc.value.key

@@ -30,6 +30,10 @@ optimization:
   binary_search_upper_factor: 1.3
   binary_search_regrow_upper: true
   binary_search_rtol: 0.002
+  # Facet search (cwslib.grasp.facet_search): the warm-started BMI never leaves the incumbent's
+  # facets (the admissible regions of Eq. 5.34-5.36 are disjoint), so when a level fails, the 2
+  # best single-contact moves to an adjacent facet (by qhull) are certified / re-solved.
+  binary_search_facet_candidates: 2
   best_grasp_starts: 2            # Nelder-Mead starts of the independent optimum search
 scaling:
   enabled: true
