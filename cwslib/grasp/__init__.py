@@ -17,7 +17,8 @@ Thesis Sec. 5.3. Modules:
 * :mod:`cwslib.grasp.best_grasp`: the best sphere grasp by a search scored by the exact
   metric (the yardstick of Algorithm 1);
 * :mod:`cwslib.grasp.alternation`: Algorithm 1 (bilinear alternation);
-* :mod:`cwslib.grasp.bisection`: Algorithm 2 (binary search);
+* :mod:`cwslib.grasp.bisection`: Algorithm 2 (binary search), with
+  :mod:`cwslib.grasp.facet_search` (moves of a contact to an adjacent facet);
 * :mod:`cwslib.grasp.steps`: the steps Algorithms 1 and 2 share;
 * :mod:`cwslib.grasp.records`: their iteration records and table rows;
 * :mod:`cwslib.grasp.examples`: the thesis code's ``Q_w`` and the diamond polyhedron;

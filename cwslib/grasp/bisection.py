@@ -11,6 +11,12 @@ down. The ``"reduced"`` variant holds ``l2_ij`` at the incumbent grasp's certifi
 the contact kinematics, as in step 2 of Algorithm 1 (:mod:`cwslib.grasp.alternation`). The
 lower end starts at the incumbent's certified bound (a certificate is at hand) rather than 0;
 the upper end at ``upper_factor`` times the incumbent's exact metric.
+
+Eq. (5.34)-(5.36) do not prescribe the facets, but their admissible regions are disjoint, so
+a BMI warm-started at the incumbent keeps every contact on its facet. With
+``facet_candidates > 0`` a level whose BMI fails is retried from grasps with one contact moved
+to an adjacent facet (:mod:`cwslib.grasp.facet_search`, the explicit facet search; not in the
+thesis).
 """
 
 from __future__ import annotations
