@@ -506,6 +506,10 @@ claims:
   threshold: 1
   unit: contacts
   kind: claim
+  note: made by the facet-move step added to Algorithm 2 here (single-contact moves to adjacent
+    facets, ranked by qhull and certified by SOS, when a level's BMI fails;
+    optimization.binary_search_facet_candidates); the warm-started BMI alone never leaves the
+    current facets (0 crossings with binary_search_facet_candidates=0)
 - id: grasp.polyhedron_contacts_more_even
   pipeline: grasp
   metric: polyhedron.contact_resultant_final_over_initial
