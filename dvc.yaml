@@ -67,6 +67,7 @@ stages:
       - experiments/io.py
       - experiments/plots/__init__.py
       - experiments/plots/walking.py
+      - experiments/plots/walking_scene.py
       - experiments/plots/common.py
     params:
       - conf/walking/config.yaml:

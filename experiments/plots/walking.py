@@ -22,12 +22,21 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
-from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
-from cwslib.contacts import friction_cone_edges  # noqa: E402
-from cwslib.geometry import tangent_basis  # noqa: E402
-from cwslib.planning.footsteps import Block, rectangle_corners, surface_rotation  # noqa: E402
 from experiments.plots.common import draw_available, redraw_main, save_figure  # noqa: E402
+from experiments.plots.walking_scene import (  # noqa: E402
+    SIDE_COLOR,
+    TOP_FACE,
+    block_faces,
+    equal_3d,
+    force_title,
+    forces_3d,
+    friction_cone_faces,
+    scene_axes,
+    sole_corners,
+    terrain_scene,
+    xyz,
+)
 
 __all__ = [
     "PLANNERS",
@@ -63,7 +72,6 @@ _STYLE = {
     "cws_ellipsoid": {"color": "tab:orange", "label": "CWS planner, ellipsoidal CoM region"},
     "zmp": {"color": "0.3", "ls": "--", "label": "ZMP planner"},
 }
-_SIDE_COLOR = {"left": "tab:green", "right": "tab:purple"}
 _DOUBLE_SUPPORT_CONTACTS = 8  # four sole corners per foot, both feet down
 _MARGIN_LABEL = r"CWS margin $\epsilon$ (N)"
 _CAM_LABEL = r"normalized CAM $\|k_G\| / (M V H)$"
@@ -72,8 +80,6 @@ HUMAN_CAM = 0.02
 _HUMAN_LABEL = (r"human walking: $|k_G| / (M V H) < 0.02$ per axis (Popovic, Hofmann & Herr, "
                 "ICRA 2004;\nsame normalization as Herr & Popovic 2008, the thesis's Fig. 4-3); "
                 "our curves are the Euclidean norm, at least each axis")
-_CONE_HEIGHT = 0.12  # m, friction cones drawn at the sole corners
-_ARROW_LENGTH = 0.25  # m, the largest contact force in a force figure
 _DPI = 120
 
 
@@ -92,11 +98,6 @@ def _optional(tables: Path, name: str) -> pd.DataFrame | None:
     return pd.read_csv(path) if path.exists() else None
 
 
-def _xyz(df: pd.DataFrame, prefix: str = "p") -> np.ndarray:
-    return df[[f"{prefix}x", f"{prefix}y", f"{prefix}z"]].to_numpy(float)
-
-
-# ----------------------------------------------------------------------------- geometry
 def double_support_intervals(contacts: pd.DataFrame) -> list[tuple[float, float]]:
     """Time spans of the double-support phases.
 
@@ -122,95 +123,6 @@ def double_support_intervals(contacts: pd.DataFrame) -> list[tuple[float, float]
             for a, b in zip(edges[::2], edges[1::2], strict=True)]
 
 
-def sole_corners(footsteps: pd.DataFrame, lift: float = 0.0) -> np.ndarray:
-    """Corners of each sole rectangle, in polygon order.
-
-    The sole frame is :func:`cwslib.planning.footsteps.surface_rotation` of the normal (x is
-    world x projected on the surface, as for the generated footsteps; the table holds no
-    yaw) and the corners :func:`cwslib.planning.footsteps.rectangle_corners`.
-
-    Parameters
-    ----------
-    footsteps : DataFrame
-        ``<ground>_footsteps.csv`` (sole centre, normal, half sizes).
-    lift : float
-        Offset along the normal (m), to draw the sole just above its surface.
-
-    Returns
-    -------
-    ndarray, shape (steps, 4, 3)
-    """
-    R = np.array([surface_rotation(n) for n in _xyz(footsteps, "n")]).reshape(-1, 3, 3)
-    return rectangle_corners(_xyz(footsteps) + lift * R[:, :, 2], R,
-                             footsteps["half_length"].to_numpy(float),
-                             footsteps["half_width"].to_numpy(float))
-
-
-def block_faces(block: pd.Series) -> np.ndarray:
-    """The six faces of a cinderblock (:meth:`cwslib.planning.footsteps.Block.faces`).
-
-    Parameters
-    ----------
-    block : Series
-        One row of ``terrain_blocks.csv``: top-face centre ``x, y, z``, ``roll, pitch, yaw``
-        (rotation ``Rz Ry Rx``) and size ``sx, sy, sz``; the top face is the block's +z face.
-
-    Returns
-    -------
-    ndarray, shape (6, 4, 3)
-        Faces ``-x, +x, -y, +y, -z, +z`` (the last is the top face).
-    """
-    return Block(tuple(float(block[k]) for k in ("x", "y", "z")),
-                 tuple(float(block[k]) for k in ("roll", "pitch", "yaw")),
-                 tuple(float(block[k]) for k in ("sx", "sy", "sz"))).faces()
-
-
-_TOP_FACE = 5
-
-
-def friction_cone_faces(p: np.ndarray, n: np.ndarray, mu: float, height: float = _CONE_HEIGHT,
-                        sides: int = 16) -> np.ndarray:
-    """Triangles of the second-order friction cone ``|f_t| <= mu f_n`` drawn at ``p``.
-
-    Parameters
-    ----------
-    p, n : ndarray, shape (3,)
-        Apex (the contact point) and the contact normal.
-    mu : float
-        Friction coefficient (half-angle ``atan(mu)``).
-    height : float
-        Length of the cone along ``n`` (m).
-    sides : int
-        Triangles around the axis.
-
-    Returns
-    -------
-    ndarray, shape (sides, 3, 3)
-    """
-    x, y, n = tangent_basis(n, (1.0, 0.0, 0.0))
-    th = np.linspace(0.0, 2.0 * np.pi, sides + 1)
-    rim = p + height * (n + mu * (np.cos(th)[:, None] * x + np.sin(th)[:, None] * y))
-    return np.stack([np.broadcast_to(p, (sides, 3)), rim[:-1], rim[1:]], axis=1)
-
-
-def _linearized_edges(contacts: pd.DataFrame) -> list[np.ndarray]:
-    """Unit edges of each contact's linearized cone (Eq. 3.2, contact frame from ``t``)."""
-    return [friction_cone_edges(n, mu, int(m), t) for n, t, mu, m in
-            zip(_xyz(contacts, "n"), _xyz(contacts, "t"), contacts["mu"], contacts["num_edges"],
-                strict=True)]
-
-
-def _cone_ratio(forces: pd.DataFrame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Normal force, tangential force and whether each force leaves its friction cone."""
-    f = _xyz(forces, "f")
-    n = _xyz(forces, "n")
-    n /= np.linalg.norm(n, axis=1, keepdims=True)
-    fn = np.sum(f * n, axis=1)
-    ft = np.linalg.norm(f - fn[:, None] * n, axis=1)
-    tol = 1e-3 * max(float(np.abs(f).max()), 1.0)
-    return fn, ft, ft > forces["mu"].to_numpy(float) * fn + tol
-
-
 # ----------------------------------------------------------------------------- drawing
 def _save(fig: plt.Figure, figures: Path, name: str) -> Path:
     return save_figure(fig, figures, name, _DPI)
@@ -229,7 +141,7 @@ def _shade_double_support(ax: plt.Axes, contacts: pd.DataFrame) -> None:
 def _footsteps_xy(ax: plt.Axes, footsteps: pd.DataFrame) -> None:
     seen = set()
     for side, corners in zip(footsteps["side"], sole_corners(footsteps), strict=True):
-        c = _SIDE_COLOR.get(side, "0.5")
+        c = SIDE_COLOR.get(side, "0.5")
         ax.add_patch(Polygon(corners[:, :2], closed=True, fc=c, ec=c, alpha=0.25, lw=1.2,
                              label=None if side in seen else f"{side} footstep"))
         seen.add(side)
@@ -237,119 +149,9 @@ def _footsteps_xy(ax: plt.Axes, footsteps: pd.DataFrame) -> None:
 
 def _blocks_xy(ax: plt.Axes, blocks: pd.DataFrame | None) -> None:
     for i, (_, b) in enumerate(() if blocks is None else blocks.iterrows()):
-        top = block_faces(b)[_TOP_FACE]
+        top = block_faces(b)[TOP_FACE]
         ax.add_patch(Polygon(top[:, :2], closed=True, fc="0.93", ec="0.6", lw=0.6, zorder=0,
                              label="cinderblock (top face)" if i == 0 else None))
-
-
-def _equal_3d(ax, points: np.ndarray, pad: float = 0.05, zoom: float | None = 1.0) -> None:
-    """Limits around ``points`` with one scale on all three axes (cones keep their angle).
-
-    ``zoom=None`` enlarges a long scene (length over width) to use a wide figure.
-    """
-    lo, hi = points.min(axis=0) - pad, points.max(axis=0) + pad
-    if zoom is None:
-        span = hi - lo
-        zoom = float(np.clip(0.75 * np.sqrt(span[0] / max(span[1], 1e-9)), 1.0, 1.6))
-    ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]),
-           xlabel="x (m)", ylabel="y (m)", zlabel="z (m)")
-    ax.set_box_aspect(hi - lo, zoom=zoom)
-    if zoom > 1.0:  # a 3-D axes is square: let a long scene spill into the figure's margins
-        for artist in (*ax.collections, *ax.lines):
-            artist.set_clip_on(False)
-
-
-def _scene_axes(figsize: tuple[float, float]):
-    """A figure-wide 3-D axes for the long terrain scene (fixed layout: the zoomed box spills
-    out of the square 3-D axes, which constrained layout cannot handle)."""
-    fig = plt.figure(figsize=figsize)
-    ax = fig.add_axes((0.0, 0.08, 1.0, 0.86), projection="3d", computed_zorder=False)
-    return fig, ax
-
-
-def _terrain_scene(ax, footsteps: pd.DataFrame, blocks: pd.DataFrame | None,
-                   contacts: pd.DataFrame | None = None) -> np.ndarray:
-    """Ground, cinderblocks, soles and (with ``contacts``) friction cones at the sole corners.
-
-    Drawn in fixed order (ground, blocks, soles, cones) for ``computed_zorder=False`` axes;
-    returns the points that bound the scene.
-    """
-    soles = sole_corners(footsteps, lift=0.003)
-    pts = [soles.reshape(-1, 3)]
-    if blocks is not None and len(blocks):
-        faces = np.concatenate([block_faces(b) for _, b in blocks.iterrows()])
-        pts.append(faces.reshape(-1, 3))
-        ax.add_collection3d(Poly3DCollection(faces, fc="#d9cbb0", ec="#7a6a50", lw=0.4,
-                                             alpha=0.9, zorder=1))
-    lo, hi = np.concatenate(pts).min(axis=0), np.concatenate(pts).max(axis=0)
-    gx, gy = (lo[0] - 0.1, hi[0] + 0.1), (lo[1] - 0.1, hi[1] + 0.1)
-    ground = np.array([[gx[0], gy[0], 0], [gx[1], gy[0], 0], [gx[1], gy[1], 0],
-                       [gx[0], gy[1], 0]], float)
-    ax.add_collection3d(Poly3DCollection([ground], fc="0.92", ec="0.7", lw=0.5, zorder=0))
-    colors = [_SIDE_COLOR.get(s, "0.5") for s in footsteps["side"]]
-    ax.add_collection3d(Poly3DCollection(soles, fc=colors, ec="k", lw=0.6, alpha=0.8,
-                                         zorder=2))
-    if contacts is not None:
-        corners = contacts.drop_duplicates(subset=["px", "py", "pz"])
-        cones = np.concatenate([
-            friction_cone_faces(p, n, mu, height=0.08, sides=10)
-            for p, n, mu in zip(_xyz(corners), _xyz(corners, "n"), corners["mu"], strict=True)])
-        ax.add_collection3d(Poly3DCollection(cones, fc="tab:blue", ec="none", alpha=0.3,
-                                             zorder=3))
-        pts.append(cones.reshape(-1, 3))
-    pts.append(ground)
-    return np.concatenate(pts)
-
-
-def _forces_3d(ax, forces: pd.DataFrame, footsteps: pd.DataFrame | None,
-               contacts: pd.DataFrame | None) -> np.ndarray:
-    """Friction cones (blue) and contact forces (red arrows) at one knot, as in Fig. 4-10b."""
-    p, n, f = _xyz(forces), _xyz(forces, "n"), _xyz(forces, "f")
-    n = n / np.linalg.norm(n, axis=1, keepdims=True)
-    fn, ft, outside = _cone_ratio(forces)
-    pts = [p]
-    if footsteps is not None:
-        soles = sole_corners(footsteps)
-        used = [s for s in soles
-                if all(np.min(np.linalg.norm(p - c, axis=1)) < 1e-3 for c in s)]
-        if used:
-            ax.add_collection3d(Poly3DCollection(used, fc="0.75", ec="k", lw=0.8, alpha=0.6))
-    cones = np.concatenate([friction_cone_faces(pi, ni, mu)
-                            for pi, ni, mu in zip(p, n, forces["mu"], strict=True)])
-    ax.add_collection3d(Poly3DCollection(cones, fc="tab:blue", ec="none", alpha=0.22))
-    pts.append(cones.reshape(-1, 3))
-    if contacts is not None:
-        at = contacts[contacts["knot"] == forces["knot"].iloc[0]].sort_values("contact")
-        if len(at) == len(forces):
-            edges = _linearized_edges(at)
-            h = _CONE_HEIGHT * np.sqrt(1.0 + at["mu"].to_numpy(float) ** 2)
-            for i, (pi, e) in enumerate(zip(_xyz(at), edges, strict=True)):
-                tips = pi + h[i] * e
-                for j, tip in enumerate(tips):
-                    ax.plot(*np.stack([pi, tip]).T, color="navy", lw=0.7,
-                            label="linearized cone edges" if i == j == 0 else None)
-    scale = _ARROW_LENGTH / max(float(np.linalg.norm(f, axis=1).max()), 1e-9)
-    ax.quiver(*p.T, *(scale * f).T, color="tab:red", lw=1.8, arrow_length_ratio=0.12,
-              label=f"contact force ({_ARROW_LENGTH / scale:.0f} N = {_ARROW_LENGTH} m)")
-    pts.append(p + scale * f)
-    if outside.any():
-        ax.scatter(*p[outside].T, marker="x", s=70, color="k", depthshade=False,
-                   label="force outside its friction cone")
-    lines = [f"contact {c}: $f_n$ = {a:.1f} N, $|f_t| / \\mu f_n$ = "
-             + ("- (pulling)" if a <= 0 else f"{b / (m * a):.2f}")
-             for c, a, b, m in zip(forces["contact"], fn, ft, forces["mu"], strict=True)]
-    ax.text2D(1.0, 1.0, "\n".join(lines), transform=ax.transAxes, fontsize=7, va="top",
-              ha="right", family="monospace")
-    ax.view_init(elev=22, azim=-60)
-    ax.legend(fontsize=7, loc="upper left")
-    return np.concatenate(pts)
-
-
-def _force_title(forces: pd.DataFrame, reference: pd.DataFrame | None = None) -> str:
-    k, t = int(forces["knot"].iloc[0]), float(forces["t"].iloc[0])
-    if reference is not None and int(reference["knot"].iloc[0]) == k:
-        return f"same knot as Fig. 4-10b, k = {k} (t = {t:.2f} s)"
-    return f"its own worst-margin knot k = {k} (t = {t:.2f} s)"
 
 
 def _lines_over_time(ax: plt.Axes, plans: dict[str, pd.DataFrame], column: str) -> None:
@@ -436,12 +238,12 @@ def plot_fig4_8(tables: Path, figures: Path) -> Path:
 # ----------------------------------------------------------------------------- terrain
 def plot_fig4_9(tables: Path, figures: Path) -> Path:
     """Fig. 4-9: the tilted cinderblocks, footsteps and friction cones at the sole corners."""
-    fig, ax = _scene_axes((13, 5.5))
-    pts = _terrain_scene(ax, _csv(tables, "terrain_footsteps"),
+    fig, ax = scene_axes((13, 5.5))
+    pts = terrain_scene(ax, _csv(tables, "terrain_footsteps"),
                          _optional(tables, "terrain_blocks"), _csv(tables, "terrain_contacts"))
-    _equal_3d(ax, pts, zoom=None)
+    equal_3d(ax, pts, zoom=None)
     ax.view_init(elev=32, azim=-62)
-    handles = [plt.Rectangle((0, 0), 1, 1, fc=c, alpha=0.8) for c in _SIDE_COLOR.values()]
+    handles = [plt.Rectangle((0, 0), 1, 1, fc=c, alpha=0.8) for c in SIDE_COLOR.values()]
     handles += [plt.Rectangle((0, 0), 1, 1, fc="tab:blue", alpha=0.3),
                 plt.Rectangle((0, 0), 1, 1, fc="#d9cbb0")]
     fig.legend(handles, ["left footstep", "right footstep", "friction cone at a sole corner",
@@ -473,11 +275,11 @@ def plot_fig4_10b(tables: Path, figures: Path) -> Path:
     forces = _csv(tables, "terrain_zmp_worst_forces")
     fig = plt.figure(figsize=(8, 7), layout="constrained")
     ax = fig.add_subplot(projection="3d")
-    pts = _forces_3d(ax, forces, _optional(tables, "terrain_footsteps"),
+    pts = forces_3d(ax, forces, _optional(tables, "terrain_footsteps"),
                      _optional(tables, "terrain_contacts"))
-    _equal_3d(ax, pts, pad=0.02)
+    equal_3d(ax, pts, pad=0.02)
     ax.set_title("Fig. 4-10b: friction cones and contact forces, ZMP planner,\n"
-                 + _force_title(forces), fontsize=10)
+                 + force_title(forces), fontsize=10)
     return _save(fig, figures, "fig4_10b_terrain_zmp_forces")
 
 
@@ -507,8 +309,8 @@ def plot_fig4_12(tables: Path, figures: Path) -> Path:
         if forces is None:
             forces = _csv(tables, f"terrain_{p}_worst_forces")
         ax = fig.add_subplot(1, 2, i + 1, projection="3d")
-        _equal_3d(ax, _forces_3d(ax, forces, footsteps, contacts), pad=0.02)
-        ax.set_title(f"({tag}) {_STYLE[p]['label']},\n{_force_title(forces, ref)}", fontsize=10)
+        equal_3d(ax, forces_3d(ax, forces, footsteps, contacts), pad=0.02)
+        ax.set_title(f"({tag}) {_STYLE[p]['label']},\n{force_title(forces, ref)}", fontsize=10)
     fig.suptitle("Fig. 4-12: friction cones (blue) and contact forces (red arrows) on the "
                  "terrain course")
     return _save(fig, figures, "fig4_12_terrain_cws_forces")
@@ -568,14 +370,14 @@ def plot_fig4_14(tables: Path, figures: Path) -> Path:
 
 def plot_fig4_15(tables: Path, figures: Path) -> Path:
     """Fig. 4-15: the terrain course with the three CoM trajectories."""
-    fig, ax = _scene_axes((13, 6))
-    pts = [_terrain_scene(ax, _csv(tables, "terrain_footsteps"),
+    fig, ax = scene_axes((13, 6))
+    pts = [terrain_scene(ax, _csv(tables, "terrain_footsteps"),
                           _optional(tables, "terrain_blocks"))]
     for p, df in _plans(tables, "terrain").items():
-        com = _xyz(df, "com_")
+        com = xyz(df, "com_")
         ax.plot(*com.T, lw=2.0, zorder=5, **_STYLE[p])
         pts.append(com)
-    _equal_3d(ax, np.concatenate(pts), zoom=None)
+    equal_3d(ax, np.concatenate(pts), zoom=None)
     ax.view_init(elev=24, azim=-68)
     fig.legend(fontsize=8, loc="lower center", ncol=3)
     fig.suptitle("Fig. 4-15: CoM trajectories on the terrain course")
