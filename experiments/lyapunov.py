@@ -157,44 +157,68 @@ def _simulate(cfg: LyapunovConfig, cert: Certificate, params: PusherBlock, radiu
     return pd.DataFrame(rows), metrics, np.array(finals)
 
 
-def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
-    """The thesis formulation, the variants, the checks, tables and figures."""
-    rng = np.random.default_rng(cfg.seed)
-    params = PusherBlock(**asdict(cfg.model))
-    metrics: dict[str, Any] = {}
-    records, rows, results = [], [], {}
-    with stage("thesis"):
-        v = cfg.thesis
-        guess, opts = _guess(cfg, params, v), options(v)
-        metrics["superposition_residual"] = superposition_residual(guess.copy(rho=1.0),
-                                                                   params, rng)
-        cond_rows = []
-        for c in opts.conditions:
-            for dom in (True, False):
-                o = Options(conditions=(c,), domains=dom)
-                r = solve_step("feasibility", guess.copy(rho=cfg.sos.rho_bounds[1]), params, o)
-                cond_rows.append({"condition": c, "domains": dom, "rho": cfg.sos.rho_bounds[1],
-                                  "status": r.status, "time_s": r.time_s})
-        writer.table("conditions", pd.DataFrame(cond_rows))
-        res = run_variant(v.name, guess, params, opts, v.init, cfg.sos.iterations,
-                          cfg.sos.rel_tol, tuple(cfg.sos.rho_bounds),
-                          cfg.sos.bisect_iterations, cfg.sos.second_solver)
-        steps, formed, failed = thesis_steps(v.name, res.initial, guess, params, opts)
-        records += res.records + steps
-        metrics["initial_rho_feasible"] = int(res.initial is not None)
-        metrics["steps_formed"], metrics["steps_failed"] = formed, failed
-        metrics["thesis_formulation.status"] = res.init_status + "; steps from the guess: " \
-            + ", ".join(f"{r.step}/{r.solver}: {r.status}" for r in steps)
-        results[v.name] = (res, v)
+def _run_variant(cfg: LyapunovConfig, v: VariantConfig, guess: Certificate,
+                 params: PusherBlock, opts: Options) -> VariantResult:
+    """Algorithm 3 for one variant from ``guess``, with the config's alternation settings."""
+    return run_variant(v.name, guess, params, opts, v.init, cfg.sos.iterations,
+                       cfg.sos.rel_tol, tuple(cfg.sos.rho_bounds), cfg.sos.bisect_iterations,
+                       cfg.sos.second_solver)
+
+
+def _conditions_table(cfg: LyapunovConfig, guess: Certificate, params: PusherBlock,
+                      opts: Options) -> pd.DataFrame:
+    """Each SOS condition of the thesis formulation alone, with and without the mode-domain
+    multipliers, as a feasibility program at the largest ``rho`` of the bisection."""
+    rho = cfg.sos.rho_bounds[1]
+    rows = []
+    for c in opts.conditions:
+        for dom in (True, False):
+            o = Options(conditions=(c,), domains=dom)
+            r = solve_step("feasibility", guess.copy(rho=rho), params, o)
+            rows.append({"condition": c, "domains": dom, "rho": rho,
+                         "status": r.status, "time_s": r.time_s})
+    return pd.DataFrame(rows)
+
+
+def _thesis(cfg: LyapunovConfig, params: PusherBlock, rng: np.random.Generator,
+            writer: ResultWriter) -> tuple[dict[str, Any], list, VariantResult]:
+    """The formulation as written: the superposition residual of the guess (draws from
+    ``rng``), the per-condition table, Algorithm 3 from the LQR guess and the single steps
+    tried from the guess. Returns the metrics, the alternation records and the result."""
+    v = cfg.thesis
+    guess, opts = _guess(cfg, params, v), options(v)
+    metrics: dict[str, Any] = {
+        "superposition_residual": superposition_residual(guess.copy(rho=1.0), params, rng)}
+    writer.table("conditions", _conditions_table(cfg, guess, params, opts))
+    res = _run_variant(cfg, v, guess, params, opts)
+    steps, formed, failed = thesis_steps(v.name, res.initial, guess, params, opts)
+    metrics["initial_rho_feasible"] = int(res.initial is not None)
+    metrics["steps_formed"], metrics["steps_failed"] = formed, failed
+    metrics["thesis_formulation.status"] = res.init_status + "; steps from the guess: " \
+        + ", ".join(f"{r.step}/{r.solver}: {r.status}" for r in steps)
+    return metrics, res.records + steps, res
+
+
+def _variants(cfg: LyapunovConfig, params: PusherBlock
+              ) -> tuple[list, dict[str, tuple[VariantResult, VariantConfig]]]:
+    """Algorithm 3 for each "make it work" variant of the config, in order (no random
+    draws). Returns the alternation records and the results by variant name."""
+    records, results = [], {}
     for v in tqdm(cfg.variants, desc="variants", leave=False):
         with stage(f"variant/{v.name}"):
-            res = run_variant(v.name, _guess(cfg, params, v), params, options(v), v.init,
-                              cfg.sos.iterations, cfg.sos.rel_tol,
-                              tuple(cfg.sos.rho_bounds), cfg.sos.bisect_iterations,
-                              cfg.sos.second_solver)
+            res = _run_variant(cfg, v, _guess(cfg, params, v), params, options(v))
             records += res.records
             results[v.name] = (res, v)
-    best = None
+    return records, results
+
+
+def _select(cfg: LyapunovConfig, params: PusherBlock,
+            results: dict[str, tuple[VariantResult, VariantConfig]],
+            rng: np.random.Generator) -> tuple[list[dict], str | None]:
+    """The quick checks of every variant with a certificate (in ``results`` order, drawing
+    from ``rng``): the rows of the diagnostic table and the name of the passing variant
+    with the largest ``trace G_O`` (``None`` if none passes)."""
+    rows, best = [], None
     for name, (res, v) in results.items():
         with stage(f"quick_checks/{name}"):
             chk = {}
@@ -209,6 +233,136 @@ def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
                 if passes and (best is None or gain > np.trace(results[best][0].final.G)):
                     best = name
             rows.append(_variant_row(res, v, chk))
+    return rows, best
+
+
+def _falsification(cfg: LyapunovConfig, cert: Certificate, v: VariantConfig,
+                   params: PusherBlock, rng: np.random.Generator,
+                   writer: ResultWriter) -> tuple[dict[str, Any], float]:
+    """Sampled falsification of the final certificate in every mode (tables
+    ``falsification`` and ``counterexamples``). Returns the metrics and the sampling
+    radius."""
+    r, level = _region(cert, v, cfg.verify.sample_radius)
+    fr = (1.0,) if v.impact == "jump" else (0.1, 0.25, 0.5, 0.75, 1.0)
+    fal = falsify(cert, params, cfg.verify.falsify_samples, rng, r, cfg.verify.tol,
+                  fractions=fr, level=level)
+    writer.table("falsification", pd.DataFrame(
+        [{"mode": f.mode, "samples": f.samples, "max_dV": f.max_dV,
+          "counterexamples": f.count} for f in fal]))
+    ce = [dict(zip(STATE, x, strict=True)) | {"mode": f.mode}
+          for f in fal for x in f.counterexamples]
+    writer.table("counterexamples", pd.DataFrame(ce, columns=[*STATE, "mode"]))
+    metrics = {"falsification.samples": int(min(f.samples for f in fal)),
+               "falsification.samples_total": int(sum(f.samples for f in fal)),
+               "falsification.max_dV": float(np.nanmax([f.max_dV for f in fal])),
+               "falsification.counterexamples": int(sum(f.count for f in fal)),
+               "falsification.modes": ",".join(FALSIFY_MODES)}
+    return metrics, r
+
+
+def _containment(cfg: LyapunovConfig, cert: Certificate, v: VariantConfig,
+                 params: PusherBlock, rng: np.random.Generator
+                 ) -> tuple[dict[str, Any], float]:
+    """Containment of the sublevel set in the grasp set (eigenvalues, sampling from
+    ``rng``) and the level sealed in the covered region. Returns the metrics and that
+    level."""
+    metrics: dict[str, Any] = {
+        "containment.eig_margin": containment_eig(cert),
+        "containment.sampled_max_xGx": containment_sampled(
+            cert, rng, cfg.verify.containment_samples),
+        "certificate.region": v.region if v.region is not None else -1.0}
+    sealed = _sealed_level(cert, v, params)
+    metrics["certificate.level_in_region"] = sealed if np.isfinite(sealed) else -1.0
+    metrics["certificate.sealed"] = bool(sealed > cert.rho)
+    return metrics, sealed
+
+
+def _pybullet(cfg: LyapunovConfig, cert: Certificate, params: PusherBlock,
+              rng: np.random.Generator, level: float, radius: float
+              ) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Closed-loop pybullet runs from initial states drawn from ``rng`` (every 20th sample
+    kept). Returns the trajectory rows and the metrics."""
+    from cwslib.lyapunov.pybullet_model import simulate_pybullet
+
+    X0 = initial_states(rng, cfg.verify.pybullet_runs, cert, params, level, radius)
+    rows, conv = [], 0
+    for run_id, x0 in enumerate(tqdm(X0, desc="pybullet runs", leave=False)):
+        tr = simulate_pybullet(x0, Controller(cert.K, cert.b), params,
+                               cfg.verify.sim_t_end, cfg.verify.pybullet_dt)
+        chk = check_run(cert, tr)
+        conv += chk.converged
+        for t, x, V in zip(tr.t[::20], tr.x[::20], chk.V[::20], strict=True):
+            rows.append({"simulator": "pybullet", "run": run_id, "t": t,
+                         **{f"x{j}": x[j] for j in range(8)}, "V": V, "mode": "pb"})
+    metrics = {"pybullet.runs": len(X0), "pybullet.converged_frac": conv / max(len(X0), 1)}
+    return pd.DataFrame(rows), metrics
+
+
+def _write_certificate(writer: ResultWriter, cfg: LyapunovConfig, cert: Certificate,
+                       name: str) -> None:
+    """The final certificate as ``tables/certificate.json`` (``V`` itself in ``V.csv``)."""
+    Dinv = 1.0 / cert.scale
+    (writer.tables_dir / "certificate.json").write_text(json.dumps({
+        "rho": cert.rho, "G_O": cert.G.tolist(), "K": cert.K.tolist(), "b": cert.b.tolist(),
+        "model": asdict(cfg.model), "scale": cert.scale.tolist(),
+        "variant": name, "V_in": "unscaled state x (tables/V.csv)",
+        "note": f"the SOS programs use z = x * {Dinv.tolist()}"}, indent=2) + "\n")
+
+
+def _verify(cfg: LyapunovConfig, params: PusherBlock, res: VariantResult, v: VariantConfig,
+            name: str, passed: bool, rng: np.random.Generator,
+            writer: ResultWriter) -> dict[str, Any]:
+    """The independent checks of the chosen certificate (``G_O`` backed off by the solvers'
+    tolerance, documented): falsification, containment, event-driven and pybullet
+    simulations, in that order of draws from ``rng``; writes their tables and the
+    certificate. ``passed``: the variant passed the quick checks."""
+    cert = res.final.copy(G=res.final.G * (1.0 - cfg.verify.G_backoff))
+    metrics: dict[str, Any] = {"initial.rho": res.initial.rho,
+                               "initial.trace_G": float(np.trace(res.initial.G)),
+                               "final.trace_G": float(np.trace(cert.G)), "final.rho": cert.rho}
+    with stage("falsification"):
+        fal_m, radius = _falsification(cfg, cert, v, params, rng, writer)
+        metrics.update(fal_m)
+    with stage("containment"):
+        con_m, sealed = _containment(cfg, cert, v, params, rng)
+        metrics.update(con_m)
+    with stage("simulation"):
+        traj, sim_m, finals = _simulate(cfg, cert, params, radius, rng,
+                                        sealed if np.isfinite(sealed) else None)
+        metrics.update(sim_m)
+    with stage("pybullet"):
+        pb_traj, pb_m = _pybullet(cfg, cert, params, rng, sim_m["sim.start_level"], radius)
+        metrics.update(pb_m)
+        traj = pd.concat([traj, pb_traj], ignore_index=True)
+    writer.table("trajectories", traj)
+    writer.table("finals", pd.DataFrame(finals.reshape(-1, 8), columns=list(STATE)))
+    writer.table("V", _v_table(cert))
+    _write_certificate(writer, cfg, cert, name)
+    metrics["final.certified"] = bool(
+        passed and metrics["certificate.sealed"]
+        and metrics["falsification.counterexamples"] == 0
+        and metrics["containment.eig_margin"] >= 0 and metrics["sim.converged_frac"] == 1.0
+        and metrics["pybullet.converged_frac"] == 1.0)
+    metrics["final.trace_gain"] = metrics["final.trace_G"] / max(metrics["initial.trace_G"],
+                                                                   1e-12)
+    return metrics
+
+
+def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
+    """The thesis formulation, the variants, the checks, tables and figures.
+
+    One generator ``default_rng(cfg.seed)`` is passed along; its draws come in this order:
+    the thesis superposition residual, the quick checks of each variant, then the final
+    certificate's falsification, containment, event-driven and pybullet runs.
+    """
+    rng = np.random.default_rng(cfg.seed)
+    params = PusherBlock(**asdict(cfg.model))
+    with stage("thesis"):
+        metrics, records, thesis_res = _thesis(cfg, params, rng, writer)
+    var_records, var_results = _variants(cfg, params)
+    records += var_records
+    results = {cfg.thesis.name: (thesis_res, cfg.thesis)} | var_results
+    rows, best = _select(cfg, params, results, rng)
     writer.table("variants", pd.DataFrame(rows))
     writer.table("alternation", pd.DataFrame([asdict(r) for r in records]))
     # no variant passes: the first of verify.fallback_variants (fixed in the config) that
@@ -221,73 +375,7 @@ def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
                         "initial.trace_G": 0.0, "final.trace_G": 0.0})
         return metrics
     res, v = results[name]
-    # back off G_O by the solvers' tolerance before the independent checks (documented)
-    cert = res.final.copy(G=res.final.G * (1.0 - cfg.verify.G_backoff))
-    metrics["initial.rho"], metrics["initial.trace_G"] = res.initial.rho, float(
-        np.trace(res.initial.G))
-    metrics["final.trace_G"], metrics["final.rho"] = float(np.trace(cert.G)), cert.rho
-    with stage("falsification"):
-        r, level = _region(cert, v, cfg.verify.sample_radius)
-        fr = (1.0,) if v.impact == "jump" else (0.1, 0.25, 0.5, 0.75, 1.0)
-        fal = falsify(cert, params, cfg.verify.falsify_samples, rng, r, cfg.verify.tol,
-                      fractions=fr, level=level)
-        writer.table("falsification", pd.DataFrame(
-            [{"mode": f.mode, "samples": f.samples, "max_dV": f.max_dV,
-              "counterexamples": f.count} for f in fal]))
-        ce = [dict(zip(STATE, x, strict=True)) | {"mode": f.mode}
-              for f in fal for x in f.counterexamples]
-        writer.table("counterexamples", pd.DataFrame(ce, columns=[*STATE, "mode"]))
-        metrics["falsification.samples"] = int(min(f.samples for f in fal))
-        metrics["falsification.samples_total"] = int(sum(f.samples for f in fal))
-        metrics["falsification.max_dV"] = float(np.nanmax([f.max_dV for f in fal]))
-        metrics["falsification.counterexamples"] = int(sum(f.count for f in fal))
-        metrics["falsification.modes"] = ",".join(FALSIFY_MODES)
-    with stage("containment"):
-        metrics["containment.eig_margin"] = containment_eig(cert)
-        metrics["containment.sampled_max_xGx"] = containment_sampled(
-            cert, rng, cfg.verify.containment_samples)
-        metrics["certificate.region"] = v.region if v.region is not None else -1.0
-        sealed = _sealed_level(cert, v, params)
-        metrics["certificate.level_in_region"] = sealed if np.isfinite(sealed) else -1.0
-        metrics["certificate.sealed"] = bool(sealed > cert.rho)
-    with stage("simulation"):
-        traj, sim_m, finals = _simulate(cfg, cert, params, r, rng,
-                                        sealed if np.isfinite(sealed) else None)
-        radius = r
-        metrics.update(sim_m)
-    with stage("pybullet"):
-        from cwslib.lyapunov.pybullet_model import simulate_pybullet
-
-        X0 = initial_states(rng, cfg.verify.pybullet_runs, cert, params,
-                            sim_m["sim.start_level"], radius)
-        pb_rows, conv = [], 0
-        for run_id, x0 in enumerate(tqdm(X0, desc="pybullet runs", leave=False)):
-            tr = simulate_pybullet(x0, Controller(cert.K, cert.b), params,
-                                   cfg.verify.sim_t_end, cfg.verify.pybullet_dt)
-            chk = check_run(cert, tr)
-            conv += chk.converged
-            for t, x, V in zip(tr.t[::20], tr.x[::20], chk.V[::20], strict=True):
-                pb_rows.append({"simulator": "pybullet", "run": run_id, "t": t,
-                                **{f"x{j}": x[j] for j in range(8)}, "V": V, "mode": "pb"})
-        metrics["pybullet.runs"] = len(X0)
-        metrics["pybullet.converged_frac"] = conv / max(len(X0), 1)
-        traj = pd.concat([traj, pd.DataFrame(pb_rows)], ignore_index=True)
-    writer.table("trajectories", traj)
-    writer.table("finals", pd.DataFrame(finals.reshape(-1, 8), columns=list(STATE)))
-    writer.table("V", _v_table(cert))
-    Dinv = 1.0 / cert.scale
-    (writer.tables_dir / "certificate.json").write_text(json.dumps({
-        "rho": cert.rho, "G_O": cert.G.tolist(), "K": cert.K.tolist(), "b": cert.b.tolist(),
-        "model": asdict(cfg.model), "scale": cert.scale.tolist(),
-        "variant": name, "V_in": "unscaled state x (tables/V.csv)",
-        "note": f"the SOS programs use z = x * {Dinv.tolist()}"}, indent=2) + "\n")
-    metrics["final.certified"] = bool(
-        best == name and metrics["certificate.sealed"]
-        and metrics["falsification.counterexamples"] == 0
-        and metrics["containment.eig_margin"] >= 0 and metrics["sim.converged_frac"] == 1.0
-        and metrics["pybullet.converged_frac"] == 1.0)
-    metrics["final.trace_gain"] = metrics["final.trace_G"] / max(metrics["initial.trace_G"],
-                                                                   1e-12)
+    metrics.update(_verify(cfg, params, res, v, name, best == name, rng, writer))
     with stage("figures"):
         from experiments.plots.lyapunov import plot_all
 
