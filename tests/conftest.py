@@ -1,24 +1,49 @@
-"""Shared fixtures: contact scenes, the hpp-centroidal-dynamics oracle and the pipeline runner."""
+"""Shared fixtures: contact scenes, the hpp-centroidal-dynamics oracle, the pipeline runner and
+the Hydra compose helpers (:func:`hydra_config`, :func:`hydra_config_error`)."""
 
 from __future__ import annotations
 
+import importlib
 import os
 import subprocess
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
 from oracles import FEET_P_ORACLE as FEET_P
 from oracles import HANDS_P_ORACLE as HANDS_P
 
 import cwslib
+from experiments.config import ConfigError, validate
 
 ROOT = Path(__file__).resolve().parents[1]
 
 #: ``run_pipeline(name, *overrides, cwd=None, timeout=900)``: see :func:`run_pipeline`.
 RunPipeline = Callable[..., subprocess.CompletedProcess]
+
+
+def hydra_config(pipeline: str, *overrides: str) -> Any:
+    """The config of ``conf/<pipeline>`` composed by Hydra with ``overrides``, as its
+    dataclasses (not validated). Imports ``experiments.<pipeline>`` first, which registers
+    the pipeline's schema in Hydra's ConfigStore. Test files import it:
+    ``from conftest import hydra_config``."""
+    importlib.import_module(f"experiments.{pipeline}")
+    with initialize_config_dir(str(ROOT / "conf" / pipeline), version_base="1.3"):
+        dcfg = compose("config", overrides=list(overrides))
+    return OmegaConf.to_object(dcfg)
+
+
+def hydra_config_error(pipeline: str, *overrides: str) -> ConfigError:
+    """The :class:`~experiments.config.ConfigError` that ``validate`` raises on
+    :func:`hydra_config` ``(pipeline, *overrides)`` (the test fails if none is raised)."""
+    with pytest.raises(ConfigError) as exc:
+        validate(hydra_config(pipeline, *overrides))
+    return exc.value
 
 
 @pytest.fixture

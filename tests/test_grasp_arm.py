@@ -5,14 +5,12 @@ solve, and the quick profile end to end with its tables re-checked independently
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pinocchio as pin
 import pytest
-from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
+from conftest import hydra_config, hydra_config_error
 
 from cwslib.bmi import BMIProblem
 from cwslib.contacts import Contact
@@ -23,23 +21,19 @@ from cwslib.robots.models import data_path
 from experiments import grasp_arm as ga
 from experiments.config import ConfigError, validate
 
-ROOT = Path(__file__).resolve().parents[1]
-CONF = ROOT / "conf" / "grasp_arm"
 ARM = "ur_description/urdf/ur5_joint_limited_robot.urdf"
 HAND = "allegro_hand_description/urdf/allegro_right_hand.urdf"
 Q_W = np.diag([10.0, 10.0, 10.0, 500.0, 500.0, 500.0])
 
 
 def config(*overrides: str) -> ga.ArmGraspConfig:
-    with initialize_config_dir(str(CONF), version_base="1.3"):
-        dcfg = compose("config", overrides=["profile=quick", *overrides])
-    return OmegaConf.to_object(dcfg)
+    """The quick-profile config with ``overrides`` (not validated)."""
+    return hydra_config("grasp_arm", "profile=quick", *overrides)
 
 
 def config_error(*overrides: str) -> ConfigError:
-    with pytest.raises(ConfigError) as exc:
-        validate(config(*overrides))
-    return exc.value
+    """The error ``validate`` raises on the quick-profile config with ``overrides``."""
+    return hydra_config_error("grasp_arm", "profile=quick", *overrides)
 
 
 # ----------------------------------------------------------------------------- model
@@ -95,8 +89,7 @@ def test_tree_kinematics_reaches_fk_targets(move_arm):
 # ----------------------------------------------------------------------------- config
 def test_profiles_validate():
     for prof in ("quick", "full"):
-        with initialize_config_dir(str(CONF), version_base="1.3"):
-            validate(OmegaConf.to_object(compose("config", overrides=[f"profile={prof}"])))
+        validate(hydra_config("grasp_arm", f"profile={prof}"))
 
 
 def test_unknown_tip_frame_is_named():

@@ -136,19 +136,12 @@ def test_sweep_jobs_write_into_their_hydra_folder(run_pipeline, tmp_path: Path):
 
 
 def test_negative_facet_candidates_is_named():
-    from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
+    from conftest import hydra_config, hydra_config_error
 
-    import experiments.grasp  # noqa: F401  (registers grasp_schema)
-    from experiments.config import ConfigError, validate
+    from experiments.config import validate
 
-    conf = Path(__file__).resolve().parents[1] / "conf" / "grasp"
-    with initialize_config_dir(str(conf), version_base="1.3"):
-        full = OmegaConf.to_object(compose("config"))
-        bad = OmegaConf.to_object(compose(
-            "config", overrides=["optimization.binary_search_facet_candidates=-1"]))
+    full = hydra_config("grasp")
     validate(full)
     assert full.optimization.binary_search_facet_candidates == 2
-    with pytest.raises(ConfigError) as exc:
-        validate(bad)
-    assert "binary_search_facet_candidates" in exc.value.key
+    err = hydra_config_error("grasp", "optimization.binary_search_facet_candidates=-1")
+    assert "binary_search_facet_candidates" in err.key

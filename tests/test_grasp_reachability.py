@@ -13,8 +13,7 @@ import numpy as np
 import pandas as pd
 import pinocchio as pin
 import pytest
-from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
+from conftest import hydra_config, hydra_config_error
 
 from cwslib.ik import REACHABLE, IKSettings, IKSolver, kinematic_chain
 from cwslib.robots import robot_data_dir
@@ -22,7 +21,6 @@ from experiments import grasp_reachability as gr
 from experiments.config import ConfigError, validate
 
 ROOT = Path(__file__).resolve().parents[1]
-CONF = ROOT / "conf" / "grasp_reachability"
 
 METRICS = ("samples", "reachable_frac", "unreachable_frac", "unknown_frac", "within5_frac",
            "mean_bmi_time_s", "fk_error_max_m", "unreachable_ipopt_reached",
@@ -32,22 +30,19 @@ COLUMNS = ["target", "x", "y", "z", "status", "sdp_calls", "time_s", "fk_error_m
 
 
 def config(*overrides: str) -> gr.ReachabilityConfig:
-    with initialize_config_dir(str(CONF), version_base="1.3"):
-        dcfg = compose("config", overrides=["profile=quick", *overrides])
-    return OmegaConf.to_object(dcfg)
+    """The quick-profile config with ``overrides`` (not validated)."""
+    return hydra_config("grasp_reachability", "profile=quick", *overrides)
 
 
 def config_error(*overrides: str) -> ConfigError:
-    with pytest.raises(ConfigError) as exc:
-        validate(config(*overrides))
-    return exc.value
+    """The error ``validate`` raises on the quick-profile config with ``overrides``."""
+    return hydra_config_error("grasp_reachability", "profile=quick", *overrides)
 
 
 # ----------------------------------------------------------------------------- config
 def test_profiles_and_robots_validate():
     for prof in ("quick", "full"):
-        with initialize_config_dir(str(CONF), version_base="1.3"):
-            validate(OmegaConf.to_object(compose("config", overrides=[f"profile={prof}"])))
+        validate(hydra_config("grasp_reachability", f"profile={prof}"))
     cfg = config("robot=irb140")
     validate(cfg)
     chain = gr.build_chain(cfg.robot)

@@ -30,17 +30,11 @@ MASS = 60.0
 
 def _problem(case: str, *overrides: str):
     """A posture problem built from the pipeline's config groups (conf/posture)."""
-    from pathlib import Path
-
-    from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
+    from conftest import hydra_config
 
     from experiments.posture import build_problem
 
-    conf = Path(__file__).resolve().parents[1] / "conf" / "posture"
-    with initialize_config_dir(config_dir=str(conf), version_base="1.3"):
-        cfg = OmegaConf.to_object(compose("config", overrides=list(overrides)))
-    return build_problem(case, cfg)
+    return build_problem(case, hydra_config("posture", *overrides))
 TOL = 1e-6  # solver tolerance on a certified bound (metres)
 
 

@@ -21,16 +21,11 @@ G = 9.81
 
 def _posture_case(case: str):
     """Problem, optimized result, case config of the pipeline's default case."""
-    from pathlib import Path
-
-    from hydra import compose, initialize_config_dir
-    from omegaconf import OmegaConf
+    from conftest import hydra_config
 
     from experiments.posture import build_problem
 
-    conf = Path(__file__).resolve().parents[1] / "conf" / "posture"
-    with initialize_config_dir(config_dir=str(conf), version_base="1.3"):
-        cfg = OmegaConf.to_object(compose("config"))
+    cfg = hydra_config("posture")
     problem = build_problem(case, cfg)
     res = optimize_posture(problem, facet_relaxation=cfg.nlp.facet_relaxation)
     return problem, res, getattr(cfg, case)
