@@ -6,6 +6,9 @@
 
 * the 3-contact sphere bilinear alternation (Algorithm 1, linearized cones; thesis 172 s with
   MOSEK on an Intel i7; target here 10 s, issue 11);
+* the 3-contact sphere alternation with second-order cones from the pipeline's synthesized
+  start, its first ``--soc-iterations`` iterations with the step-2 settings of
+  ``conf/grasp/config.yaml`` (target 20 s, issue 11);
 * the 4-contact diamond binary search (Algorithm 2, ``--variant joint`` or ``reduced``; thesis
   about an hour; target 6 min);
 * one SOS certificate SDP (Eq. 5.41) with Clarabel's ``faer`` and ``qdldl`` factorizations
@@ -25,9 +28,11 @@ from __future__ import annotations
 import argparse
 import time
 import warnings
+from pathlib import Path
 from unittest import mock
 
 import numpy as np
+from omegaconf import OmegaConf
 
 from cwslib.grasp import sos_bound
 from cwslib.grasp.alternation import bilinear_alternation
@@ -38,9 +43,10 @@ from cwslib.grasp.synthesis import synthesize_force_closure
 from cwslib.solvers import solver_options
 from experiments.grasp import geometries, sphere_fc_start
 
+ROOT = Path(__file__).resolve().parents[1]
 THESIS = {"sphere alternation": "172 s (MOSEK, i7)", "diamond binary search": "~1 h (MOSEK, i7)"}
-TARGET = {"sphere alternation": "10 s", "diamond binary search": "360 s",
-          "synthesis polyhedron": "2 s"}
+TARGET = {"sphere alternation": "10 s", "sphere alternation, SOC": "20 s",
+          "diamond binary search": "360 s", "synthesis polyhedron": "2 s"}
 
 
 def _row(name: str, times: list[float], detail: str) -> None:
@@ -60,6 +66,7 @@ def _split(res: object) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--alternation-iterations", type=int, default=20)
+    ap.add_argument("--soc-iterations", type=int, default=4)
     ap.add_argument("--binary-search-steps", type=int, default=12)
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--skip-binary-search", action="store_true")
@@ -100,6 +107,21 @@ def main() -> None:
          f"{len(alt.history) - 1} iterations ({refreshed} l0 refreshes), {alt.num_sdp} SDPs, "
          f"eps {alt.eps_exact[0]:.4f} -> {alt.eps_exact[-1]:.4f}")
     _split(alt)
+    soc_start = synthesize_force_closure(sphere, 3, 1.0, None, Q_w=SPHERE_Q_W,
+                                         seeds=(0, 1, 2)).contacts  # as the pipeline
+    opt = OmegaConf.load(ROOT / "conf" / "grasp" / "config.yaml").optimization
+    times = []
+    for _ in range(args.repeats):
+        soc = bilinear_alternation(
+            sphere, soc_start, SPHERE_Q_W, max_iterations=args.soc_iterations,
+            trust_radius=opt.soc_trust_radius, objective_weight=opt.soc_objective_weight,
+            stall_iterations=opt.soc_stall_iterations, rtol=opt.soc_rtol,
+            l0_refreshes=opt.soc_l0_refreshes)
+        times.append(soc.solve_time_s)
+    _row("sphere alternation, SOC", times,
+         f"{len(soc.history) - 1} iterations, {soc.num_sdp} SDPs, eps "
+         f"{soc.eps_exact[0]:.4f} -> {soc.eps_exact[-1]:.4f} (conf/grasp settings)")
+    _split(soc)
     if not args.skip_binary_search:
         diamond = geo["polyhedron"][0]
         times = []

@@ -71,6 +71,14 @@ class OptimizationConfig:
     alternation_iterations: int = 10
     soc_alternation_iterations: int = 4
     soc_time_limit_s: float = 120.0
+    #: step-2 settings of the second-order-cone case (``bilinear_alternation``'s
+    #: ``trust_radius``, ``objective_weight``, ``stall_iterations``, ``rtol``, ``l0_refreshes``);
+    #: the linearized cases keep that function's defaults
+    soc_trust_radius: float = 0.3
+    soc_objective_weight: float = 20.0
+    soc_stall_iterations: int = 6
+    soc_rtol: float = 1e-3
+    soc_l0_refreshes: int = 3
     binary_search_steps: int = 8
     #: start of the linearized sphere case ``sphere_lin``: ``fc`` (a non-degenerate
     #: force-closure grasp, :func:`sphere_fc_start`) or ``degenerate`` (the synthesized one)
@@ -106,6 +114,10 @@ class OptimizationConfig:
                 ("soc_alternation_iterations", lambda: self.soc_alternation_iterations >= 0,
                  "must be >= 0 (0 skips Fig. 5-17)"),
                 *positive(self, "soc_time_limit_s"),
+                *positive(self, "soc_trust_radius"), *positive(self, "soc_objective_weight"),
+                *positive(self, "soc_rtol"), *at_least(self, 1, "soc_stall_iterations"),
+                ("soc_l0_refreshes", lambda: self.soc_l0_refreshes >= 0,
+                 f"must be >= 0, got {self.soc_l0_refreshes}"),
                 ("binary_search_upper_factor", lambda: self.binary_search_upper_factor > 1.0,
                  f"must be > 1, got {self.binary_search_upper_factor}"),
                 *positive(self, "binary_search_rtol"),
@@ -422,25 +434,28 @@ def psd_ratio_joint_over_alternation(diamond: object, contacts: list[Contact],
 
 
 def _sphere_cases(cfg: OptimizationConfig, found: dict[str, list[Contact]],
-                  sphere: Sphere) -> list[tuple[str, list[Contact], int, float | None, str]]:
-    """``(case, start, iterations, time limit, step 2)`` of Algorithm 1 on the sphere."""
+                  sphere: Sphere) -> list[tuple[str, list[Contact], dict]]:
+    """``(case, start, keyword arguments of bilinear_alternation)`` of Algorithm 1 on the
+    sphere."""
     starts = {"fc": sphere_fc_start(sphere, 1.0, 4)}
     if "sphere_lin" in found:
         starts["degenerate"] = found["sphere_lin"]
     cases = []
+    lin = {"max_iterations": cfg.alternation_iterations}
     if cfg.sphere_start in starts:
-        cases.append(("sphere_lin", starts[cfg.sphere_start], cfg.alternation_iterations, None,
-                      "maximize"))
+        cases.append(("sphere_lin", starts[cfg.sphere_start], lin))
     if cfg.extra_sphere_cases:
         for name, start in starts.items():
             if name != cfg.sphere_start:
-                cases.append((f"sphere_lin_{name}", start, cfg.alternation_iterations, None,
-                              "maximize"))
-        cases.append(("sphere_lin_feasibility", starts["fc"], cfg.alternation_iterations,
-                      None, "feasibility"))
+                cases.append((f"sphere_lin_{name}", start, lin))
+        cases.append(("sphere_lin_feasibility", starts["fc"], {**lin, "step2": "feasibility"}))
     if "sphere_soc" in found and cfg.soc_alternation_iterations > 0:
-        cases.append(("sphere_soc", found["sphere_soc"], cfg.soc_alternation_iterations,
-                      cfg.soc_time_limit_s, "maximize"))
+        cases.append(("sphere_soc", found["sphere_soc"], {
+            "max_iterations": cfg.soc_alternation_iterations,
+            "time_limit_s": cfg.soc_time_limit_s, "trust_radius": cfg.soc_trust_radius,
+            "objective_weight": cfg.soc_objective_weight,
+            "stall_iterations": cfg.soc_stall_iterations, "rtol": cfg.soc_rtol,
+            "l0_refreshes": cfg.soc_l0_refreshes}))
     return cases
 
 
@@ -475,11 +490,9 @@ def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
     results: dict[str, OptimizationResult] = {}
     with stage("sphere/optimum"):
         metrics.update(optimum_metrics(cfg, sphere))
-    for case, start, iterations, time_limit, step2 in _sphere_cases(cfg, found, sphere):
+    for case, start, kwargs in _sphere_cases(cfg, found, sphere):
         with stage(f"{case}/alternation"):
-            results[case] = bilinear_alternation(sphere, start, SPHERE_Q_W,
-                                                 max_iterations=iterations,
-                                                 time_limit_s=time_limit, step2=step2)
+            results[case] = bilinear_alternation(sphere, start, SPHERE_Q_W, **kwargs)
         metrics.update(_alternation_metrics(case, results[case], sphere.centre))
     if "sphere_lin" in results:
         metrics["sphere_lin.start"] = cfg.sphere_start

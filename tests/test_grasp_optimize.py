@@ -365,3 +365,28 @@ def test_incumbent_point_satisfies_the_contact_constraints():
                 np.testing.assert_allclose(R[:, 2], -p, atol=1e-12)
             else:
                 assert pt[f"d{i}"] == pytest.approx(R[:, 2] @ p)
+
+
+def test_alternation_stops_after_patience_idle_iterations(monkeypatch):
+    """Consecutive iterations without an accepted step end the run (``patience``); the
+    iteration itself is replaced by one that never accepts, so only the loop is tested."""
+    from cwslib.grasp import alternation
+    from cwslib.grasp.steps import unchanged_record
+
+    calls = []
+
+    def never_accepted(ctx, st, it, best, min_rho, seed):
+        calls.append(it)
+        return unchanged_record(it, best, None, "not_converged", 0, "mocked")
+
+    monkeypatch.setattr(alternation, "_iteration", never_accepted)
+    monkeypatch.setattr(alternation, "_refresh_l0", lambda *a: True)  # a refresh never stops it
+    init = poor_sphere_grasp(4)
+    for patience in (1, 3):
+        calls.clear()
+        res = bilinear_alternation(SPHERE, init, SPHERE_Q_W, max_iterations=10,
+                                   l0_refreshes=10, patience=patience)
+        assert calls == list(range(1, patience + 1))
+        assert [h.accepted for h in res.history] == [True] + [False] * patience
+    with pytest.raises(ValueError, match="patience"):
+        bilinear_alternation(SPHERE, init, SPHERE_Q_W, patience=0)

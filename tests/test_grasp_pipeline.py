@@ -145,3 +145,13 @@ def test_negative_facet_candidates_is_named():
     assert full.optimization.binary_search_facet_candidates == 2
     err = hydra_config_error("grasp", "optimization.binary_search_facet_candidates=-1")
     assert "binary_search_facet_candidates" in err.key
+
+
+@pytest.mark.parametrize("key,value", [("soc_trust_radius", "0"), ("soc_objective_weight", "-1"),
+                                       ("soc_stall_iterations", "0"), ("soc_rtol", "-0.1"),
+                                       ("soc_l0_refreshes", "-1")])
+def test_bad_soc_step2_setting_is_named(key, value):
+    from conftest import hydra_config_error
+
+    err = hydra_config_error("grasp", f"optimization.{key}={value}")
+    assert key in err.key

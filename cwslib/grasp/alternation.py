@@ -252,6 +252,7 @@ def bilinear_alternation(
     extrapolate: Sequence[float] = (),
     warm_start: bool = True,
     l0_refreshes: int = 3,
+    patience: int = 2,
 ) -> OptimizationResult:
     """Algorithm 1: maximize the SOS epsilon bound by alternating an SDP and a BMI.
 
@@ -310,6 +311,11 @@ def bilinear_alternation(
         from a certificate with ``l0`` free (:func:`_refresh_l0`; the thesis' step 1 takes
         ``l0`` from the previous step 2); the run goes on after each. 0: ``l0`` fixed for
         the whole run.
+    patience : int
+        Stop after this many consecutive iterations without an accepted step (refreshing
+        ``l0`` does not count as one): past that point the trust radius and the weight only
+        shrink (measured on the second-order-cone sphere, where up to 45 SDPs per iteration
+        were spent after the last accepted step).
 
     Returns
     -------
@@ -336,7 +342,9 @@ def bilinear_alternation(
     ctx = _Problem(geometry, Q, Qh, cert.l0, bmi, accept_tol, step2, out.timings, warm_start)
     st = _State(contacts, cert, trust_radius, objective_weight)
     out.history.append(initial_record(contacts, cert, Q, geometry, t_start))
-    refreshes = 0
+    if patience < 1:
+        raise ValueError(f"patience must be >= 1, got {patience}")
+    refreshes = idle = 0
     for it in range(1, max_iterations + 1):
         if time_limit_s is not None and time.perf_counter() - t_start > time_limit_s:
             break
@@ -353,7 +361,8 @@ def bilinear_alternation(
             stalled = not _refresh_l0(ctx, st, rec, rtol)
         rec.time_s = time.perf_counter() - t_it
         out.history.append(rec)
-        if stalled:
+        idle = 0 if rec.accepted else idle + 1
+        if stalled or idle >= patience:
             break
         st.rho = min(trust_radius, 1.5 * st.rho)
         st.weight = min(objective_weight, 1.5 * st.weight)
