@@ -60,7 +60,8 @@ def _split(res: object) -> None:
           f"{per['build_time_per_sdp_s']:.3f} + canonicalize "
           f"{per['canonicalize_time_per_sdp_s']:.3f}"
           f" + solve {per['solve_time_per_sdp_s']:.3f} (Clarabel's own "
-          f"{per['solver_time_per_sdp_s']:.3f}) over {res.timings.num_sdp} SDPs")
+          f"{per['solver_time_per_sdp_s']:.3f}) over {res.timings.num_sdp} SDPs; "
+          f"Clarabel alone {per['solver_time_per_sdp_s'] * res.timings.num_sdp:.1f} s")
 
 
 def main() -> None:

@@ -376,7 +376,9 @@ def _refresh_l0(ctx: _Problem, st: _State, rec: IterationRecord, rtol: float) ->
     metric. Its ``l0`` is used in step 1 from the next iteration on (as the thesis' step 1
     uses the ``l0`` found by step 2) and its ``l2`` in the next step 2, whose floor is that
     certificate's level. ``rec`` (the incumbent's record) keeps the larger bound; True when
-    that rose by more than ``rtol`` (relative)."""
+    a certificate was found (the run then goes on even if the bound did not rise; the
+    ``patience`` rule of :func:`bilinear_alternation` ends a run that no longer accepts
+    steps)."""
     try:
         cert = grasp_epsilon_sos(
             st.contacts, ctx.Q, reference_point=ctx.geometry, l0="bisection",
