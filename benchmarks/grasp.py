@@ -117,7 +117,7 @@ def main() -> None:
             sphere, soc_start, SPHERE_Q_W, max_iterations=args.soc_iterations,
             trust_radius=opt.soc_trust_radius, objective_weight=opt.soc_objective_weight,
             stall_iterations=opt.soc_stall_iterations, rtol=opt.soc_rtol,
-            l0_refreshes=opt.soc_l0_refreshes)
+            l0_refreshes=opt.soc_l0_refreshes, recertify=opt.soc_recertify)
         times.append(soc.solve_time_s)
     _row("sphere alternation, SOC", times,
          f"{len(soc.history) - 1} iterations, {soc.num_sdp} SDPs, eps "

@@ -72,13 +72,15 @@ class OptimizationConfig:
     soc_alternation_iterations: int = 4
     soc_time_limit_s: float = 120.0
     #: step-2 settings of the second-order-cone case (``bilinear_alternation``'s
-    #: ``trust_radius``, ``objective_weight``, ``stall_iterations``, ``rtol``, ``l0_refreshes``);
+    #: ``trust_radius``, ``objective_weight``, ``stall_iterations``, ``rtol``, ``l0_refreshes``,
+    #: ``recertify``);
     #: the linearized cases keep that function's defaults
     soc_trust_radius: float = 0.3
     soc_objective_weight: float = 20.0
     soc_stall_iterations: int = 6
     soc_rtol: float = 1e-3
     soc_l0_refreshes: int = 3
+    soc_recertify: bool = False
     binary_search_steps: int = 8
     #: start of the linearized sphere case ``sphere_lin``: ``fc`` (a non-degenerate
     #: force-closure grasp, :func:`sphere_fc_start`) or ``degenerate`` (the synthesized one)
@@ -455,7 +457,7 @@ def _sphere_cases(cfg: OptimizationConfig, found: dict[str, list[Contact]],
             "time_limit_s": cfg.soc_time_limit_s, "trust_radius": cfg.soc_trust_radius,
             "objective_weight": cfg.soc_objective_weight,
             "stall_iterations": cfg.soc_stall_iterations, "rtol": cfg.soc_rtol,
-            "l0_refreshes": cfg.soc_l0_refreshes}))
+            "l0_refreshes": cfg.soc_l0_refreshes, "recertify": cfg.soc_recertify}))
     return cases
 
 

@@ -15,17 +15,19 @@ optimization:
   # refreshed at stalls, warm-started step 2 (cwslib.grasp.alternation)
   alternation_iterations: 40
   soc_alternation_iterations: 60  # Algorithm 1, second-order cones (Fig. 5-17)
-  soc_time_limit_s: 600.0         # a safety stop; the run ends by stalling (about 37 iterations)
+  soc_time_limit_s: 900.0         # a safety stop; the run ends by its iteration limit or patience
   # Second-order cones: step 2's lifted products grow with the objective weight, so the
   # linearized cases' trust radius 0.3 / weight 20 spent 8-30 SDPs per failed BMI (4 iterations,
   # 147 s, eps 0.540). Radius 0.1, weight 2, abandoning a BMI after 3 non-improving SDPs, and
-  # re-fixing l0 whenever an iteration gains < 0.5 % (the refreshes are what moves it past
-  # ~0.60) reach 0.763 in ~35 iterations.
+  # re-fixing l0 whenever an iteration gains < 0.5 % (without: 0.681 after 40 iterations);
+  # recertify: a step whose fixed-l0 bound misses but whose exact eps rose is certified with
+  # l0 free (without: nothing accepted after 0.763, iteration 35; with: 0.836 at iteration 60).
   soc_trust_radius: 0.1
   soc_objective_weight: 2.0
   soc_stall_iterations: 3
   soc_rtol: 0.005
-  soc_l0_refreshes: 40
+  soc_l0_refreshes: 100
+  soc_recertify: true
   binary_search_steps: 12         # Algorithm 2 on the diamond (Fig. 5-18 to 5-20)
   sphere_start: fc                # sphere_lin from a non-degenerate force-closure grasp
   extra_sphere_cases: true        # + sphere_lin_degenerate (synthesized start), sphere_lin_feasibility

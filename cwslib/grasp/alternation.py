@@ -81,6 +81,7 @@ class _Problem:
     step2: str
     stats: SDPTimings
     warm_start: bool = True
+    recertify: bool = False
 
 
 @dataclass
@@ -156,6 +157,19 @@ def _attempt(ctx: _Problem, st: _State, it: int, best: IterationRecord, seed: in
     lo, hi = exact_epsilon(new_contacts, ctx.Q, ctx.geometry)
     ok_sos = new_cert.eps >= best.eps_sos * (1.0 - ctx.accept_tol)
     ok_exact = lo >= best.eps_exact * (1.0 - ctx.accept_tol)
+    if ctx.recertify and ok_exact and not ok_sos:
+        # the fixed l0 is loose at the new grasp: its bound with l0 free decides
+        try:
+            free = grasp_epsilon_sos(new_contacts, ctx.Q, reference_point=ctx.geometry,
+                                     l0="bisection", bisection_from=best.eps_sos,
+                                     solver=ctx.bmi.solver)
+        except SolverError:
+            free = None
+        if free is not None and np.isfinite(free.eps):
+            ctx.stats.add_certificate(free)
+            out.num_sdp += free.num_sdp
+            if free.eps >= best.eps_sos * (1.0 - ctx.accept_tol):
+                new_cert, ok_sos, ctx.l0 = free, True, free.l0
     if ok_sos and ok_exact:
         out.record = IterationRecord(it, new_contacts, new_cert.eps, lo, hi, True, out.trial)
         out.cert = new_cert
@@ -253,6 +267,7 @@ def bilinear_alternation(
     warm_start: bool = True,
     l0_refreshes: int = 3,
     patience: int = 2,
+    recertify: bool = False,
 ) -> OptimizationResult:
     """Algorithm 1: maximize the SOS epsilon bound by alternating an SDP and a BMI.
 
@@ -316,6 +331,12 @@ def bilinear_alternation(
         ``l0`` does not count as one): past that point the trust radius and the weight only
         shrink (measured on the second-order-cone sphere, where up to 45 SDPs per iteration
         were spent after the last accepted step).
+    recertify : bool
+        When step 1 (``l0`` fixed) certifies less than the incumbent's bound although the
+        exact metric rose, certify the new grasp with ``l0`` free (bisection from the
+        incumbent's bound) and accept it, with that ``l0`` from then on, if that bound is no
+        smaller (the incumbent's bound may itself come from an ``l0``-free refresh, so the
+        two step-1 bounds are not comparable). Off by default.
 
     Returns
     -------
@@ -339,7 +360,8 @@ def bilinear_alternation(
     out = OptimizationResult("bilinear_alternation", variant=step2)
     out.timings.add_certificate(cert)
     # l0 is fixed in step 1 of every iteration, refreshed when the alternation stalls
-    ctx = _Problem(geometry, Q, Qh, cert.l0, bmi, accept_tol, step2, out.timings, warm_start)
+    ctx = _Problem(geometry, Q, Qh, cert.l0, bmi, accept_tol, step2, out.timings, warm_start,
+                   recertify)
     st = _State(contacts, cert, trust_radius, objective_weight)
     out.history.append(initial_record(contacts, cert, Q, geometry, t_start))
     if patience < 1:
