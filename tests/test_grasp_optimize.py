@@ -390,3 +390,27 @@ def test_alternation_stops_after_patience_idle_iterations(monkeypatch):
         assert [h.accepted for h in res.history] == [True] + [False] * patience
     with pytest.raises(ValueError, match="patience"):
         bilinear_alternation(SPHERE, init, SPHERE_Q_W, patience=0)
+
+
+def test_recertify_accepts_a_step_a_loose_fixed_l0_bound_would_reject(monkeypatch):
+    """Step 1 (``l0`` fixed) is made 20 % loose: the step is rejected, unless ``recertify``
+    certifies the new grasp with ``l0`` free; that bound is checked against qhull's eps."""
+    from dataclasses import replace
+
+    from cwslib.grasp import alternation
+
+    real = alternation.certify
+
+    def loose(*args):
+        cert = real(*args)
+        return replace(cert, eps=0.8 * cert.eps)
+
+    monkeypatch.setattr(alternation, "certify", loose)
+    init = poor_sphere_grasp(4)
+    off = bilinear_alternation(SPHERE, init, SPHERE_Q_W, max_iterations=1, l0_refreshes=0)
+    assert not off.history[-1].accepted
+    on = bilinear_alternation(SPHERE, init, SPHERE_Q_W, max_iterations=1, l0_refreshes=0,
+                              recertify=True)
+    last = on.history[-1]
+    assert last.accepted and last.eps_sos > on.history[0].eps_sos
+    assert last.eps_sos <= exact_eps(last.contacts, SPHERE_Q_W) * (1 + 1e-6)
