@@ -19,6 +19,7 @@ stages:
       - cwslib/sos.py
       - cwslib/sos_margin.py
       - cwslib/wrench_set.py
+      - cwslib/settings.py
       - experiments/__init__.py
       - experiments/cws.py
       - experiments/app.py
@@ -60,6 +61,7 @@ stages:
       - cwslib/sos.py
       - cwslib/sos_margin.py
       - cwslib/wrench_set.py
+      - cwslib/settings.py
       - experiments/__init__.py
       - experiments/walking.py
       - experiments/app.py
@@ -105,6 +107,7 @@ stages:
       - cwslib/sos.py
       - cwslib/sos_margin.py
       - cwslib/wrench_set.py
+      - cwslib/settings.py
       - experiments/__init__.py
       - experiments/grasp_scaling.py
       - experiments/app.py
@@ -136,6 +139,7 @@ stages:
       - cwslib/sos.py
       - cwslib/sos_margin.py
       - cwslib/wrench_set.py
+      - cwslib/settings.py
       - experiments/__init__.py
       - experiments/grasp.py
       - experiments/trends.py
@@ -181,6 +185,7 @@ stages:
       - cwslib/sos.py
       - cwslib/sos_margin.py
       - cwslib/wrench_set.py
+      - cwslib/settings.py
       - experiments/__init__.py
       - experiments/posture.py
       - experiments/posture_config.py
@@ -233,6 +238,7 @@ stages:
       - cwslib/sos.py
       - cwslib/sos_margin.py
       - cwslib/wrench_set.py
+      - cwslib/settings.py
       - experiments/__init__.py
       - experiments/grasp_reachability.py
       - experiments/app.py
@@ -280,6 +286,7 @@ stages:
       - cwslib/sos.py
       - cwslib/sos_margin.py
       - cwslib/wrench_set.py
+      - cwslib/settings.py
       - experiments/__init__.py
       - experiments/grasp_arm.py
       - experiments/app.py
@@ -322,6 +329,7 @@ stages:
       - cwslib/sos_margin.py
       - cwslib/walls
       - cwslib/wrench_set.py
+      - cwslib/settings.py
       - experiments/__init__.py
       - experiments/walls.py
       - experiments/app.py
@@ -365,6 +373,7 @@ stages:
       - cwslib/sos.py
       - cwslib/sos_margin.py
       - cwslib/wrench_set.py
+      - cwslib/settings.py
       - experiments/__init__.py
       - experiments/lyapunov.py
       - experiments/lyapunov_config.py
@@ -389,6 +398,7 @@ stages:
   compare:
     cmd: python -m experiments.compare
     deps:
+      - cwslib/settings.py
       - experiments/__init__.py
       - experiments/claims.py
       - experiments/compare.py

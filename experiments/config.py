@@ -1,28 +1,35 @@
-"""Shared pieces of the structured Hydra configs: validation that names the offending key.
+"""Structured Hydra configs derived from the library's settings dataclasses, and their validation.
 
-Every pipeline's config is a tree of dataclasses registered in Hydra's ConfigStore, so
-OmegaConf rejects unknown keys and wrong types while composing. Range checks live in each
-dataclass's ``checks()`` and run through :func:`validate` before any solve, each on
-its own. :func:`to_spec` turns a config dataclass into the library's spec by keyword.
+Each setting is declared once, in cwslib: a (frozen) settings dataclass whose fields carry the
+defaults and whose ``__post_init__`` holds the range checks (:mod:`cwslib.settings`).
+:func:`schema_of` derives from it the mutable dataclass Hydra's ConfigStore needs (tuples as
+lists, nested settings as their schemas, the same defaults), so OmegaConf rejects unknown keys
+and wrong types while composing; :func:`validate` turns the composed config back into the
+library's dataclasses by keyword, naming the full dotted key of a failed check
+(``ik.tol: must be > 0``). A pipeline's own config is a dataclass of the same kind (its fields
+typed with the library's settings); settings only a pipeline has keep a ``checks()`` method,
+run by the same :func:`validate`.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Iterator
-from typing import Any, TypeVar
+import functools
+import sys
+import types
+import typing
+from collections.abc import Iterator
+from typing import Any, TypeVar, Union, get_args, get_origin, get_type_hints
 
 import numpy as np
+from omegaconf import MISSING
+
+from cwslib.settings import Check, SettingError, at_least, holds, nonnegative, positive
 
 T = TypeVar("T")
 
-__all__ = ["ConfigError", "Check", "validate", "positive_definite", "positive", "nonnegative",
-           "at_least", "to_spec"]
-
-#: A check: (field name, condition, message shown when it does not hold). The condition is a
-#: callable evaluated on its own by :func:`validate` (a bool is accepted too), so a malformed
-#: value (a list too short to index, a ragged matrix) fails its own check with its key.
-Check = tuple[str, Callable[[], object] | bool, str]
+__all__ = ["ConfigError", "Check", "validate", "schema_of", "positive_definite",
+           "positive", "nonnegative", "at_least", "to_spec"]
 
 
 class ConfigError(ValueError):
@@ -45,21 +52,140 @@ def positive_definite(matrix: Any) -> bool:
         return False
 
 
-def positive(obj: Any, *names: str) -> list[Check]:
-    """``name > 0`` for each field ``name`` of ``obj``."""
-    return [(n, lambda n=n: getattr(obj, n) > 0, f"must be > 0, got {getattr(obj, n)}")
-            for n in names]
+# ----------------------------------------------------------------------------- schemas
+_PRIMITIVES = (int, float, bool, str)
+_SEP = "__"  # a schema's name: <qualname>__<module with dots as __> (module names never hold __)
 
 
-def at_least(obj: Any, bound: float, *names: str) -> list[Check]:
-    """``name >= bound`` for each field ``name`` of ``obj``."""
-    return [(n, lambda n=n: getattr(obj, n) >= bound,
-             f"must be >= {bound}, got {getattr(obj, n)}") for n in names]
+def _schema_name(cls: type) -> str:
+    return f"{cls.__qualname__}{_SEP}{cls.__module__.replace('.', _SEP)}"
 
 
-def nonnegative(obj: Any, *names: str) -> list[Check]:
-    """``name >= 0`` for each field ``name`` of ``obj``."""
-    return at_least(obj, 0, *names)
+def _schema_type(tp: Any) -> Any:
+    """The OmegaConf-typed annotation for a settings annotation ``tp``."""
+    if tp in _PRIMITIVES or tp is Any:
+        return tp
+    if isinstance(tp, type) and dataclasses.is_dataclass(tp):
+        return schema_of(tp)
+    origin, args = get_origin(tp), get_args(tp)
+    if origin in (Union, types.UnionType):
+        inner = [a for a in args if a is not type(None)]
+        optional = len(inner) < len(args)
+        if len(inner) == 1:
+            base = _schema_type(inner[0])
+        elif set(inner) <= {int, float}:
+            base = float
+        else:
+            return Any
+        return base | None if optional else base
+    if origin in (tuple, list) or origin is typing.Sequence:
+        elems = [a for a in args if a is not Ellipsis]
+        elem = _schema_type(elems[0]) if elems and all(a == elems[0] for a in elems) else Any
+        return list[elem]
+    if origin is dict:
+        return dict[str, _schema_type(args[1]) if len(args) == 2 else Any]
+    if origin is typing.Literal:
+        return type(args[0]) if args and all(type(a) is type(args[0]) for a in args) else Any
+    return Any
+
+
+def _schema_value(value: Any) -> Any:
+    """A settings default as the schema holds it (tuples and arrays as lists, settings as
+    their schema instances)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        schema = schema_of(type(value))
+        return schema(**{f.name: _schema_value(getattr(value, f.name))
+                         for f in dataclasses.fields(value) if f.init})
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, list | tuple):
+        return [_schema_value(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _schema_value(v) for k, v in value.items()}
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _schema_field(f: dataclasses.Field) -> Any:
+    if f.default is not dataclasses.MISSING:
+        value = _schema_value(f.default)
+        if isinstance(value, list | dict) or dataclasses.is_dataclass(value):
+            return dataclasses.field(default_factory=lambda v=f.default: _schema_value(v))
+        return dataclasses.field(default=value)
+    if f.default_factory is not dataclasses.MISSING:
+        return dataclasses.field(default_factory=lambda fac=f.default_factory:
+                                 _schema_value(fac()))
+    return dataclasses.field(default=MISSING)
+
+
+@functools.cache
+def schema_of(settings_cls: type) -> type:
+    """The structured-config schema of a settings dataclass: the same fields and defaults as a
+    mutable dataclass OmegaConf accepts (tuples and arrays as lists, nested settings as their
+    schemas, ``int | float`` as float). :func:`validate` converts an instance back.
+
+    The class is registered in this module under ``<qualname>__<module>`` so pickled configs
+    (joblib, submitit) find it again in another process.
+    """
+    hints = get_type_hints(settings_cls)
+    spec = [(f.name, _schema_type(hints[f.name]), _schema_field(f))
+            for f in dataclasses.fields(settings_cls) if f.init]
+    name = _schema_name(settings_cls)
+    cls = dataclasses.make_dataclass(name, spec, namespace={"__doc__": settings_cls.__doc__})
+    cls.__module__ = __name__
+    cls.__settings_class__ = settings_cls
+    setattr(sys.modules[__name__], name, cls)
+    return cls
+
+
+def __getattr__(name: str) -> type:
+    """Re-create a schema by its registered name (an unpickling process)."""
+    parts = name.split(_SEP)
+    if len(parts) >= 2 and parts[0]:
+        import importlib
+
+        module = importlib.import_module(".".join(parts[1:]))
+        obj: Any = module
+        for attr in parts[0].split("."):
+            obj = getattr(obj, attr)
+        return schema_of(obj)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _from_schema(value: Any, tp: Any, path: str) -> Any:
+    """``value`` (as composed) converted to the settings annotation ``tp``."""
+    if getattr(type(value), "__settings_class__", None) is not None:
+        return _settings(value, path)
+    origin, args = get_origin(tp), get_args(tp)
+    if origin in (Union, types.UnionType):
+        inner = [a for a in args if a is not type(None)]
+        if value is None:
+            return None
+        tp = inner[0] if len(inner) == 1 else Any
+        origin, args = get_origin(tp), get_args(tp)
+    if isinstance(value, list | tuple):
+        elems = [a for a in args if a is not Ellipsis]
+        items = [_from_schema(v, elems[min(i, len(elems) - 1)] if elems else Any, f"{path}{i}.")
+                 for i, v in enumerate(value)]
+        return tuple(items) if origin is tuple else items
+    if isinstance(value, dict):
+        vt = args[1] if origin is dict and len(args) == 2 else Any
+        return {k: _from_schema(v, vt, f"{path}{k}.") for k, v in value.items()}
+    return value
+
+
+def _settings(obj: Any, path: str) -> Any:
+    cls = type(obj).__settings_class__
+    hints = get_type_hints(cls)
+    kwargs = {f.name: _from_schema(getattr(obj, f.name), hints[f.name], f"{path}{f.name}.")
+              for f in dataclasses.fields(cls) if f.init}
+    try:
+        return cls(**kwargs)
+    except SettingError as exc:
+        raise ConfigError(f"{path}{exc.key}".rstrip(".") or "config", exc.detail) from exc
+    except (ValueError, TypeError) as exc:
+        raise ConfigError(path.rstrip(".") or "config", str(exc)) from exc
 
 
 def _frozen(value: Any) -> Any:
@@ -84,14 +210,6 @@ def to_spec(spec_cls: type[T], cfg: Any, **given: Any) -> T:
     return spec_cls(**kwargs)
 
 
-def _holds(condition: Callable[[], object] | bool) -> tuple[bool, str]:
-    """Whether a check's condition holds, and why not when evaluating it raised."""
-    try:
-        return bool(condition() if callable(condition) else condition), ""
-    except Exception as exc:  # noqa: BLE001 - a malformed value fails its own check
-        return False, f" ({type(exc).__name__}: {exc})"
-
-
 def _walk(obj: Any, path: str) -> Iterator[tuple[str, Check]]:
     if dataclasses.is_dataclass(obj):
         for f in dataclasses.fields(obj):
@@ -107,16 +225,33 @@ def _walk(obj: Any, path: str) -> Iterator[tuple[str, Check]]:
     elif isinstance(obj, dict):
         for k, v in obj.items():
             yield from _walk(v, f"{path}{k}.")
-    elif isinstance(obj, list):
+    elif isinstance(obj, list | tuple):
         for i, v in enumerate(obj):
             yield from _walk(v, f"{path}{i}.")
 
 
-def validate(cfg: Any) -> None:
-    """Run every check of every ``checks()`` in the dataclass tree, each on its own; raise
-    :class:`ConfigError` on the first failure, naming the full dotted key (e.g.
-    ``contacts.mu``)."""
-    for path, (name, condition, message) in _walk(cfg, ""):
-        ok, why = _holds(condition)
+def validate(cfg: Any) -> Any:
+    """The composed config (``OmegaConf.to_object``) as the library's settings dataclasses
+    (by keyword: every ``__post_init__`` check runs), then every pipeline ``checks()`` in the
+    tree, each on its own. Returns the resolved config; a failure raises
+    :class:`ConfigError` naming the full dotted key (e.g. ``ik.tol``, ``contacts.mu``)."""
+    out = _from_schema(cfg, Any, "")
+    if dataclasses.is_dataclass(out) and getattr(type(cfg), "__settings_class__", None) is None:
+        out = _resolve_fields(out, "")
+    for path, (name, condition, message) in _walk(out, ""):
+        ok, why = holds(condition)
         if not ok:
             raise ConfigError(f"{path}{name}".rstrip(".") or "config", message + why)
+    return out
+
+
+def _resolve_fields(obj: Any, path: str) -> Any:
+    """Convert, in place, the schema instances held by a pipeline's own (mutable) config."""
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if dataclasses.is_dataclass(value) and getattr(type(value), "__settings_class__",
+                                                        None) is None:
+            _resolve_fields(value, f"{path}{f.name}.")
+        else:
+            setattr(obj, f.name, _from_schema(value, Any, f"{path}{f.name}."))
+    return obj
