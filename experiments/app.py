@@ -33,9 +33,8 @@ def resolve_out_dir(pipeline: str, out_dir: str) -> Path:
 def validated_config(dcfg: DictConfig) -> Any:
     """The composed config as its dataclasses, validated; a bad value exits with status 2
     and a message naming the key, before any solve."""
-    cfg = OmegaConf.to_object(dcfg)
     try:
-        validate(cfg)
+        cfg = validate(OmegaConf.to_object(dcfg))
     except ConfigError as exc:
         print(f"config error: {exc}", file=sys.stderr)
         sys.exit(2)

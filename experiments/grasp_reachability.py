@@ -29,7 +29,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import hydra
@@ -58,7 +58,7 @@ from cwslib.ik import (
 )
 from cwslib.robots import robot_data_dir
 from experiments.app import run_app, validated_config
-from experiments.config import Check, ConfigError
+from experiments.config import Check, ConfigError, schema_of
 from experiments.io import ResultWriter, atomic_write_text, stage
 
 __all__ = ["ReachabilityConfig", "RobotConfig", "build_chain", "run", "sample_targets",
@@ -81,29 +81,13 @@ class BoxConfig:
 
 
 @dataclass
-class JointConfig:
-    """A revolute joint of an explicit chain (``robot.joints``), as a URDF ``<joint>``."""
-
-    name: str = MISSING
-    xyz: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    axis: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0])
-    lower: float = -np.pi
-    upper: float = np.pi
-
-    def checks(self) -> list[Check]:
-        return [("xyz", len(self.xyz) == 3, "an [x, y, z]"),
-                ("axis", len(self.axis) == 3 and any(self.axis), "a nonzero [x, y, z]"),
-                ("upper", self.lower <= self.upper, f"{self.upper} < lower {self.lower}")]
-
-
-@dataclass
 class RobotConfig:
     """The arm (``conf/grasp_reachability/robot/*.yaml``): a URDF of example-robot-data or an
     explicit joint list, the base placement, the end-effector frame and point, the box."""
 
     name: str = MISSING
     urdf: str | None = None
-    joints: list[JointConfig] = field(default_factory=list)
+    joints: list[JointSpec] = field(default_factory=list)
     base_xyz: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     base_rpy: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
     ee_frame: str = "tool0"
@@ -128,31 +112,6 @@ class RobotConfig:
                     "joints" if self.joints else "urdf")
                 out.append((key, False, str(exc)))
         return out
-
-
-@dataclass
-class IKConfig:
-    """Algorithm 4 settings (:class:`cwslib.ik.IKSettings`; thesis code: tol 1e-3, alpha
-    0.01, 200 iterations, 3 restarts)."""
-
-    tol: float = 1e-3
-    alpha: float = 0.01
-    max_iterations: int = 200
-    restarts: int = 3
-    stall_iterations: int | None = None
-    axis_cuts: bool = True
-
-    def checks(self) -> list[Check]:
-        return [("tol", self.tol > 0, "must be > 0"), ("alpha", self.alpha > 0, "must be > 0"),
-                ("max_iterations", self.max_iterations >= 1, "must be >= 1"),
-                ("restarts", self.restarts >= 0, "must be >= 0"),
-                ("stall_iterations", self.stall_iterations is None or self.stall_iterations >= 1,
-                 "must be >= 1 or null")]
-
-    def settings(self, axis_cuts: bool | None = None) -> IKSettings:
-        return IKSettings(tol=self.tol, alpha=self.alpha, max_iterations=self.max_iterations,
-                          restarts=self.restarts, stall_iterations=self.stall_iterations,
-                          axis_cuts=self.axis_cuts if axis_cuts is None else axis_cuts)
 
 
 @dataclass
@@ -184,7 +143,8 @@ class ReachabilityConfig:
     run_missing_shards: bool = False
     thesis_samples: int = 0
     robot: RobotConfig = field(default_factory=RobotConfig)
-    ik: IKConfig = field(default_factory=IKConfig)
+    #: Algorithm 4 (thesis code: tol 1e-3, alpha 0.01, 200 iterations, 3 restarts)
+    ik: IKSettings = field(default_factory=IKSettings)
     ipopt: IpoptConfig = field(default_factory=IpoptConfig)
 
     def checks(self) -> list[Check]:
@@ -198,7 +158,8 @@ class ReachabilityConfig:
         return out + [_plausible_box(self.robot)]
 
 
-ConfigStore.instance().store(name="grasp_reachability_schema", node=ReachabilityConfig)
+ConfigStore.instance().store(name="grasp_reachability_schema",
+                              node=schema_of(ReachabilityConfig))
 
 
 def _plausible_box(robot: RobotConfig) -> Check:
@@ -226,9 +187,7 @@ def build_chain(robot: RobotConfig) -> KinematicChain:
             raise FileNotFoundError(f"no URDF {path}")
         model = place_base(pin.buildModelFromUrdf(str(path)), robot.base_xyz, robot.base_rpy)
     else:
-        specs = [JointSpec(j.name, tuple(j.xyz), tuple(j.axis), j.lower, j.upper)
-                 for j in robot.joints]
-        model = serial_model(specs, robot.base_xyz, robot.base_rpy, tip_frame="flange")
+        model = serial_model(robot.joints, robot.base_xyz, robot.base_rpy, tip_frame="flange")
     return kinematic_chain(model, robot.ee_frame, robot.ee_point)
 
 
@@ -285,13 +244,13 @@ def target_row(solver: IKSolver, nlp: ReachNLP, cfg: ReachabilityConfig, index: 
 def solve_shard(cfg: ReachabilityConfig, k: int) -> dict:
     """Solve the targets ``k, k + shards, ...`` (and the thesis-formulation comparison)."""
     chain = build_chain(cfg.robot)
-    solver = IKSolver(chain, cfg.ik.settings())
+    solver = IKSolver(chain, cfg.ik)
     nlp = ReachNLP(chain)
     targets = sample_targets(cfg)
     idx = range(k, cfg.samples, cfg.shards)
     rows = [target_row(solver, nlp, cfg, i, targets[i])
             for i in tqdm(idx, desc=f"reachability shard {k}", disable=None)]
-    thesis = IKSolver(chain, cfg.ik.settings(axis_cuts=False))
+    thesis = IKSolver(chain, replace(cfg.ik, axis_cuts=False))
     trows = []
     for i in range(k, cfg.thesis_samples, cfg.shards):
         r = thesis.solve(targets[i], seed=cfg.seed + i)

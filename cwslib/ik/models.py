@@ -16,6 +16,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from cwslib.ik.chain import KinematicsError
+from cwslib.settings import require
 
 __all__ = ["JointSpec", "place_base", "placement", "serial_model"]
 
@@ -47,11 +48,17 @@ class JointSpec:
     axis in the joint frame, limits in rad."""
 
     name: str
-    xyz: tuple[float, float, float]
-    axis: tuple[float, float, float]
-    lower: float
-    upper: float
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    lower: float = -np.pi
+    upper: float = np.pi
     rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        require([("xyz", lambda: len(self.xyz) == 3, "an [x, y, z]"),
+                 ("axis", lambda: len(self.axis) == 3 and any(self.axis), "a nonzero [x, y, z]"),
+                 ("rpy", lambda: len(self.rpy) == 3, "a [roll, pitch, yaw]"),
+                 ("upper", self.lower <= self.upper, f"{self.upper} < lower {self.lower}")])
 
 
 def serial_model(joints: Sequence[JointSpec], base_xyz: ArrayLike = (0.0, 0.0, 0.0),

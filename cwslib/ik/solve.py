@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from cwslib.bmi import CERTIFIED_INFEASIBLE, CONVERGED, BMIResult, solve_bmi
 from cwslib.ik.chain import KinematicChain
 from cwslib.ik.formulation import IKFormulation
+from cwslib.settings import at_least, nonnegative, positive, require
 
 __all__ = ["REACHABLE", "UNKNOWN", "UNREACHABLE", "IKResult", "IKSettings", "IKSolver"]
 
@@ -56,10 +57,11 @@ class IKSettings:
     solver_options: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if self.tol <= 0 or self.alpha <= 0:
-            raise ValueError("IK settings need tol > 0 and alpha > 0")
-        if self.max_iterations < 1 or self.restarts < 0:
-            raise ValueError("IK settings need max_iterations >= 1 and restarts >= 0")
+        require(positive(self, "tol", "alpha"), at_least(self, 1, "max_iterations"),
+                nonnegative(self, "restarts"),
+                [("stall_iterations",
+                  self.stall_iterations is None or self.stall_iterations >= 1,
+                  f"must be >= 1 or null, got {self.stall_iterations}")])
 
 
 @dataclass
