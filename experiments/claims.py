@@ -160,9 +160,23 @@ def verdict(claim: Mapping[str, Any], metrics: Mapping[str, Any]) -> tuple[str, 
 
 
 def load_metrics(results: Path, pipeline: str) -> dict[str, Any]:
-    """``results/<pipeline>/metrics.json`` ({} when the pipeline has not been run)."""
+    """``results/<pipeline>/metrics.json`` ({} when the pipeline has not been run).
+
+    Raises
+    ------
+    ValueError
+        The file is not a JSON object (the message names the file).
+    """
     path = Path(results) / pipeline / "metrics.json"
-    return json.loads(path.read_text()) if path.exists() else {}
+    if not path.exists():
+        return {}
+    try:
+        data = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: not valid JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: not a JSON object of metrics")
+    return data
 
 
 def claims_table(

@@ -9,15 +9,24 @@ sections of their own, outside the count.
 ``python -m experiments.compare --baseline REV_OR_DIR`` compares two runs instead: the
 baseline is a results folder (e.g. a sweep job's ``multirun/.../results``) or a git revision
 (``HEAD~1``: its committed ``results/``), the other side ``--results`` (default ``results/``).
-It prints, per metric, old, new and the change, and every claim whose verdict flipped, as
-markdown; ``--out DIR`` also writes ``diff.csv``, ``flips.csv`` and ``diff.md``.
+It prints first whether package versions, the CPU or thread settings differ between the two
+(``env.*`` keys of :mod:`experiments.provenance`), then every claim whose verdict flipped, the
+changed result metrics, and the changed timings in a section of their own (``--no-timings``
+leaves them out), as markdown; ``--out DIR`` also writes ``diff.csv``, ``flips.csv`` and
+``diff.md``. An empty or unreadable side is an error naming the folder or file (exit 1).
+
+``results/summary.md`` is written only from committed-grade results: every pipeline's
+``run.profile`` must be ``full`` with no ``run.overrides`` (``--allow-partial`` to override);
+the summary names the git revision the results were computed from.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import re
 import subprocess
+import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -26,6 +35,7 @@ import pandas as pd
 
 from experiments.claims import claims_table, load_claims, load_metrics
 from experiments.io import atomic_write_text
+from experiments.provenance import is_provenance
 
 __all__ = [
     "build_summary",
@@ -34,8 +44,19 @@ __all__ = [
     "metrics_diff",
     "verdict_flips",
     "diff_markdown",
+    "environment_changes",
+    "is_timing",
     "main",
+    "partial_runs",
 ]
+
+#: Metric keys that measure time (solve, wall, build, per-SDP times and their trend fits).
+_TIMING = re.compile(r"time|wall|elapsed|_solve_s$|_sdp_s$")
+
+
+def is_timing(key: str) -> bool:
+    """Whether a metric is a timing (kept apart in a diff; ``--no-timings`` hides it)."""
+    return bool(_TIMING.search(key.rsplit(".", 1)[-1] if key.startswith("run.") else key))
 
 _COLS = ["id", "claim", "source", "value_source", "thesis", "ours", "unit", "rule", "reproduced"]
 
@@ -101,7 +122,12 @@ def _git_metrics(rev: str, pipeline: str, root: Path) -> dict[str, Any]:
         ["git", "show", f"{rev}:results/{pipeline}/metrics.json"],
         cwd=root, capture_output=True, text=True,
     )
-    return json.loads(proc.stdout) if proc.returncode == 0 else {}
+    if proc.returncode != 0:
+        return {}
+    try:
+        return json.loads(proc.stdout)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{rev}:results/{pipeline}/metrics.json: not valid JSON ({exc})") from None
 
 
 def load_run(where: str | Path, pipelines: list[str], root: Path = Path(".")) -> dict:
@@ -110,25 +136,31 @@ def load_run(where: str | Path, pipelines: list[str], root: Path = Path(".")) ->
     Raises
     ------
     ValueError
-        ``where`` is neither an existing folder nor a revision git knows.
+        ``where`` is neither an existing folder nor a revision git knows, holds no
+        ``<pipeline>/metrics.json`` at all, or one of them is not valid JSON (named).
     """
     path = Path(where)
     if path.is_dir():
-        return {p: load_metrics(path, p) for p in pipelines}
-    ok = subprocess.run(["git", "rev-parse", "--verify", "--quiet", f"{where}^{{commit}}"],
-                        cwd=root, capture_output=True).returncode == 0
-    if not ok:
-        raise ValueError(f"--baseline {where!r} is neither a results folder nor a git revision")
-    return {p: _git_metrics(str(where), p, root) for p in pipelines}
+        run = {p: load_metrics(path, p) for p in pipelines}
+    else:
+        ok = subprocess.run(["git", "rev-parse", "--verify", "--quiet", f"{where}^{{commit}}"],
+                            cwd=root, capture_output=True).returncode == 0
+        if not ok:
+            raise ValueError(f"{where!r} is neither a results folder nor a git revision")
+        run = {p: _git_metrics(str(where), p, root) for p in pipelines}
+    if not any(run.values()):
+        raise ValueError(f"{where}: no <pipeline>/metrics.json of {', '.join(pipelines)} there")
+    return run
 
 
 def metrics_diff(old: Mapping[str, Mapping], new: Mapping[str, Mapping],
                  changed_only: bool = True) -> pd.DataFrame:
-    """Per metric (``pipeline``, ``metric``): old, new, change and relative change."""
+    """Per result metric (``pipeline``, ``metric``): old, new, change, relative change and
+    whether it is a timing; provenance keys (``run.*``, ``env.*``) are left out."""
     rows = []
     for pipeline in dict.fromkeys([*old, *new]):
         a, b = old.get(pipeline, {}), new.get(pipeline, {})
-        for key in sorted(set(a) | set(b)):
+        for key in sorted(k for k in set(a) | set(b) if not is_provenance(k)):
             va, vb = a.get(key), b.get(key)
             numeric = all(isinstance(v, int | float) and not isinstance(v, bool)
                           for v in (va, vb))
@@ -137,9 +169,32 @@ def metrics_diff(old: Mapping[str, Mapping], new: Mapping[str, Mapping],
             if changed_only and va == vb:
                 continue
             rows.append({"pipeline": pipeline, "metric": key, "old": va, "new": vb,
-                         "change": change, "rel_change": rel})
+                         "change": change, "rel_change": rel, "timing": is_timing(key)})
     return pd.DataFrame(rows, columns=["pipeline", "metric", "old", "new", "change",
-                                       "rel_change"])
+                                       "rel_change", "timing"])
+
+
+def environment_changes(old: Mapping[str, Mapping], new: Mapping[str, Mapping]) -> list[str]:
+    """``env.*`` values (versions, CPU, threads) that differ between two runs, as
+    ``key: old -> new`` (one entry per key, over all pipelines)."""
+    seen: dict[str, tuple[Any, Any]] = {}
+    for pipeline in dict.fromkeys([*old, *new]):
+        a, b = old.get(pipeline, {}), new.get(pipeline, {})
+        for key in sorted(k for k in set(a) | set(b) if k.startswith("env.")):
+            if a.get(key) != b.get(key) and key not in seen and (a or b):
+                seen[key] = (a.get(key, "unrecorded"), b.get(key, "unrecorded"))
+    return [f"{k[4:]}: {x} -> {y}" for k, (x, y) in seen.items()]
+
+
+def partial_runs(metrics_of: Mapping[str, Mapping]) -> list[str]:
+    """Pipelines whose results are not a full-profile run without overrides (one line each);
+    results without provenance (written before it was recorded) are not refused."""
+    out = []
+    for pipeline, m in metrics_of.items():
+        profile, overrides = m.get("run.profile"), m.get("run.overrides") or []
+        if profile is not None and (profile != "full" or overrides):
+            out.append(f"{pipeline}: profile={profile}, overrides={list(overrides)}")
+    return out
 
 
 def verdict_flips(claims: list[dict[str, Any]], old: Mapping, new: Mapping) -> pd.DataFrame:
@@ -156,49 +211,93 @@ def _fmt(v: Any) -> str:
     return f"{v:.6g}" if isinstance(v, float) else str(v)
 
 
-def diff_markdown(diff: pd.DataFrame, flips: pd.DataFrame, old: str, new: str) -> str:
-    """The run-vs-run report as markdown."""
-    text = [f"# {new} vs {old}\n\n", f"{len(diff)} metrics changed, "
+def diff_markdown(diff: pd.DataFrame, flips: pd.DataFrame, old: str, new: str,
+                  env: list[str] | None = None, timings: bool = True) -> str:
+    """The run-vs-run report as markdown: environment changes first, flipped verdicts, changed
+    result metrics, then (unless ``timings`` is false) changed timings."""
+    env = env or []
+    results, times = diff[~diff["timing"].astype(bool)], diff[diff["timing"].astype(bool)]
+    text = [f"# {new} vs {old}\n\n",
+            ("**Environment changed:** " + "; ".join(env) if env
+             else "Environment: same package versions, CPU and thread settings (or unrecorded)")
+            + ".\n\n",
+            f"{len(results)} result metrics changed, {len(times)} timings changed, "
             f"{len(flips)} verdicts flipped.\n\n## Verdicts that flipped\n\n"]
-    if len(flips):
-        text.append(_md_table(flips.map(_fmt), list(flips.columns)))
-    else:
-        text.append("none\n")
-    text.append("\n## Metrics that changed\n\n")
-    text.append(_md_table(diff.map(_fmt), list(diff.columns)) if len(diff) else "none\n")
+    text.append(_md_table(flips.map(_fmt), list(flips.columns)) if len(flips) else "none\n")
+    cols = [c for c in diff.columns if c != "timing"]
+    text.append("\n## Result metrics that changed\n\n")
+    text.append(_md_table(results[cols].map(_fmt), cols) if len(results) else "none\n")
+    if timings:
+        text.append("\n## Timings that changed\n\n")
+        text.append(_md_table(times[cols].map(_fmt), cols) if len(times) else "none\n")
     return "".join(text)
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Command-line entry point."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--results", type=Path, default=Path("results"))
-    ap.add_argument("--reference", type=Path, default=Path("conf/reference/thesis.yaml"))
-    ap.add_argument("--baseline", help="results folder or git revision to compare against")
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="python -m experiments.compare", description=__doc__.splitlines()[0],
+        epilog="Without --baseline: write results/summary.md and summary.csv. With it: print "
+               "the run-vs-run diff. Exit 1 with a one-line message on unreadable input.")
+    ap.add_argument("--results", type=Path, default=Path("results"),
+                    help="results folder to judge or to compare (default: results)")
+    ap.add_argument("--reference", type=Path, default=Path("conf/reference/thesis.yaml"),
+                    help="the thesis claims file (default: conf/reference/thesis.yaml)")
+    ap.add_argument("--baseline", help="results folder or git revision (e.g. HEAD) to "
+                                       "compare --results against")
     ap.add_argument("--out", type=Path, help="with --baseline: write diff.{md,csv}, flips.csv")
     ap.add_argument("--all", action="store_true", help="with --baseline: unchanged metrics too")
+    ap.add_argument("--no-timings", action="store_true",
+                    help="with --baseline: leave timing metrics out of the diff")
+    ap.add_argument("--allow-partial", action="store_true",
+                    help="write the summary even from quick-profile or overridden results")
     ap.add_argument("--quiet", action="store_true", help="do not print")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def _summary(args: argparse.Namespace) -> str:
     claims = load_claims(args.reference)
-    if args.baseline is None:
-        table = build_summary(args.results, args.reference)
-        md = to_markdown(table)
-        atomic_write_text(args.results / "summary.md", md)
-        atomic_write_text(args.results / "summary.csv", table.to_csv(index=False))
-    else:
-        pipelines = _pipelines(claims)
-        try:
-            old = load_run(args.baseline, pipelines)
-        except ValueError as exc:
-            raise SystemExit(f"error: {exc}") from None
-        new = load_run(args.results, pipelines)
-        diff = metrics_diff(old, new, changed_only=not args.all)
-        flips = verdict_flips(claims, old, new)
-        md = diff_markdown(diff, flips, str(args.baseline), str(args.results))
-        if args.out:
-            atomic_write_text(args.out / "diff.md", md)
-            atomic_write_text(args.out / "diff.csv", diff.to_csv(index=False))
-            atomic_write_text(args.out / "flips.csv", flips.to_csv(index=False))
+    metrics = {p: load_metrics(args.results, p) for p in _pipelines(claims)}
+    partial = partial_runs(metrics)
+    if partial and not args.allow_partial:
+        raise ValueError(f"{args.results} holds results that are not full-profile runs "
+                         f"without overrides ({'; '.join(partial)}); rerun them or pass "
+                         "--allow-partial")
+    table = claims_table(claims, metrics)
+    revs = sorted({str(m.get("run.git_rev", "unrecorded"))[:12]
+                   + ("+dirty" if m.get("run.git_dirty") else "") for m in metrics.values() if m})
+    md = to_markdown(table) + (f"\nComputed from results of git revision(s) {', '.join(revs)}"
+                               + (" (partial results allowed)" if partial else "") + ".\n")
+    atomic_write_text(args.results / "summary.md", md)
+    atomic_write_text(args.results / "summary.csv", table.to_csv(index=False))
+    return md
+
+
+def _diff(args: argparse.Namespace) -> str:
+    claims = load_claims(args.reference)
+    pipelines = _pipelines(claims)
+    old = load_run(args.baseline, pipelines)
+    new = load_run(args.results, pipelines)
+    diff = metrics_diff(old, new, changed_only=not args.all)
+    if args.no_timings:
+        diff = diff[~diff["timing"].astype(bool)]
+    flips = verdict_flips(claims, old, new)
+    md = diff_markdown(diff, flips, str(args.baseline), str(args.results),
+                       environment_changes(old, new), timings=not args.no_timings)
+    if args.out:
+        atomic_write_text(args.out / "diff.md", md)
+        atomic_write_text(args.out / "diff.csv", diff.to_csv(index=False))
+        atomic_write_text(args.out / "flips.csv", flips.to_csv(index=False))
+    return md
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Command-line entry point (see the module docstring and ``--help``)."""
+    args = _parser().parse_args(argv)
+    try:
+        md = _summary(args) if args.baseline is None else _diff(args)
+    except (ValueError, OSError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        raise SystemExit(1) from None
     if not args.quiet:
         print(md)
 

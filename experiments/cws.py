@@ -48,7 +48,7 @@ from cwslib.contacts import Contact
 from cwslib.geometry import random_rotation
 from cwslib.margin import disturbance_metric
 from cwslib.polygon import polygon_signed_distance
-from experiments.app import run_app
+from experiments.app import launch, run_app
 from experiments.config import Check, at_least, nonnegative, positive, positive_definite
 from experiments.io import ResultWriter, stage
 
@@ -423,4 +423,4 @@ def main(dcfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    launch(main)

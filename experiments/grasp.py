@@ -43,7 +43,7 @@ from cwslib.grasp.quadrics import Cylinder, Ellipsoid, Sphere
 from cwslib.grasp.records import OptimizationResult, facets_of, pairwise_angles
 from cwslib.grasp.sos_bound import exact_epsilon, grasp_epsilon_sos, whitening
 from cwslib.grasp.synthesis import synthesize_force_closure
-from experiments.app import run_app
+from experiments.app import launch, run_app
 from experiments.config import Check, ConfigError, at_least, positive
 from experiments.grasp_scaling import point_path, sweep_grid
 from experiments.io import ResultWriter, stage
@@ -547,4 +547,4 @@ def main(dcfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    launch(main)

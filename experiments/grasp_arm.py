@@ -50,7 +50,7 @@ from cwslib.grasp_arm.start import tip_start
 from cwslib.ik.chain import KinematicsError, kinematic_chain
 from cwslib.ik.models import placement
 from cwslib.robots.models import data_path
-from experiments.app import run_app
+from experiments.app import launch, run_app
 from experiments.config import Check
 from experiments.io import stage
 
@@ -407,4 +407,4 @@ def main(dcfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    launch(main)

@@ -57,7 +57,7 @@ from cwslib.ik import (
     serial_model,
 )
 from cwslib.robots import robot_data_dir
-from experiments.app import run_app, validated_config
+from experiments.app import launch, run_app, validated_config
 from experiments.config import Check, ConfigError, schema_of
 from experiments.io import ResultWriter, atomic_write_text, stage
 
@@ -173,7 +173,7 @@ def _plausible_box(robot: RobotConfig) -> Check:
     base = chain.base_position()
     nearest = np.clip(base, c - h, c + h)
     gap = float(np.linalg.norm(nearest - base)) - chain.max_reach()
-    return (key, gap <= 0.0, f"the box around {list(c)} (side {robot.box.size} m) is "
+    return (key, gap <= 0.0, f"the box around {c.round(4).tolist()} (side {robot.box.size} m) is "
             f"{gap:.3f} m beyond any reach of {robot.name} (at most {chain.max_reach():.3f} m "
             f"from its first joint at {base.round(4).tolist()})")
 
@@ -386,4 +386,4 @@ def main(dcfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    launch(main)

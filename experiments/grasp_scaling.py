@@ -34,7 +34,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from cwslib.grasp.synthesis import synthesize_force_closure
 from cwslib.polyhedron import random_polyhedron
-from experiments.app import resolve_out_dir, validated_config
+from experiments.app import launch, resolve_out_dir, validated_config
 from experiments.config import Check, ConfigError, at_least, nonnegative, positive
 from experiments.io import atomic_write_text
 
@@ -130,4 +130,4 @@ def main(dcfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    launch(main)

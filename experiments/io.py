@@ -9,6 +9,7 @@ staging folder, so earlier results stay untouched, and records its status (stage
 from __future__ import annotations
 
 import json
+import logging
 import math
 import os
 import shutil
@@ -24,6 +25,8 @@ from typing import Any
 import pandas as pd
 
 __all__ = ["ResultWriter", "atomic_write_text", "report_failure", "run_guarded"]
+
+log = logging.getLogger("cws")
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -43,11 +46,13 @@ def _status_path(out_dir: Path) -> Path:
     return out_dir.parent / ".status" / f"{out_dir.name}.json"
 
 
-def report_failure(out_dir: Path, stage: str, message: str) -> None:
-    """Print the failure to stderr and record it in the status file."""
-    print(f"error [{out_dir.name}/{stage}]: {message}", file=sys.stderr)
-    status = {"status": "failed", "stage": stage, "message": message, "time": time.time()}
-    atomic_write_text(_status_path(out_dir), json.dumps(status, indent=2) + "\n")
+def report_failure(out_dir: Path, stage: str, message: str, status: str = "failed") -> None:
+    """Print the failure to stderr and record it (``failed`` or ``interrupted``) in the
+    status file."""
+    print(f"{'error' if status == 'failed' else status} [{out_dir.name}/{stage}]: {message}",
+          file=sys.stderr)
+    record = {"status": status, "stage": stage, "message": message, "time": time.time()}
+    atomic_write_text(_status_path(out_dir), json.dumps(record, indent=2) + "\n")
 
 
 class ResultWriter:
@@ -70,10 +75,14 @@ class ResultWriter:
         self.metrics: dict[str, float | int | bool | str] = {}
 
     def add_metrics(self, metrics: Mapping[str, Any]) -> None:
-        """Add flat scalar metrics; nested values or non-finite floats are rejected."""
+        """Add flat scalar metrics (or a list of strings, e.g. ``run.overrides``); nested
+        values or non-finite floats are rejected."""
         for key, value in metrics.items():
             if hasattr(value, "item"):
                 value = value.item()
+            if isinstance(value, list) and all(isinstance(v, str) for v in value):
+                self.metrics[key] = list(value)  # run.overrides: the one list of strings
+                continue
             if not isinstance(value, bool | int | float | str):
                 raise TypeError(f"metric {key!r} is not a scalar: {value!r}")
             if isinstance(value, float) and not math.isfinite(value):
@@ -128,17 +137,22 @@ class StageError(RuntimeError):
 
 @contextmanager
 def stage(name: str):
-    """Tag any exception raised inside with the stage name."""
+    """Log the stage's start and end (console and the Hydra ``.log`` file) and tag any
+    exception raised inside with the stage name."""
+    t0 = time.perf_counter()
+    log.info("stage %s ...", name)
     try:
         yield
     except StageError:
         raise
     except Exception as exc:  # noqa: BLE001 - re-raised with the stage attached
         raise StageError(name, exc) from exc
+    log.info("stage %s done in %.1f s", name, time.perf_counter() - t0)
 
 
 def run_guarded(out_dir: str | Path, body: Callable[[ResultWriter], None]) -> None:
-    """Run ``body(writer)``; commit on success, else discard, report and exit non-zero."""
+    """Run ``body(writer)``; commit on success, else discard, report and exit non-zero
+    (1 for a failed stage, 130 for an interrupt, with the status file saying which)."""
     out = Path(out_dir)
     writer = ResultWriter(out)
     try:
@@ -150,6 +164,10 @@ def run_guarded(out_dir: str | Path, body: Callable[[ResultWriter], None]) -> No
         if os.environ.get("CWS_TRACEBACK"):
             traceback.print_exception(exc.cause)
         sys.exit(1)
+    except KeyboardInterrupt:
+        writer.discard()
+        report_failure(out, "run", "interrupted; earlier results untouched", "interrupted")
+        sys.exit(130)
     except BaseException:
         writer.discard()
         raise

@@ -38,7 +38,7 @@ from cwslib.lyapunov.model import STATE, Controller, PusherBlock
 from cwslib.lyapunov.polynomials import rescale
 from cwslib.lyapunov.program import Certificate, Options, solve_step
 from cwslib.lyapunov.simulate import simulate_events, simulate_steps
-from experiments.app import run_app
+from experiments.app import launch, run_app
 from experiments.io import ResultWriter, stage
 from experiments.lyapunov_config import LyapunovConfig, VariantConfig
 
@@ -390,4 +390,4 @@ def main(dcfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    launch(main)

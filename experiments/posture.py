@@ -31,7 +31,7 @@ from cwslib.posture import (
     posture_scene,
 )
 from cwslib.sim import PushSettings, PybulletSession, push_test
-from experiments.app import run_app
+from experiments.app import launch, run_app
 from experiments.config import ConfigError
 from experiments.io import ResultWriter, stage
 from experiments.posture_config import (
@@ -239,4 +239,4 @@ def main(dcfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    launch(main)

@@ -249,12 +249,16 @@ def main(argv: Sequence[str] | None = None,
         print(f"no {case}_joints.csv in {root / 'tables'} (have {', '.join(cases)})",
               file=sys.stderr)
         return 2
+    tables = load_case(root / "tables", case)
+    if args.posture is not None and args.posture not in tables.configs:
+        print(f"--posture {args.posture!r}: no such posture in {case} (have "
+              f"{', '.join(tables.configs)})", file=sys.stderr)
+        return 2
     if make_viewer is None:
         import meshcat
 
         make_viewer = meshcat.Visualizer
     viewer = make_viewer(args.zmq_url)
-    tables = load_case(root / "tables", case)
     vizs = build_scene(viewer, tables, case, args.posture)
     print(f"meshcat: {viewer.url()}  ({case}: {tables.robot}, postures "
           f"{', '.join(vizs)}; scene tree /{case}/<posture>)", flush=True)

@@ -35,7 +35,7 @@ from cwslib.planning import (
 )
 from cwslib.planning.footsteps import Block, surface_rotation
 from cwslib.robots.humanoid import HumanoidParameters, humanoid_parameters
-from experiments.app import run_app
+from experiments.app import launch, run_app
 from experiments.config import Check, nonnegative, positive, positive_definite
 from experiments.io import ResultWriter, stage
 
@@ -408,4 +408,4 @@ def main(dcfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    launch(main)

@@ -45,7 +45,7 @@ from cwslib.walls.phases import (
 )
 from cwslib.walls.replay import replay_penetration
 from cwslib.walls.robot import nominal_configuration
-from experiments.app import run_app
+from experiments.app import launch, run_app
 from experiments.config import Check
 from experiments.io import ResultWriter, stage
 
@@ -462,4 +462,4 @@ def main(dcfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    launch(main)

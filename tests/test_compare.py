@@ -182,3 +182,59 @@ def test_a_confidence_interval_row_has_one_verdict():
     assert verdict(row, {"lo_end": -0.1})[0] == "not run"
     table = claims_table([row], {"a": {"lo_end": -0.1, "hi_end": 1.4}})
     assert table.loc[0, "ours"] == "[-0.1, 1.4]" and table.loc[0, "rule"].startswith("95 % CI")
+
+
+def _main_error(capsys, *argv: str) -> str:
+    with pytest.raises(SystemExit) as exc:
+        main(list(argv))
+    assert exc.value.code == 1
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "Traceback" not in err
+    return err
+
+
+def test_bad_input_is_one_line_naming_the_file(tmp_path: Path, reference: Path, capsys):
+    good, bad, empty = tmp_path / "good", tmp_path / "bad", tmp_path / "empty"
+    _write(good, "a", GOOD)
+    (bad / "a").mkdir(parents=True)
+    (bad / "a" / "metrics.json").write_text('{"margin": 80.0,')
+    empty.mkdir()
+    err = _main_error(capsys, "--results", str(bad), "--reference", str(reference))
+    assert str(bad / "a" / "metrics.json") in err
+    err = _main_error(capsys, "--results", str(good), "--baseline", str(empty),
+                      "--reference", str(reference))
+    assert str(empty) in err and "no <pipeline>/metrics.json" in err
+    err = _main_error(capsys, "--results", str(bad), "--baseline", str(good),
+                      "--reference", str(reference))
+    assert "metrics.json" in err
+
+
+def test_the_summary_refuses_partial_results(tmp_path: Path, reference: Path, capsys):
+    res = tmp_path / "res"
+    _write(res, "a", {**GOOD, "run.profile": "quick", "run.overrides": ["profile=quick"],
+                      "run.git_rev": "abc123"})
+    err = _main_error(capsys, "--results", str(res), "--reference", str(reference))
+    assert "a: profile=quick" in err and not (res / "summary.md").exists()
+    main(["--results", str(res), "--reference", str(reference), "--allow-partial", "--quiet"])
+    assert "abc123" in (res / "summary.md").read_text()
+    _write(res, "a", {**GOOD, "run.profile": "full", "run.overrides": [], "run.git_rev": "d4"})
+    main(["--results", str(res), "--reference", str(reference), "--quiet"])
+    assert "revision(s) d4" in (res / "summary.md").read_text()
+
+
+def test_a_diff_puts_the_environment_first_and_timings_apart(tmp_path: Path, reference: Path,
+                                                            capsys):
+    old, new = tmp_path / "old", tmp_path / "new"
+    _write(old, "a", {**GOOD, "env.numpy": "2.0.0", "run.git_rev": "x"})
+    _write(new, "a", {**GOOD, "margin": 81.0, "time_s": 2.0, "env.numpy": "2.1.0",
+                      "run.git_rev": "y"})
+    main(["--results", str(new), "--baseline", str(old), "--reference", str(reference)])
+    out = capsys.readouterr().out
+    lines = [ln for ln in out.splitlines() if ln.strip()]
+    assert lines[1].startswith("**Environment changed:** numpy: 2.0.0 -> 2.1.0")
+    assert "1 result metrics changed, 1 timings changed" in out
+    assert "## Timings that changed" in out and "run.git_rev" not in out
+    main(["--results", str(new), "--baseline", str(old), "--reference", str(reference),
+          "--no-timings"])
+    out = capsys.readouterr().out
+    assert "Timings that changed" not in out and "| a | time_s" not in out

@@ -25,7 +25,8 @@ def quick_run(quick_pipeline) -> Path:
 @pytest.mark.slow
 def test_results_contract(quick_run: Path):
     metrics = json.loads((quick_run / "metrics.json").read_text())
-    assert all(isinstance(v, int | float | str | bool) for v in metrics.values())
+    assert all(isinstance(v, int | float | str | bool) for k, v in metrics.items()
+               if k != "run.overrides")
     assert metrics["fig3_4_max_vertex_error_m"] < 1e-6
     assert metrics["sos_gap_max_rel"] < 0.03
     assert metrics["oracle_max_abs_error"] < 1e-6

@@ -177,3 +177,11 @@ def test_main_without_joints_tables(tmp_path: Path, capsys):
     (tmp_path / "tables").mkdir()
     assert view.main([str(tmp_path), "--no-wait"], lambda url: RecordingViewer()) == 2
     assert "no <case>_joints.csv" in capsys.readouterr().err
+
+
+def test_main_unknown_posture_names_the_choices(scene, capsys):
+    _, _, _, tables = scene
+    assert view.main([str(tables.parent), "--posture", "bogus", "--no-wait"],
+                     lambda url: RecordingViewer()) == 2
+    err = capsys.readouterr().err
+    assert "--posture 'bogus'" in err and "initial" in err

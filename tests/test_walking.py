@@ -461,7 +461,8 @@ def xyz(row: pd.Series, name: str) -> np.ndarray:
 @pytest.mark.slow
 def test_metrics_contract(quick_run, pinocchio_mass):
     metrics = json.loads((quick_run / "metrics.json").read_text())
-    assert all(isinstance(v, int | float | str | bool) for v in metrics.values())
+    assert all(isinstance(v, int | float | str | bool) for k, v in metrics.items()
+               if k != "run.overrides")
     assert metrics["robot_mass_kg"] == pytest.approx(pinocchio_mass, rel=1e-12)
     keys = ("min_margin", "negative_margin_knots", "max_friction_violation",
             "max_normalized_cam", "solve_time_s", "build_time_s", "n_knots", "n_vars")

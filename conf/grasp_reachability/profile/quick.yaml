@@ -4,7 +4,7 @@ samples: 40
 shards: 2
 thesis_samples: 6
 run_missing_shards: true
-shards_dir: ${out_dir}_shards
+shards_dir: outputs/grasp_reachability_shards_quick  # never inside results/
 ik:
   stall_iterations: 10
 ipopt:
