@@ -17,14 +17,22 @@ Friction model used by pybullet 3.2.x (checked empirically, see ``tests/test_pus
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import math
+import os
+import sys
+import tempfile
+from collections.abc import Iterator
 from types import TracebackType
 
 import numpy as np
 import pybullet as pb
 from numpy.typing import ArrayLike
 
-__all__ = ["GRAVITY_ACCELERATION", "PybulletSession", "set_surface"]
+__all__ = ["GRAVITY_ACCELERATION", "PybulletSession", "native_output", "set_surface"]
+
+log = logging.getLogger(__name__)
 
 GRAVITY_ACCELERATION = 9.81
 """Magnitude of gravity (m/s^2), as in :data:`cwslib.GRAVITY`."""
@@ -163,3 +171,31 @@ def set_surface(
             contact_damping if contact_damping is not None else 2.0 * math.sqrt(contact_stiffness)
         )
     pb.changeDynamics(body, link, physicsClientId=sim.client, **kwargs)
+
+
+@contextlib.contextmanager
+def native_output(what: str) -> Iterator[None]:
+    """Capture what C code (pybullet's URDF parser) prints to stdout while ``what`` runs and
+    log it once as a summary (e.g. 24 "Bad inertia" warnings of a hand URDF), instead of
+    flooding the terminal. Python-level output is not affected."""
+    sys.stdout.flush()
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # no real stdout (pytest capture, notebook)
+        yield
+        return
+    saved = os.dup(fd)
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        os.dup2(sink.fileno(), fd)
+        try:
+            yield
+        finally:
+            os.dup2(saved, fd)
+            os.close(saved)
+            sink.seek(0)
+            lines = [ln.strip() for ln in sink.read().decode(errors="replace").splitlines()]
+    # a warning is a "b3Warning[file,line]:" header followed by its message line
+    messages = [lines[i + 1] for i, ln in enumerate(lines[:-1]) if ln.startswith("b3Warning")]
+    if messages:
+        kinds = sorted({m.split(":", 1)[0].strip() for m in messages})
+        log.info("pybullet: %d warnings while %s: %s", len(messages), what, "; ".join(kinds))

@@ -13,7 +13,12 @@ import numpy as np
 import pybullet as pb
 from numpy.typing import ArrayLike, NDArray
 
-from cwslib.sim.client import GRAVITY_ACCELERATION, PybulletSession, set_surface
+from cwslib.sim.client import (
+    GRAVITY_ACCELERATION,
+    PybulletSession,
+    native_output,
+    set_surface,
+)
 from cwslib.sim.rotations import quaternion_conjugate, quaternion_multiply, rotation_matrix
 
 __all__ = ["SimRobot", "add_free_box", "package_search_path"]
@@ -212,9 +217,9 @@ class SimRobot:
         if search is not None:
             pb.setAdditionalSearchPath(str(search), physicsClientId=sim.client)
         flags = pb.URDF_USE_INERTIA_FROM_FILE
-        body = pb.loadURDF(
-            str(path), useFixedBase=not floating_base, flags=flags, physicsClientId=sim.client
-        )
+        with native_output(f"loading {path.name}"):
+            body = pb.loadURDF(str(path), useFixedBase=not floating_base, flags=flags,
+                               physicsClientId=sim.client)
         if body < 0:  # pragma: no cover - loadURDF raises on failure
             raise RuntimeError(f"pybullet could not load {path}")
         if model is None:
