@@ -476,3 +476,28 @@ plots:
       x: direction_deg
       y:
         results/posture/tables/push.csv: force_n
+  - walls_margin_per_knot:
+      template: linear
+      title: "Walls (Sec. 5.5): exact CWS margin (Eq. 4.8) per knot, unoptimized vs optimized"
+      x: knot
+      y:
+        results/walls/tables/knots_initial.csv: margin
+        results/walls/tables/knots_optimized.csv: margin
+  - walls_certified_per_knot:
+      template: linear
+      title: "Walls (Sec. 5.5): SOS-certified margin (Eq. 5.19) per knot"
+      x: knot
+      y:
+        results/walls/tables/knots_optimized.csv: certified_eps
+  - grasp_reachability_sdp_calls:
+      template: scatter
+      title: "Reachability (Fig. 5-13): SDP calls per target"
+      x: target
+      y:
+        results/grasp_reachability/tables/targets.csv: sdp_calls
+  - grasp_reachability_boundary_radius:
+      template: scatter
+      title: "Reachability: reach-boundary radius per direction"
+      x: azimuth
+      y:
+        results/grasp_reachability/tables/boundary.csv: radius

@@ -58,7 +58,11 @@ _SEP = "__"  # a schema's name: <qualname>__<module with dots as __> (module nam
 
 
 def _schema_name(cls: type) -> str:
-    return f"{cls.__qualname__}{_SEP}{cls.__module__.replace('.', _SEP)}"
+    module = cls.__module__
+    if module == "__main__":  # a pipeline run as `python -m experiments.<p>`: its import name
+        spec = getattr(sys.modules["__main__"], "__spec__", None)
+        module = spec.name if spec is not None else module
+    return f"{cls.__qualname__}{_SEP}{module.replace('.', _SEP)}"
 
 
 def _schema_type(tp: Any) -> Any:
@@ -142,14 +146,17 @@ def schema_of(settings_cls: type) -> type:
 def __getattr__(name: str) -> type:
     """Re-create a schema by its registered name (an unpickling process)."""
     parts = name.split(_SEP)
-    if len(parts) >= 2 and parts[0]:
+    if len(parts) >= 2 and all(parts):
         import importlib
 
-        module = importlib.import_module(".".join(parts[1:]))
-        obj: Any = module
-        for attr in parts[0].split("."):
-            obj = getattr(obj, attr)
-        return schema_of(obj)
+        try:
+            obj: Any = importlib.import_module(".".join(parts[1:]))
+            for attr in parts[0].split("."):
+                obj = getattr(obj, attr)
+        except (ImportError, AttributeError, TypeError):
+            obj = None
+        if isinstance(obj, type) and dataclasses.is_dataclass(obj):
+            return schema_of(obj)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 

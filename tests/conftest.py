@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import shutil
 import subprocess
 import sys
 from collections.abc import Callable
@@ -96,14 +97,27 @@ def run_pipeline(tmp_path_factory) -> RunPipeline:
 
 @pytest.fixture(scope="session")
 def quick_pipeline(run_pipeline, tmp_path_factory) -> Callable[..., Path]:
-    """``quick_pipeline(name, *overrides)``: a successful ``profile=quick`` run of a pipeline
-    into ``<tmp>/results/<name>`` (returned)."""
+    """``quick_pipeline(name, *overrides, fresh=False)``: a successful ``profile=quick`` run of
+    a pipeline into ``<tmp>/results/<name>`` (returned). Runs are made once per session and
+    ``(name, overrides)``; each call returns its own copy (tests may write into it).
+    ``fresh=True`` makes a new run instead (the determinism test's second process)."""
+    made: dict[tuple[str, ...], Path] = {}
 
-    def run(name: str, *overrides: str) -> Path:
+    def make(name: str, *overrides: str) -> Path:
         work = tmp_path_factory.mktemp(name)
         out = work / "results" / name
         proc = run_pipeline(name, "profile=quick", f"out_dir={out}", *overrides, cwd=work)
         assert proc.returncode == 0, proc.stderr[-3000:]
         return out
+
+    def run(name: str, *overrides: str, fresh: bool = False) -> Path:
+        if fresh:
+            return make(name, *overrides)
+        key = (name, *overrides)
+        if key not in made:
+            made[key] = make(name, *overrides)
+        copy = tmp_path_factory.mktemp(f"{name}_copy") / "results" / name
+        shutil.copytree(made[key], copy)
+        return copy
 
     return run
