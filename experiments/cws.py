@@ -22,7 +22,6 @@ import numpy as np
 import pandas as pd
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig
-from tqdm import tqdm
 
 from cwslib import (
     GRAVITY,
@@ -50,7 +49,7 @@ from cwslib.margin import disturbance_metric
 from cwslib.polygon import polygon_signed_distance
 from experiments.app import launch, run_app
 from experiments.config import Check, at_least, nonnegative, positive, positive_definite
-from experiments.io import ResultWriter, stage
+from experiments.io import ResultWriter, progress, stage
 
 __all__ = ["CwsConfig", "run"]
 
@@ -383,7 +382,7 @@ def run(cfg: CwsConfig, writer: ResultWriter) -> dict:
     with stage("contact_sets"):
         sets = collect_sets(cfg, rng)
     rows, contact_rows = [], []
-    for name, contacts, com in tqdm(sets, desc="cws table", disable=None):
+    for name, contacts, com in progress(sets, "cws table"):
         with stage(f"table/{name}"):
             acc = np.zeros(3)
             rows.append(evaluate_set(cfg, name, contacts, com, acc, rng))

@@ -23,7 +23,6 @@ import numpy as np
 import pandas as pd
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig
-from tqdm import tqdm
 
 from cwslib.contact_sets import contacts_table_rows
 from cwslib.contacts import Contact
@@ -46,7 +45,7 @@ from cwslib.grasp.synthesis import synthesize_force_closure
 from experiments.app import launch, run_app
 from experiments.config import Check, ConfigError, at_least, positive
 from experiments.grasp_scaling import point_path, sweep_grid
-from experiments.io import ResultWriter, stage
+from experiments.io import ResultWriter, progress, stage
 from experiments.trends import fit_trend, loglog_slope, relative_trend
 
 __all__ = ["GraspConfig", "run"]
@@ -360,8 +359,7 @@ def synthesis_grid(cfg: SynthesisConfig, writer: ResultWriter,
     the grasps found, by ``<object>_<lin|soc>``."""
     found: dict[str, list[Contact]] = {}
     meshes = []
-    for name, (geom, mu, Q_w) in tqdm(geometries().items(), desc="grasp synthesis",
-                                      disable=None):
+    for name, (geom, mu, Q_w) in progress(geometries().items(), "grasp synthesis"):
         meshes += mesh_rows(name, geom)
         for cone, edges in (("lin", cfg.num_edges), ("soc", None)):
             with stage(f"synthesis/{name}/{cone}"):

@@ -17,14 +17,16 @@ import sys
 import tempfile
 import time
 import traceback
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import pandas as pd
 
-__all__ = ["ResultWriter", "atomic_write_text", "report_failure", "run_guarded"]
+__all__ = ["ResultWriter", "atomic_write_text", "progress", "report_failure", "run_guarded"]
+
+T = TypeVar("T")
 
 log = logging.getLogger("cws")
 
@@ -175,3 +177,27 @@ def run_guarded(out_dir: str | Path, body: Callable[[ResultWriter], None]) -> No
 
 
 __all__ += ["StageError", "stage"]
+
+
+def progress(items: Iterable[T], desc: str, total: int | None = None,
+             every_s: float = 10.0) -> Iterator[T]:
+    """Iterate ``items`` showing progress: a tqdm bar on a terminal, else a plain log line
+    (``desc: k/n, elapsed``) at most every ``every_s`` seconds and at the end, which lands in
+    the Hydra ``.log`` file too."""
+    if total is None and hasattr(items, "__len__"):
+        total = len(items)  # type: ignore[arg-type]
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+
+        yield from tqdm(items, desc=desc, total=total, leave=False)
+        return
+    t0 = last = time.perf_counter()
+    k = 0
+    for k, item in enumerate(items, start=1):
+        yield item
+        now = time.perf_counter()
+        if now - last >= every_s:
+            log.info("%s: %d/%s, %.0f s", desc, k, total if total is not None else "?", now - t0)
+            last = now
+    log.info("%s: %d/%s done in %.1f s", desc, k, total if total is not None else k,
+             time.perf_counter() - t0)

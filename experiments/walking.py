@@ -16,7 +16,6 @@ import numpy as np
 import pandas as pd
 from hydra.core.config_store import ConfigStore
 from omegaconf import DictConfig
-from tqdm import tqdm
 
 from cwslib.contact_sets import contacts_table_rows
 from cwslib.planning import (
@@ -37,7 +36,7 @@ from cwslib.planning.footsteps import Block, surface_rotation
 from cwslib.robots.humanoid import HumanoidParameters, humanoid_parameters
 from experiments.app import launch, run_app
 from experiments.config import Check, nonnegative, positive, positive_definite
-from experiments.io import ResultWriter, stage
+from experiments.io import ResultWriter, progress, stage
 
 __all__ = ["WalkingConfig", "run", "PLANNERS", "GROUNDS"]
 
@@ -314,6 +313,63 @@ def worst_forces_table(schedule: ContactSchedule, ev: PlanEvaluation, knot: int)
 
 
 # ----------------------------------------------------------------------------- run
+def _planner_case(ground: str, planner: str, schedule: ContactSchedule, cfg: WalkingConfig,
+                  robot: HumanoidParameters, Q: np.ndarray | None, writer: ResultWriter,
+                  zmp_worst: int | None) -> tuple[Plan, PlanEvaluation, dict, dict]:
+    """Plan one ``ground``/``planner`` case, re-score it (the per-knot and worst-force tables)
+    and return the plan, its evaluation, its ``cases.csv`` row and its metrics."""
+    with stage(f"{ground}/{planner}"):
+        plan = plan_case(ground, planner, schedule, cfg, robot)
+    with stage(f"{ground}/{planner}/evaluate"):
+        ev = evaluate_plan(plan, schedule, robot.com_height, Q)
+    writer.table(f"{ground}_{planner}", knot_table(plan, ev))
+    worst = int(np.argmin(ev.margin))
+    writer.table(f"{ground}_{planner}_worst_forces", worst_forces_table(schedule, ev, worst))
+    if zmp_worst is not None:  # the thesis compares the plans at the same time sample (Fig. 4-12)
+        writer.table(f"{ground}_{planner}_forces_at_zmp_worst",
+                     worst_forces_table(schedule, ev, zmp_worst))
+    summary = ev.summary()
+    st = plan.stats
+    row = {"ground": ground, "planner": planner, "knots": schedule.num_knots,
+           "decision_variables": st["n_vars"], "constraints": st["n_constraints"],
+           "build_time_s": st["build_time_s"], "solve_time_s": st["solve_time_s"],
+           "solver_status": st["status"], **summary,
+           "worst_knot": worst, "com_y_std_m": float(np.std(plan.r[:, 1])),
+           "max_cam_bound_gap": float(np.min(plan.slack["cam_bound"] - ev.cam_l1))
+           if "cam_bound" in plan.slack else np.nan}
+    prefix = f"{ground}.{planner}."
+    metrics = {prefix + k: v for k, v in summary.items()}
+    double = np.array([ph == "double" for ph in schedule.phase])
+    metrics[prefix + "margin_double_over_single"] = float(
+        np.median(ev.margin[double]) / np.median(ev.margin[~double])) if (
+        double.any() and (~double).any()) else 1.0
+    metrics.update({
+        prefix + "solve_time_s": st["solve_time_s"],
+        prefix + "build_time_s": st["build_time_s"],
+        prefix + "n_knots": schedule.num_knots,
+        prefix + "n_vars": st["n_vars"],
+        prefix + "com_y_std_m": row["com_y_std_m"],
+    })
+    return plan, ev, row, metrics
+
+
+def _against_zmp(ground: str, plans: dict[str, Plan], margins: dict[str, np.ndarray],
+                 rows: list[dict], metrics: dict) -> None:
+    """The CWS plans of ``ground`` against its ZMP plan (RMS CoM distance, lateral sway,
+    margin correlation of Fig. 4-6), into ``rows`` and ``metrics``."""
+    for planner, plan in plans.items():
+        rms = float(np.sqrt(np.mean(np.sum((plan.r - plans["zmp"].r) ** 2, axis=1))))
+        next(x for x in rows if x["ground"] == ground and x["planner"] == planner)[
+            "rms_com_distance_to_zmp_m"] = rms
+        if planner != "zmp":
+            metrics[f"{ground}.{planner}.rms_com_to_zmp_m"] = rms
+    for planner in ("cws_polytope", "cws_ellipsoid"):
+        metrics[f"{ground}.{planner}.com_y_std_over_zmp"] = (
+            metrics[f"{ground}.{planner}.com_y_std_m"] / metrics[f"{ground}.zmp.com_y_std_m"])
+        metrics[f"{ground}.{planner}.margin_corr_zmp"] = float(
+            np.corrcoef(margins[planner], margins["zmp"])[0, 1])
+
+
 def run(cfg: WalkingConfig, writer: ResultWriter) -> dict:
     """All chapter-4 cases; returns the flat metrics."""
     with stage("robot"):
@@ -336,57 +392,17 @@ def run(cfg: WalkingConfig, writer: ResultWriter) -> dict:
             writer.table(f"{ground}_blocks", blocks_table(blocks))
         plans: dict[str, Plan] = {}
         margins: dict[str, np.ndarray] = {}
-        for planner in tqdm(PLANNERS, desc=f"walking/{ground}", disable=None):
-            with stage(f"{ground}/{planner}"):
-                plan = plan_case(ground, planner, schedule, cfg, robot)
-            with stage(f"{ground}/{planner}/evaluate"):
-                ev = evaluate_plan(plan, schedule, robot.com_height, Q)
-            plans[planner] = plan
-            margins[planner] = ev.margin
-            writer.table(f"{ground}_{planner}", knot_table(plan, ev))
-            worst = int(np.argmin(ev.margin))
-            writer.table(f"{ground}_{planner}_worst_forces",
-                         worst_forces_table(schedule, ev, worst))
+        zmp_worst: int | None = None
+        for planner in progress(PLANNERS, f"walking/{ground}"):
+            plan, ev, row, case_metrics = _planner_case(
+                ground, planner, schedule, cfg, robot, Q, writer,
+                None if planner == "zmp" else zmp_worst)
             if planner == "zmp":
-                zmp_worst = worst
-            else:  # the thesis compares the plans at the same time sample (Fig. 4-12)
-                writer.table(f"{ground}_{planner}_forces_at_zmp_worst",
-                             worst_forces_table(schedule, ev, zmp_worst))
-            summary = ev.summary()
-            st = plan.stats
-            row = {"ground": ground, "planner": planner, "knots": schedule.num_knots,
-                   "decision_variables": st["n_vars"], "constraints": st["n_constraints"],
-                   "build_time_s": st["build_time_s"], "solve_time_s": st["solve_time_s"],
-                   "solver_status": st["status"], **summary,
-                   "worst_knot": worst, "com_y_std_m": float(np.std(plan.r[:, 1])),
-                   "max_cam_bound_gap": float(np.min(plan.slack["cam_bound"] - ev.cam_l1))
-                   if "cam_bound" in plan.slack else np.nan}
+                zmp_worst = row["worst_knot"]
+            plans[planner], margins[planner] = plan, ev.margin
             rows.append(row)
-            prefix = f"{ground}.{planner}."
-            metrics.update({prefix + k: v for k, v in summary.items()})
-            double = np.array([ph == "double" for ph in schedule.phase])
-            metrics[prefix + "margin_double_over_single"] = float(
-                np.median(ev.margin[double]) / np.median(ev.margin[~double])) if (
-                double.any() and (~double).any()) else 1.0
-            metrics.update({
-                prefix + "solve_time_s": st["solve_time_s"],
-                prefix + "build_time_s": st["build_time_s"],
-                prefix + "n_knots": schedule.num_knots,
-                prefix + "n_vars": st["n_vars"],
-                prefix + "com_y_std_m": row["com_y_std_m"],
-            })
-        for planner, plan in plans.items():
-            rms = float(np.sqrt(np.mean(np.sum((plan.r - plans["zmp"].r) ** 2, axis=1))))
-            next(x for x in rows if x["ground"] == ground and x["planner"] == planner)[
-                "rms_com_distance_to_zmp_m"] = rms
-            if planner != "zmp":
-                metrics[f"{ground}.{planner}.rms_com_to_zmp_m"] = rms
-        for planner in ("cws_polytope", "cws_ellipsoid"):
-            metrics[f"{ground}.{planner}.com_y_std_over_zmp"] = (
-                metrics[f"{ground}.{planner}.com_y_std_m"] / metrics[f"{ground}.zmp.com_y_std_m"])
-            # Fig. 4-6: the margin per knot of the CWS plan against the ZMP plan's
-            metrics[f"{ground}.{planner}.margin_corr_zmp"] = float(
-                np.corrcoef(margins[planner], margins["zmp"])[0, 1])
+            metrics.update(case_metrics)
+        _against_zmp(ground, plans, margins, rows, metrics)
         if ground in cfg.planner.eq49_grounds:
             metrics.update(eq49_metrics(ground, schedule, cfg, robot, Q))
         if ground == "flat":

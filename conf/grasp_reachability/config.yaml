@@ -2,7 +2,9 @@
 # Schema and range checks: experiments/grasp_reachability.py (ReachabilityConfig).
 #   python -m experiments.grasp_reachability --multirun   # the shards (sweep set by the profile)
 #   python -m experiments.grasp_reachability              # collect, boundary, tables, figures
-# On a SLURM cluster add hydra/launcher=submitit_slurm to the multirun.
+# On a SLURM cluster add hydra/launcher=submitit_slurm to the multirun (joblib here uses every
+# core; hydra.launcher.n_jobs=N to limit it; the launcher settings stay out of this file so any
+# launcher composes with it).
 defaults:
   - grasp_reachability_schema
   - robot: ur5
@@ -32,8 +34,6 @@ ipopt:
   boundary_starts: 3  # random starts per boundary ray (plus the solved neighbours')
 
 hydra:
-  launcher:
-    n_jobs: 2
   run:
     dir: outputs/grasp_reachability/${now:%Y-%m-%d_%H-%M-%S}
   sweep:

@@ -19,8 +19,6 @@ max_iterations: 100   # linearized SDP iterations of the sequential SDP (per res
 restarts: 2           # randomized restarts of Algorithm 4 (the thesis code used 3)
 
 hydra:
-  launcher:
-    n_jobs: 2
   run:
     dir: outputs/grasp_scaling/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
