@@ -1,6 +1,7 @@
 # Section 5.5: whole-body trajectory between two walls maximizing the CWS margin (Fig. 5-27,
-# 5-28). Schema and range checks: experiments/walls.py (WallsConfig). The robot comes from the
-# group conf/walls/robot (any URDF: python -m experiments.walls robot=<name>), the knots and
+# 5-28). Schema: experiments/walls.py (WallsConfig), derived from the library's settings
+# (cwslib.walls: WallsRobot, WallsContact, WallsGeometry, SolverOptions, Weights), which hold
+# the defaults and range checks. The robot comes from the group conf/walls/robot (any URDF: python -m experiments.walls robot=<name>), the knots and
 # contact sequence from the profile (full: the thesis code's 12 knots; quick: 5 knots, fixed
 # multipliers). Scene values scale the thesis code's (Atlas, 175 kg: walls at y = +-0.85 m,
 # 2 m long about x = 0.5, 2 m high; hands at z >= 0.8) to the robot.
@@ -33,6 +34,7 @@ nlp:
   duration: [2.5, 4.0]   # thesis code
   backoff: 0.9           # thesis code: multipliers at 0.9 of the best eps
   linear_solver: mumps   # the HSL solvers are not installed
+  max_cpu_time: 1200.0   # per NLP (library default 600 s); max_iter: the profiles
 verify:
   replay_samples: 4
   library_sdp: false

@@ -14,7 +14,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import casadi as ca
@@ -31,10 +31,10 @@ from cwslib.walls.certificate import (
 from cwslib.walls.errors import WallsInfeasibleError, diagnose
 from cwslib.walls.multipliers import backed_off_certificate
 from cwslib.walls.nlp import NLPSolution
-from cwslib.walls.robot import WholeBody
+from cwslib.walls.robot import WallsRobot, WholeBody
 from cwslib.walls.scene import WallsScene
 from cwslib.walls.trajectory import Trajectory
-from cwslib.walls.transcription import Limits, Transcription, Weights
+from cwslib.walls.transcription import SolverOptions, Transcription, Weights
 
 __all__ = [
     "SolverOptions",
@@ -45,63 +45,6 @@ __all__ = [
     "optimized_trajectory",
     "reach_check",
 ]
-
-
-@dataclass(frozen=True)
-class SolverOptions:
-    """IPOPT (casadi ``nlpsol``) and certificate settings.
-
-    Attributes
-    ----------
-    max_iter, tol, acceptable_tol, max_cpu_time : IPOPT limits.
-    linear_solver : str
-        IPOPT's sparse linear solver (``mumps``; HSL solvers are not installed).
-    fixed_multipliers : bool
-        Phase 3 keeps ``l2, l3, l4`` at their phase-2 values (only ``eps``, ``l1`` and the
-        main Gram factor are decisions).
-    min_diag : float
-        Lower bound on the diagonal of the main Gram factor (normalized units): a singular
-        factor makes the Jacobian of ``N N^T`` lose rank and IPOPT stall.
-    z_bound : float
-        Box on the certificate's entries.
-    backoff : float
-        Fraction of the best SDP ``eps`` kept by the phase-2 certificates.
-    min_eps : float
-        Lower bound of the certified margin at every knot in phase 3, over ``m g``.
-    keep_phase2_eps : bool
-        Also keep every knot's certified margin at least its phase-2 (backed-off) value.
-    length : float
-        Length unit of the certificate's normalized frame (m).
-    print_level : int
-    """
-
-    max_iter: int = 500
-    tol: float = 1e-6
-    acceptable_tol: float = 1e-4
-    max_cpu_time: float = 600.0
-    linear_solver: str = "mumps"
-    fixed_multipliers: bool = False
-    min_diag: float = 1e-3
-    z_bound: float = 50.0
-    backoff: float = 0.9
-    min_eps: float = 0.0
-    keep_phase2_eps: bool = True
-    length: float = 1.0
-    print_level: int = 0
-
-    def ipopt(self) -> dict[str, Any]:
-        """The ``ipopt`` options dict."""
-        return {
-            "max_iter": self.max_iter,
-            "tol": self.tol,
-            "acceptable_tol": self.acceptable_tol,
-            "acceptable_iter": 10,
-            "acceptable_constr_viol_tol": 1e-7,  # stop early only at a feasible point
-            "max_cpu_time": self.max_cpu_time,
-            "linear_solver": self.linear_solver,
-            "print_level": self.print_level,
-            "sb": "yes",
-        }
 
 
 def _extract(tr: Transcription, sol: NLPSolution, phase: str) -> Trajectory:
@@ -134,10 +77,11 @@ def _check_solved(tr: Transcription, sol: NLPSolution, phase: str, tol: float) -
 
 # ============================================================================ phase 1
 def _phase1_transcription(
-    robot: WholeBody, scene: WallsScene, limits: Limits, weights: Weights, elastic: bool
+    robot: WholeBody, scene: WallsScene, body: WallsRobot, opts: SolverOptions,
+    weights: Weights, elastic: bool,
 ) -> Transcription:
     """The transcription with contact forces in the (bounded) friction cones."""
-    tr = Transcription(robot, scene, limits, weights, elastic)
+    tr = Transcription(robot, scene, body, opts, weights, elastic)
     mg = tr.mg
     for i in range(tr.N):
         wsum = ca.SX.zeros(6)
@@ -162,7 +106,7 @@ def _phase1_transcription(
 def initial_trajectory(
     robot: WholeBody,
     scene: WallsScene,
-    limits: Limits,
+    body: WallsRobot,
     weights: Weights,
     opts: SolverOptions,
     guess: Mapping[str, NDArray] | None = None,
@@ -179,7 +123,7 @@ def initial_trajectory(
         When IPOPT ends with violated constraints; the message names the knot and contact of
         the worst one.
     """
-    tr = _phase1_transcription(robot, scene, limits, weights, False)
+    tr = _phase1_transcription(robot, scene, body, opts, weights, False)
     for name, value in (guess or {}).items():
         tr.set_initial(name, value)
     sol = tr.solve(opts.ipopt(), "walls_initial")
@@ -190,7 +134,7 @@ def initial_trajectory(
 def reach_check(
     robot: WholeBody,
     scene: WallsScene,
-    limits: Limits,
+    body: WallsRobot,
     weights: Weights,
     opts: SolverOptions,
     knots: tuple[int, ...] = (0,),
@@ -206,7 +150,7 @@ def reach_check(
     """
     for k in knots:
         sub = scene.single_knot(k)
-        tr = _phase1_transcription(robot, sub, limits, weights, True)
+        tr = _phase1_transcription(robot, sub, body, opts, weights, True)
         for _, _, s in tr.slacks:
             tr.nlp.minimize(1e3 * s)
         sol = tr.solve(replace(opts, max_iter=min(opts.max_iter, 300)).ipopt(), "walls_reach")
@@ -324,7 +268,7 @@ def _certificate_function(
 def optimized_trajectory(
     robot: WholeBody,
     scene: WallsScene,
-    limits: Limits,
+    body: WallsRobot,
     weights: Weights,
     opts: SolverOptions,
     initial: Trajectory,
@@ -341,7 +285,7 @@ def optimized_trajectory(
     WallsInfeasibleError
         When IPOPT ends with violated constraints.
     """
-    tr = Transcription(robot, scene, limits, weights)
+    tr = Transcription(robot, scene, body, opts, weights)
     N, mg, L = tr.N, tr.mg, opts.length
     for i in range(N):
         for name, value in (("q", initial.q[i]), ("v", initial.v[i]), ("r", initial.r[i]),

@@ -21,9 +21,11 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from cwslib.robots import CasadiKinematics, load_robot, robot_data_dir
+from cwslib.settings import require
 from cwslib.walls.integration import configuration_integrator, has_free_flyer
+from cwslib.walls.scene import WallsContact
 
-__all__ = ["WholeBody", "match_joints", "nominal_configuration"]
+__all__ = ["WallsRobot", "WholeBody", "hand_reach", "match_joints", "nominal_configuration"]
 
 
 def match_joints(model: pin.Model, pattern: str) -> list[int]:
@@ -58,6 +60,88 @@ def nominal_configuration(
         for j in match_joints(model, pattern):
             q[model.joints[j].idx_q] = float(value)
     return q
+
+
+@dataclass(frozen=True, kw_only=True)
+class WallsRobot:
+    """A robot of the walls trajectory, as data (config ``robot``, ``conf/walls/robot/*.yaml``).
+
+    Attributes
+    ----------
+    name : str
+    urdf : str
+        :func:`cwslib.robots.load_robot` name or URDF path (loaded with a free flyer).
+    srdf, reference : str, optional
+        Nominal posture from an SRDF reference configuration (given together).
+    joints : dict of str to float
+        Nominal posture over the reference: joint regular expression -> value.
+    reach_joints : dict of str to float
+        The posture whose hands' lateral reach sets the walls' distance
+        (:attr:`cwslib.walls.WallsGeometry.inner_y` ``None``, :func:`hand_reach`).
+    locked : tuple of str
+        Joints (regular expressions) held at the nominal posture.
+    knees : str, optional
+        Regular expression of the knee joints: ``knee_min`` (rad) at every knot,
+        ``knee_min_first`` at the first.
+    contacts : dict of str to WallsContact
+        Contacts by name (the contact sequence refers to them).
+    hands : tuple of str
+        The contacts whose reach places the walls.
+    wall_clearance : dict of str to float
+        Frames kept this far inside the wall faces at every knot (m).
+    foot_separation : (str, str, float), optional
+        ``y(left) - y(right) >= d`` for two frames.
+    upright : dict of str to float
+        Frames whose z axis stays within this angle (deg) of the vertical.
+    sim_boxes : dict of str to (sx, sy, sz, x, y, z)
+        pybullet collision boxes replacing link meshes (the replay check).
+    mass_range : (float, float), optional
+        Expected total mass (kg): a wrong URDF fails before any solve.
+    """
+
+    name: str
+    urdf: str
+    srdf: str | None = None
+    reference: str | None = None
+    joints: dict[str, float] = field(default_factory=dict)
+    reach_joints: dict[str, float] = field(default_factory=dict)
+    locked: tuple[str, ...] = ()
+    knees: str | None = None
+    knee_min: float = 0.0
+    knee_min_first: float = 0.0
+    contacts: dict[str, WallsContact] = field(default_factory=dict)
+    hands: tuple[str, ...] = ()
+    wall_clearance: dict[str, float] = field(default_factory=dict)
+    foot_separation: tuple[str, str, float] | None = None
+    upright: dict[str, float] = field(default_factory=dict)
+    sim_boxes: dict[str, tuple[float, ...]] = field(default_factory=dict)
+    mass_range: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        sep, boxes = self.foot_separation, self.sim_boxes
+        require([
+            ("contacts", any(c.surface == "ground" for c in self.contacts.values()),
+             "at least one ground contact"),
+            ("hands", all(h in self.contacts for h in self.hands),
+             f"names of contacts ({', '.join(self.contacts)}), got {list(self.hands)}"),
+            ("reference", (self.srdf is None) == (self.reference is None),
+             "give srdf and reference together"),
+            ("foot_separation", lambda: sep is None or (len(sep) == 3 and float(sep[2]) >= 0),
+             f"[left frame, right frame, distance >= 0] or null, got {sep}"),
+            ("sim_boxes", lambda: all(len(v) == 6 and min(v[:3]) > 0 for v in boxes.values()),
+             "link -> [sx, sy, sz, x, y, z] with positive sizes"),
+            ("mass_range", lambda: self.mass_range is None or len(self.mass_range) == 2,
+             f"[min, max] or null, got {self.mass_range}"),
+        ])
+
+    @property
+    def frames(self) -> tuple[str, ...]:
+        """The frames the constraints use: contacts, wall clearances, upright, feet apart."""
+        out = [c.frame for c in self.contacts.values()] + list(self.wall_clearance)
+        out += list(self.upright)
+        if self.foot_separation is not None:
+            out += [str(self.foot_separation[0]), str(self.foot_separation[1])]
+        return tuple(dict.fromkeys(out))
 
 
 @dataclass
@@ -106,6 +190,24 @@ class WholeBody:
         model = load_robot(urdf, floating_base=True)
         q = nominal_configuration(model, srdf, reference, joints)
         return cls(model, q, tuple(frames), tuple(locked))
+
+    @classmethod
+    def from_spec(cls, spec: WallsRobot) -> WholeBody:
+        """The robot of ``spec`` with its nominal posture and :attr:`WallsRobot.frames`.
+
+        Raises
+        ------
+        ValueError
+            When its mass is outside ``spec.mass_range``.
+        """
+        body = cls.from_urdf(spec.urdf, spec.frames, spec.srdf, spec.reference,
+                             dict(spec.joints), spec.locked)
+        if spec.mass_range is not None:
+            lo, hi = spec.mass_range
+            if not lo <= body.mass <= hi:
+                raise ValueError(f"robot mass {body.mass:.2f} kg outside "
+                                 f"robot.mass_range [{lo}, {hi}]")
+        return body
 
     # ------------------------------------------------------------------ sizes, bounds
     @property
@@ -203,3 +305,13 @@ class WholeBody:
         M = self.placements(q)[frame]
         P = np.atleast_2d(np.asarray(local, dtype=float))
         return P @ np.asarray(M.rotation).T + np.asarray(M.translation)
+
+
+def hand_reach(robot: WholeBody, spec: WallsRobot) -> float:
+    """The mean lateral reach ``|y|`` (m) of the hands' contact points (``spec.hands``) in the
+    reach posture: nominal base, ``spec.joints`` then ``spec.reach_joints``."""
+    q = nominal_configuration(robot.model, spec.srdf, spec.reference,
+                              {**spec.joints, **spec.reach_joints})
+    ys = [abs(robot.points(q, spec.contacts[h].frame, spec.contacts[h].points)[:, 1]).mean()
+          for h in spec.hands]
+    return float(np.mean(ys))

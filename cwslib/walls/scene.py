@@ -8,14 +8,17 @@ contact does not move; between stances it is in the air.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+import math
+from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from cwslib.contacts import Contact
+from cwslib.settings import Check, at_least, nonnegative, one_of, positive, require
 
-__all__ = ["Plane", "ContactSpec", "WallsGeometry", "WallsScene", "walls_surfaces"]
+__all__ = ["SURFACES", "Plane", "ContactSpec", "WallsContact", "WallsGeometry", "WallsScene",
+           "walls_surfaces"]
 
 
 @dataclass(frozen=True)
@@ -46,66 +49,120 @@ class Plane:
         return (P - self.point) @ self.normal
 
 
-@dataclass(frozen=True)
-class ContactSpec:
-    """Points of a robot frame touching a surface during stances.
+#: The surfaces of :func:`walls_surfaces` (the keys of :attr:`WallsScene.surfaces`).
+SURFACES = ("ground", "left_wall", "right_wall")
+
+
+@dataclass(frozen=True, kw_only=True)
+class WallsContact:
+    """A contact of the robot: points of a frame that touch one surface (config
+    ``robot.contacts.<name>``; its stances come from the contact sequence, :class:`ContactSpec`).
+
+    Attributes
+    ----------
+    frame : str
+        Pinocchio frame carrying the points.
+    surface : str
+        One of :data:`SURFACES` (the key of its :class:`Plane` in :attr:`WallsScene.surfaces`).
+    points : tuple of (x, y, z)
+        Contact points in the frame.
+    mu, num_edges, max_force
+        Friction model (Eq. 3.2; ``max_force`` gives the bounded polytope of Eq. 3.3).
+    flat : bool
+        The frame's z axis along the surface normal (a sole flat on the ground).
+    approach : (x, y, z), optional
+        Frame axis that points into the surface (``-normal``) within ``approach_cos``.
+    approach_cos : float
+    swing_clearance : float, optional
+        Distance of the points from the surface when in the air (default: the NLP's
+        :attr:`cwslib.walls.phases.SolverOptions.swing_clearance`).
+    """
+
+    frame: str
+    surface: str = "ground"
+    points: tuple[tuple[float, float, float], ...] = ((0.0, 0.0, 0.0),)
+    mu: float = 1.0
+    num_edges: int = 4
+    max_force: float | None = None
+    flat: bool = False
+    approach: tuple[float, float, float] | None = None
+    approach_cos: float = 0.0
+    swing_clearance: float | None = None
+
+    def __post_init__(self) -> None:
+        pts = self.points
+        require(
+            one_of(self, "surface", SURFACES),
+            [("points", lambda: len(pts) >= 1 and all(len(p) == 3 for p in pts),
+              f"a list of [x, y, z], got {_plain(pts)}")],
+            nonnegative(self, "mu"), at_least(self, 3, "num_edges"),
+            [("max_force", self.max_force is None or self.max_force > 0,
+              f"must be > 0 or null, got {self.max_force}"),
+             ("approach", self.approach is None or len(self.approach) == 3,
+              f"[x, y, z] or null, got {_plain(self.approach)}"),
+             ("approach_cos", -1 <= self.approach_cos <= 1,
+              f"must be in [-1, 1], got {self.approach_cos}"),
+             ("swing_clearance", self.swing_clearance is None or self.swing_clearance >= 0,
+              f"must be >= 0 or null, got {self.swing_clearance}"),
+             ("points", lambda: not self.flat or np.ptp(np.asarray(pts, float)[:, 2]) <= 1e-12,
+              "flat contact points must share their z")],
+        )
+
+
+def _plain(value: object) -> object:
+    """``value`` without numpy scalar reprs (for messages)."""
+    return np.asarray(value).tolist() if value is not None else None
+
+
+@dataclass(frozen=True, kw_only=True)
+class ContactSpec(WallsContact):
+    """A :class:`WallsContact` in the scene: its name and stances (keyword construction).
 
     Attributes
     ----------
     name : str
         Label (``left_foot``, ``right_hand``, ...).
-    frame : str
-        Pinocchio frame carrying the points.
-    surface : str
-        Key of the :class:`Plane` in :attr:`WallsScene.surfaces`.
-    points : ndarray, shape (k, 3)
-        Contact points in the frame.
-    mu, num_edges, max_force
-        Friction model (Eq. 3.2; ``max_force`` gives the bounded polytope of Eq. 3.3).
     stances : tuple of (int, int)
         Inclusive knot ranges in contact, increasing and disjoint.
     regions : tuple of (float, float) or None
         Per stance, bounds on the ``x`` of the points (e.g. before / after the gap).
-    flat : bool
-        The frame's z axis along the surface normal (a sole flat on the ground).
-    approach : ndarray, shape (3,), optional
-        Frame axis that points into the surface (``-normal``) within ``approach_cos``.
-    approach_cos : float
-    swing_clearance : float, optional
-        Distance of the points from the surface when in the air (default: the NLP's
-        :attr:`cwslib.walls.transcription.Limits.swing_clearance`).
+
+    The inherited ``points`` (and ``approach``) are held as arrays, shape (k, 3) (and (3,)).
     """
 
     name: str
-    frame: str
-    surface: str
-    points: NDArray[np.float64]
-    mu: float
-    num_edges: int
-    max_force: float | None
     stances: tuple[tuple[int, int], ...]
     regions: tuple[tuple[float, float] | None, ...] = ()
-    flat: bool = False
-    approach: NDArray[np.float64] | None = None
-    approach_cos: float = 0.0
-    swing_clearance: float | None = None
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         object.__setattr__(self, "points", np.asarray(self.points, float).reshape(-1, 3))
+        if self.approach is not None:
+            object.__setattr__(self, "approach", np.asarray(self.approach, float))
         stances = tuple((int(a), int(b)) for a, b in self.stances)
         object.__setattr__(self, "stances", stances)
         for (a, b), nxt in zip(stances, stances[1:] + ((10**9, 10**9),), strict=True):
             if not (0 <= a <= b < nxt[0] - 1):
                 raise ValueError(
                     f"contact {self.name}: stances must be increasing, disjoint and separated "
-                    f"by at least one knot in the air, got {list(stances)}"
+                    f"by at least one knot in the air, got {[list(s) for s in stances]}"
                 )
         regions = tuple(self.regions) or (None,) * len(stances)
         if len(regions) != len(stances):
             raise ValueError(f"contact {self.name}: one region per stance")
         object.__setattr__(self, "regions", regions)
-        if self.flat and np.ptp(self.points[:, 2]) > 1e-12:
-            raise ValueError(f"contact {self.name}: flat contact points must share their z")
+
+    @classmethod
+    def of(
+        cls,
+        name: str,
+        contact: WallsContact,
+        stances: tuple[tuple[int, int], ...],
+        regions: tuple[tuple[float, float] | None, ...] = (),
+    ) -> ContactSpec:
+        """``contact`` (every :class:`WallsContact` field) with a name and its stances."""
+        own = {f.name: getattr(contact, f.name) for f in fields(WallsContact)}
+        return cls(name=name, stances=stances, regions=regions, **own)
 
     @property
     def is_bounded(self) -> bool:
@@ -127,16 +184,56 @@ class ContactSpec:
         ]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class WallsGeometry:
-    """The walls (boxes outside ``|y| < inner_y``) and the floor gap, for checks and plots."""
+    """The walls (boxes outside ``|y| < inner_y``), the hands' zone on them and the floor gap
+    (config ``scene``; thesis code: inner faces at +-0.85 m for Atlas, 2 m long and high).
 
-    inner_y: float
+    Attributes
+    ----------
+    inner_y : float, optional
+        Inner faces at ``y = +-inner_y``; ``None``: the hands' lateral reach less
+        ``reach_margin`` (:meth:`placed`, :func:`cwslib.walls.robot.hand_reach`).
+    reach_margin : float
+    thickness, height : float
+    x : (float, float)
+        Extent of the walls along the walking direction.
+    hand_z : (float, float)
+        Heights between which the hands touch the walls.
+    gap_x, gap_y : (float, float), optional
+        The floor gap (the thesis code's "trap").
+    """
+
+    inner_y: float | None = None
+    reach_margin: float = 0.05
     thickness: float = 0.1
     x: tuple[float, float] = (-1.0, 2.0)
     height: float = 2.0
+    hand_z: tuple[float, float] = (0.0, math.inf)
     gap_x: tuple[float, float] | None = None
     gap_y: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        def interval(name: str, optional: bool = False) -> Check:
+            v = getattr(self, name)
+            return (name, lambda: (optional and v is None) or (len(v) == 2 and v[0] < v[1]),
+                    f"[min, max] with min < max{' or null' if optional else ''}, got {_plain(v)}")
+
+        require(
+            [("inner_y", self.inner_y is None or self.inner_y > 0,
+              f"must be > 0 or null, got {self.inner_y}")],
+            positive(self, "thickness", "height"),
+            [interval("x"), interval("hand_z"), interval("gap_x", True),
+             ("gap_y", lambda: self.gap_y is None or len(self.gap_y) == 2,
+              f"[min, max] or null, got {_plain(self.gap_y)}")],
+        )
+
+    def placed(self, reach: float) -> WallsGeometry:
+        """The geometry with ``inner_y`` set: as given, else ``reach`` (the hands' lateral
+        reach, m) less :attr:`reach_margin`, rounded to the cm."""
+        if self.inner_y is not None:
+            return self
+        return replace(self, inner_y=round(float(reach) - self.reach_margin, 2))
 
     def boxes(self) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
         """Axis-aligned boxes ``name -> (lower, upper)`` of the walls."""
@@ -161,12 +258,12 @@ class WallsGeometry:
         )
 
 
-def walls_surfaces(
-    geometry: WallsGeometry, hand_z: tuple[float, float] = (0.0, np.inf)
-) -> dict[str, Plane]:
+def walls_surfaces(geometry: WallsGeometry) -> dict[str, Plane]:
     """The ground and the two inner wall faces (edge-0 tangents along ``x``); hands on the
-    walls between heights ``hand_z`` and within the walls' ``x`` extent."""
-    y0 = geometry.inner_y
+    walls between heights ``geometry.hand_z`` and within the walls' ``x`` extent."""
+    if geometry.inner_y is None:
+        raise ValueError("walls_surfaces: the geometry's inner_y is not set (placed)")
+    y0, hand_z = geometry.inner_y, geometry.hand_z
     ex = np.array([1.0, 0.0, 0.0])
     box_lo = np.array([geometry.x[0], -np.inf, hand_z[0]])
     box_hi = np.array([geometry.x[1], np.inf, hand_z[1]])

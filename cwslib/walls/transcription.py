@@ -24,59 +24,110 @@ The phases add the wrench condition: contact forces in the friction cones (phase
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, fields
+from typing import Any
 
 import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
 from cwslib.geometry import GRAVITY
+from cwslib.settings import at_least, nonnegative, positive, require
 from cwslib.walls.nlp import BlockNLP, NLPSolution
-from cwslib.walls.robot import WholeBody
+from cwslib.walls.robot import WallsRobot, WholeBody
 from cwslib.walls.scene import ContactSpec, WallsScene
 
-__all__ = ["Limits", "Weights", "Transcription"]
+__all__ = ["SolverOptions", "Weights", "Transcription"]
 
 _G = float(-GRAVITY[2])
 
 
-@dataclass(frozen=True)
-class Limits:
-    """Bounds of the trajectory (thesis code values where it gives them).
+@dataclass(frozen=True, kw_only=True)
+class SolverOptions:
+    """The NLP's settings (config ``nlp``): time grid and velocity bounds, certificate and
+    IPOPT (casadi ``nlpsol``) settings (thesis code: dt in [0.2, 0.3] s, T in [2.5, 4] s, SOS
+    multipliers backed off to 0.9).
 
     Attributes
     ----------
     dt, duration : (float, float)
         Bounds of each step and of the total time (s).
-    knees : str or None
-        Regular expression of the knee joints; ``knee_min`` (rad) at every knot,
-        ``knee_min_first`` at the first.
     joint_velocity, base_velocity : float
         Bounds on ``|v|`` of the joints (rad/s) and of the base twist entries.
     swing_clearance : float
-        Height of swing-foot points above the ground (m).
-    wall_clearance : dict of str to float
-        Frames kept this far inside the wall faces at every knot (m).
-    foot_separation : (str, str, float) or None
-        ``y(left) - y(right) >= d`` for two frames.
-    upright : dict of str to float
-        Frames whose z axis stays within this angle (deg) of the vertical.
+        Height of swing points above their surface (m), unless the contact gives its own
+        (:attr:`cwslib.walls.scene.WallsContact.swing_clearance`).
+    fixed_multipliers : bool
+        Phase 3 keeps ``l2, l3, l4`` at their phase-2 values (only ``eps``, ``l1`` and the
+        main Gram factor are decisions).
+    backoff : float
+        Fraction of the best SDP ``eps`` kept by the phase-2 certificates.
+    min_eps : float
+        Lower bound of the certified margin at every knot in phase 3, over ``m g``.
+    keep_phase2_eps : bool
+        Also keep every knot's certified margin at least its phase-2 (backed-off) value.
+    min_diag : float
+        Lower bound on the diagonal of the main Gram factor (normalized units): a singular
+        factor makes the Jacobian of ``N N^T`` lose rank and IPOPT stall.
+    max_iter, tol, max_cpu_time, acceptable_tol : IPOPT limits.
+    linear_solver : str
+        IPOPT's sparse linear solver (``mumps``; HSL solvers are not installed).
+    print_level : int
+    z_bound : float
+        Box on the certificate's entries.
+    length : float
+        Length unit of the certificate's normalized frame (m).
     """
 
     dt: tuple[float, float] = (0.2, 0.3)
     duration: tuple[float, float] = (2.5, 4.0)
-    knees: str | None = None
-    knee_min: float = 0.0
-    knee_min_first: float = 0.0
     joint_velocity: float = 5.0
     base_velocity: float = 2.0
     swing_clearance: float = 0.02
-    wall_clearance: dict[str, float] = field(default_factory=dict)
-    foot_separation: tuple[str, str, float] | None = None
-    upright: dict[str, float] = field(default_factory=dict)
+    fixed_multipliers: bool = False
+    backoff: float = 0.9
+    min_eps: float = 0.0
+    keep_phase2_eps: bool = True
+    min_diag: float = 1e-3
+    max_iter: int = 500
+    tol: float = 1e-6
+    max_cpu_time: float = 600.0
+    linear_solver: str = "mumps"
+    print_level: int = 0
+    acceptable_tol: float = 1e-4
+    z_bound: float = 50.0
+    length: float = 1.0
+
+    def __post_init__(self) -> None:
+        dt, T = self.dt, self.duration
+        require(
+            [("dt", lambda: len(dt) == 2 and 0 < dt[0] <= dt[1],
+              f"[min, max] with 0 < min <= max (s), got {list(dt)}"),
+             ("duration", lambda: len(T) == 2 and 0 < T[0] <= T[1],
+              f"[min, max] with 0 < min <= max (s), got {list(T)}"),
+             ("backoff", 0 < self.backoff <= 1, f"must be in (0, 1], got {self.backoff}")],
+            positive(self, "joint_velocity", "base_velocity", "tol", "acceptable_tol",
+                     "max_cpu_time", "z_bound", "length"),
+            nonnegative(self, "swing_clearance", "min_diag"),
+            at_least(self, 1, "max_iter"),
+        )
+
+    def ipopt(self) -> dict[str, Any]:
+        """The ``ipopt`` options dict."""
+        return {
+            "max_iter": self.max_iter,
+            "tol": self.tol,
+            "acceptable_tol": self.acceptable_tol,
+            "acceptable_iter": 10,
+            "acceptable_constr_viol_tol": 1e-7,  # stop early only at a feasible point
+            "max_cpu_time": self.max_cpu_time,
+            "linear_solver": self.linear_solver,
+            "print_level": self.print_level,
+            "sb": "yes",
+        }
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Weights:
     """Cost weights of Eq. (5.57), each a sum over the knots.
 
@@ -93,6 +144,9 @@ class Weights:
     margin: float = 1.0
     forces: float = 1e-4
 
+    def __post_init__(self) -> None:
+        require(nonnegative(self, *(f.name for f in fields(self))))
+
 
 class Transcription:
     """Variables, bounds, robot constraints and costs of the walls NLP (a :class:`BlockNLP`).
@@ -101,7 +155,10 @@ class Transcription:
     ----------
     robot : WholeBody
     scene : WallsScene
-    limits : Limits
+    body : WallsRobot
+        The robot's own bounds (knees, wall clearances, feet apart, upright frames).
+    opts : SolverOptions
+        The time grid, velocity bounds and swing clearance.
     weights : Weights
     elastic : bool
         Relax "on its surface" of every stance to ``|n . (p - x0)| <= s`` with a slack
@@ -113,11 +170,13 @@ class Transcription:
         self,
         robot: WholeBody,
         scene: WallsScene,
-        limits: Limits,
+        body: WallsRobot,
+        opts: SolverOptions,
         weights: Weights,
         elastic: bool = False,
     ) -> None:
-        self.robot, self.scene, self.limits, self.weights = robot, scene, limits, weights
+        self.robot, self.scene, self.weights = robot, scene, weights
+        self.body, self.opts = body, opts
         self.elastic = elastic
         #: (contact, knot, slack variable) of the elastic "on" constraints
         self.slacks: list[tuple[str, int, ca.SX]] = []
@@ -141,13 +200,13 @@ class Transcription:
         self.dv: list = [None]
         for i in range(N):
             qlo, qhi = lo.copy(), hi.copy()
-            if limits.knees is not None:
-                kmin = limits.knee_min_first if i == 0 else limits.knee_min
-                for k in robot.joint_q_index(limits.knees):
+            if body.knees is not None:
+                kmin = body.knee_min_first if i == 0 else body.knee_min
+                for k in robot.joint_q_index(body.knees):
                     qlo[k] = max(qlo[k], kmin)
             self.q.append(self.variable(f"q{i}", nq, qlo, qhi, q0))
-            vb = np.concatenate([np.full(6, limits.base_velocity),
-                                 np.full(nv - 6, limits.joint_velocity)])
+            vb = np.concatenate([np.full(6, opts.base_velocity),
+                                 np.full(nv - 6, opts.joint_velocity)])
             vb[locked] = 0.0
             if i in (0, N - 1):
                 vb[:] = 0.0  # quasi-static first and last knots
@@ -159,9 +218,9 @@ class Transcription:
             self.R.append(self.variable(f"R{i}", 9 * F, -2.0, 2.0, R0))
             self.p.append(self.variable(f"p{i}", 3 * F, -10.0, 10.0, p0))
             if i:
-                self.dt.append(self.variable(f"dt{i}", 1, *limits.dt, 0.5 * sum(limits.dt)))
-                self.dv.append(self.variable(f"dv{i}", nv, -vb * limits.dt[1],
-                                             vb * limits.dt[1], 0.0))
+                self.dt.append(self.variable(f"dt{i}", 1, *opts.dt, 0.5 * sum(opts.dt)))
+                self.dv.append(self.variable(f"dv{i}", nv, -vb * opts.dt[1],
+                                             vb * opts.dt[1], 0.0))
         self._kinematics()
         self._dynamics()
         self._contacts()
@@ -247,7 +306,7 @@ class Transcription:
             self.constrain("euler", self.momentum_o(i) - self.momentum_o(i - 1)
                            - (self.w[i] + wg) * dt, knot=i)
         if self.N > 1:
-            self.constrain("duration", self.time(self.N - 1), *self.limits.duration)
+            self.constrain("duration", self.time(self.N - 1), *self.opts.duration)
 
     def _contacts(self) -> None:
         for c in self.scene.contacts:
@@ -262,7 +321,7 @@ class Transcription:
                 tag = {"contact": c.name, "knot": i}
                 if s is None:
                     d = ca.mtimes(n.T, P - ca.repmat(x0, 1, P.shape[1]))
-                    cl = (self.limits.swing_clearance if c.swing_clearance is None
+                    cl = (self.opts.swing_clearance if c.swing_clearance is None
                           else c.swing_clearance)
                     self.constrain("clear", d, cl, ca.inf, **tag)
                     continue
@@ -301,7 +360,7 @@ class Transcription:
                 self.constrain("region", P[k, :], lo[k], hi[k], **tag)
 
     def _limits(self) -> None:
-        lim = self.limits
+        lim = self.body
         y0 = self.scene.geometry.inner_y
         for i in range(self.N):
             for f, cl in lim.wall_clearance.items():
