@@ -1,11 +1,15 @@
 """Section 5.5 pipeline: whole-body trajectory between two walls maximizing the CWS margin.
 
 ``python -m experiments.walls`` (dvc stage ``walls``) plans TALOS (the Atlas stand-in) walking
-between two walls with the thesis code's contact sequence (:mod:`cwslib.walls`): phase 1 an
-unoptimized motion (margin >= 0), phase 2 the SOS multipliers of every knot (Eq. 5.19),
-phase 3 the motion maximizing the certified margin (Eq. 5.51-5.57). Every run re-checks both
-motions independently (exact margin, pinocchio dynamics, contacts, a force LP at the worst
-disturbance, an SDP re-certification, a pybullet replay) and writes ``results/walls/``.
+between two walls with the thesis code's contact sequence (:func:`cwslib.walls.plan_walls`, the
+one orchestration, also timed by ``benchmarks/walls.py``): phase 1 an unoptimized motion
+(margin >= 0), phase 2 the SOS multipliers of every knot (Eq. 5.19), phase 3 the motion
+maximizing the certified margin (Eq. 5.51-5.57). The settings are the library's dataclasses
+(:class:`~cwslib.walls.WallsRobot`, :class:`~cwslib.walls.WallsGeometry`,
+:class:`~cwslib.walls.SolverOptions`, :class:`~cwslib.walls.Weights`), declared once. Every
+run re-checks both motions independently (exact margin, pinocchio dynamics, contacts, a force
+LP at the worst disturbance, an SDP re-certification, a pybullet replay) and writes
+``results/walls/`` (tables: :mod:`experiments.walls_tables`).
 ``profile=quick`` is the same code path with fewer knots and fixed multipliers.
 """
 
@@ -22,6 +26,7 @@ import pandas as pd
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig
 
+from cwslib.robots import robot_urdf_path
 from cwslib.walls import (
     ContactSpec,
     SolverOptions,
@@ -106,6 +111,8 @@ class WallsConfig:
     def checks(self) -> list[Check]:
         names = set(self.robot.contacts)
         return [
+            ("robot.urdf", lambda: robot_urdf_path(self.robot.urdf),
+             "must name a robot or a URDF file"),
             ("sequence.stances", set(self.sequence.stances) <= names,
              f"contacts of the robot ({', '.join(sorted(names))}), got "
              f"{', '.join(sorted(self.sequence.stances))}"),
