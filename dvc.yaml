@@ -25,6 +25,7 @@ stages:
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
+      - experiments/provenance.py
       - experiments/plots/__init__.py
       - experiments/plots/cws.py
       - experiments/plots/common.py
@@ -67,6 +68,7 @@ stages:
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
+      - experiments/provenance.py
       - experiments/plots/__init__.py
       - experiments/plots/walking.py
       - experiments/plots/walking_scene.py
@@ -113,6 +115,7 @@ stages:
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
+      - experiments/provenance.py
     params:
       - conf/grasp_scaling/config.yaml:
       - conf/grasp_scaling/sweep/contacts.yaml:
@@ -147,6 +150,7 @@ stages:
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
+      - experiments/provenance.py
       - experiments/plots/__init__.py
       - experiments/plots/grasp.py
       - experiments/plots/common.py
@@ -192,6 +196,7 @@ stages:
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
+      - experiments/provenance.py
       - experiments/plots/__init__.py
       - experiments/plots/posture_scene.py
       - experiments/plots/render.py
@@ -244,6 +249,7 @@ stages:
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
+      - experiments/provenance.py
       - experiments/plots/__init__.py
       - experiments/plots/grasp_reachability.py
       - experiments/plots/common.py
@@ -292,6 +298,7 @@ stages:
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
+      - experiments/provenance.py
       - experiments/plots/__init__.py
       - experiments/plots/grasp_arm.py
       - experiments/plots/common.py
@@ -332,9 +339,11 @@ stages:
       - cwslib/settings.py
       - experiments/__init__.py
       - experiments/walls.py
+      - experiments/walls_tables.py
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
+      - experiments/provenance.py
       - experiments/plots/__init__.py
       - experiments/plots/walls.py
       - experiments/plots/common.py
@@ -380,6 +389,7 @@ stages:
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
+      - experiments/provenance.py
       - experiments/plots/__init__.py
       - experiments/plots/lyapunov.py
       - experiments/plots/common.py
@@ -403,6 +413,7 @@ stages:
       - experiments/claims.py
       - experiments/compare.py
       - experiments/io.py
+      - experiments/provenance.py
       - conf/reference/thesis.yaml
       - results/cws/metrics.json
       - results/walking/metrics.json
