@@ -20,6 +20,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from cwslib.posture import optimize_posture
+from experiments.config import validate
 from experiments.posture import CASES, PostureConfig, build_problem
 
 #: Thesis wall time (s), margin before and after (cm), Sec. 5.4.2.
@@ -34,7 +35,8 @@ def main() -> None:
     args = ap.parse_args()
     conf = str(Path(__file__).resolve().parents[1] / "conf" / "posture")
     with initialize_config_dir(config_dir=conf, version_base="1.3"):
-        cfg: PostureConfig = OmegaConf.to_object(compose("config", overrides=args.overrides))
+        cfg: PostureConfig = validate(OmegaConf.to_object(compose("config",
+                                                                  overrides=args.overrides)))
     head = (f"{'case':<26}{'nq':>4}{'setup s':>9}{'NLP s':>8}{'iters':>7}{'margin cm':>16}"
             f"{'target s':>10}   thesis (SNOPT s, margin cm)")
     print(head)

@@ -19,17 +19,15 @@ import sys
 import types
 import typing
 from collections.abc import Iterator
-from typing import Any, TypeVar, Union, get_args, get_origin, get_type_hints
+from typing import Any, Union, get_args, get_origin, get_type_hints
 
 import numpy as np
 from omegaconf import MISSING
 
 from cwslib.settings import Check, SettingError, at_least, holds, nonnegative, positive
 
-T = TypeVar("T")
-
 __all__ = ["ConfigError", "Check", "validate", "schema_of", "positive_definite",
-           "positive", "nonnegative", "at_least", "to_spec"]
+           "positive", "nonnegative", "at_least"]
 
 
 class ConfigError(ValueError):
@@ -186,28 +184,6 @@ def _settings(obj: Any, path: str) -> Any:
         raise ConfigError(f"{path}{exc.key}".rstrip(".") or "config", exc.detail) from exc
     except (ValueError, TypeError) as exc:
         raise ConfigError(path.rstrip(".") or "config", str(exc)) from exc
-
-
-def _frozen(value: Any) -> Any:
-    """Lists as tuples (recursively), dict values likewise: the library's frozen specs."""
-    if isinstance(value, list | tuple):
-        return tuple(_frozen(v) for v in value)
-    if isinstance(value, dict):
-        return {k: _frozen(v) for k, v in value.items()}
-    return value
-
-
-def to_spec(spec_cls: type[T], cfg: Any, **given: Any) -> T:
-    """A library spec dataclass built by keyword from the config dataclass ``cfg``.
-
-    Every field of ``spec_cls`` is taken from ``given`` when there (nested specs, conversions),
-    else from the same-named field of ``cfg`` (lists become tuples); a field ``cfg`` does not
-    have keeps the spec's default.
-    """
-    kwargs = {f.name: given[f.name] if f.name in given else _frozen(getattr(cfg, f.name))
-              for f in dataclasses.fields(spec_cls)  # type: ignore[arg-type]
-              if f.name in given or hasattr(cfg, f.name)}
-    return spec_cls(**kwargs)
 
 
 def _walk(obj: Any, path: str) -> Iterator[tuple[str, Check]]:

@@ -34,15 +34,9 @@ from cwslib.sim import PushSettings, PybulletSession, push_test
 from experiments.app import run_app
 from experiments.config import ConfigError
 from experiments.io import ResultWriter, stage
-from experiments.posture_config import (
-    CaseConfig,
-    PostureConfig,
-    PushConfig,
-    RobotConfig,
-    TerrainConfig,
-)
+from experiments.posture_config import CaseConfig, PostureConfig, PostureRobot, PushConfig
 
-__all__ = ["CASES", "CaseConfig", "PostureConfig", "RobotConfig", "TerrainConfig", "build_problem",
+__all__ = ["CASES", "CaseConfig", "PostureConfig", "PostureRobot", "build_problem",
            "case_tables", "joint_rows", "push_forces", "run", "slabs"]
 
 
@@ -52,10 +46,11 @@ CASES = ("humanoid", "quadruped")
 
 # ----------------------------------------------------------------------------- cases
 def build_problem(case: str, cfg: PostureConfig) -> PostureProblem:
-    """The posture problem of a case (robot and terrain from the config groups)."""
+    """The posture problem of a case (robot and terrain from the config groups; ``cfg`` as
+    :func:`experiments.config.validate` returns it)."""
     c: CaseConfig = getattr(cfg, case)
     try:
-        return build_posture_problem(c.robot.spec(), c.terrain.spec(), num_edges=c.num_edges,
+        return build_posture_problem(c.robot, c.terrain, num_edges=c.num_edges,
                                      name=f"{c.robot.name}_{c.terrain.name}")
     except (ValueError, FileNotFoundError) as exc:
         raise ConfigError(f"{case}.robot", str(exc)) from None
@@ -181,7 +176,7 @@ def run(cfg: PostureConfig, writer: ResultWriter) -> dict:
     push_rows, case_rows, sim_rows = [], [], []
     for case in tqdm(cases, desc="posture", disable=None):
         ccfg: CaseConfig = getattr(cfg, case)
-        terrain = ccfg.terrain.spec()
+        terrain = ccfg.terrain
         with stage(f"{case}/setup"):
             problem = build_problem(case, cfg)
         with stage(f"{case}/nlp"):

@@ -1,6 +1,7 @@
 """Config validation (experiments/config.py): every check runs on its own, so a malformed value
 is a ConfigError naming its key, never an IndexError or a crash of the whole checks() list; and
-the posture configs convert to the library's specs by keyword, field for field."""
+the posture schema derives from the library's specs (cwslib.robots.RobotSpec,
+cwslib.posture.TerrainSpec ...), which validate returns by keyword, field for field."""
 
 from __future__ import annotations
 
@@ -9,18 +10,21 @@ import dataclasses
 import pytest
 
 from cwslib.posture import PatchSpec, RobotContactSpec, RobotSpec, StonesSpec, TerrainSpec
-from experiments.config import ConfigError, to_spec, validate
+from cwslib.settings import SettingError
+from experiments.config import ConfigError, schema_of, validate
 from experiments.cws import CwsConfig, Fig35Config
-from experiments.posture_config import (
-    APP_ONLY_FIELDS,
-    ContactConfig,
-    PatchConfig,
-    RobotConfig,
-    StonesConfig,
-    TerrainConfig,
-)
+from experiments.posture_config import PostureRobot
 from experiments.walking import PlannerConfig
 from experiments.walking import TerrainConfig as WalkingTerrainConfig
+
+
+def _schema(cls: type, **values):
+    """An instance of the Hydra schema of ``cls`` (what composing ``conf/`` gives)."""
+    return schema_of(cls)(**values)
+
+
+def _contact(**values):
+    return _schema(RobotContactSpec, frame="f", **values)
 
 
 def _key(cfg) -> str:
@@ -31,17 +35,21 @@ def _key(cfg) -> str:
 
 @pytest.mark.parametrize(("cfg", "key"), [
     # indexing lower[k] along the normal's axis used to raise IndexError
-    (PatchConfig(lower=[0.0, 0.0], upper=[1.0, 1.0, 0.0]), "lower"),
-    (PatchConfig(lower=[0.0, 0.0, 0.0], upper=[1.0, 1.0]), "lower"),
-    (PatchConfig(lower=[0.0, 0.0, 0.0], upper=[1.0, 1.0, 0.0], normal=[0.0, 1.0]), "normal"),
-    (PatchConfig(lower=[0.0, 0.0, 0.0], upper=[1.0, 1.0, 1.0]), "upper"),
-    (PatchConfig(lower=[0.0, 0.0, 0.0], upper=[0.05, 1.0, 0.0]), "edge_margin"),
-    (ContactConfig(frame="f", points=[[0.0, 0.0]]), "points"),
-    (ContactConfig(frame="f", nominal_xy=[0.1]), "nominal_xy"),
-    (RobotConfig(name="r", urdf="u", contacts={"a": ContactConfig(frame="f")},
-                 mass_range=[1.0]), "mass_range"),
-    (StonesConfig(centres=[[0.1]]), "centres"),
-    (TerrainConfig(name="t", stance_scale=[1.0]), "stance_scale"),
+    (_schema(PatchSpec, lower=[0.0, 0.0], upper=[1.0, 1.0, 0.0]), "lower"),
+    (_schema(PatchSpec, lower=[0.0, 0.0, 0.0], upper=[1.0, 1.0]), "lower"),
+    (_schema(PatchSpec, lower=[0.0, 0.0, 0.0], upper=[1.0, 1.0, 0.0], normal=[0.0, 1.0]),
+     "normal"),
+    (_schema(PatchSpec, lower=[0.0, 0.0, 0.0], upper=[1.0, 1.0, 1.0]), "upper"),
+    (_schema(PatchSpec, lower=[0.0, 0.0, 0.0], upper=[0.05, 1.0, 0.0]), "edge_margin"),
+    (_schema(PatchSpec, lower=[0.0, 0.0, 0.0], upper=[1.0, 1.0, 0.0], mu=-0.1), "mu"),
+    (_contact(points=[[0.0, 0.0]]), "points"),
+    (_contact(nominal_xy=[0.1]), "nominal_xy"),
+    (_contact(role="arm"), "role"),
+    (_schema(RobotSpec, name="r", urdf="u", contacts={"a": _contact()}, mass_range=[1.0]),
+     "mass_range"),
+    (_schema(StonesSpec, centres=[[0.1]]), "centres"),
+    (_schema(TerrainSpec, name="t", stance_scale=[1.0]), "stance_scale"),
+    (_schema(TerrainSpec, name="t", ground_mu=-1.0), "ground_mu"),
     (Fig35Config(slice_axes=[0]), "slice_axes"),
     (PlannerConfig(Q_w=[[1.0, 0.0], [0.0]]), "Q_w"),  # ragged: np.shape raises ValueError
     (WalkingTerrainConfig(offsets=[[0.0]]), "offsets"),
@@ -51,8 +59,12 @@ def test_malformed_value_names_its_key(cfg, key: str):
 
 
 def test_nested_keys_are_dotted():
-    terrain = TerrainConfig(name="table", hand=PatchConfig(lower=[0.0, 0.0], upper=[1.0, 1.0]))
+    terrain = _schema(TerrainSpec, name="table",
+                      hand=_schema(PatchSpec, lower=[0.0, 0.0], upper=[1.0, 1.0]))
     assert _key(terrain) == "hand.lower"
+    robot = _schema(RobotSpec, name="r", urdf="u",
+                    contacts={"a": _contact(), "b": _contact(points=[[0.0]])})
+    assert _key(robot) == "contacts.b.points"
     cfg = CwsConfig()
     cfg.fig3_5.slice_axes = [1, 1]
     assert _key(cfg) == "fig3_5.slice_axes"
@@ -65,35 +77,70 @@ def test_a_check_that_raises_says_why():
 
 def test_valid_configs_pass():
     validate(CwsConfig())
-    validate(PatchConfig(lower=[0.4, -0.3, 0.8], upper=[0.9, 0.3, 0.8]))
+    patch = validate(_schema(PatchSpec, lower=[0.4, -0.3, 0.8], upper=[0.9, 0.3, 0.8]))
+    assert patch == PatchSpec(lower=(0.4, -0.3, 0.8), upper=(0.9, 0.3, 0.8))
     validate(PlannerConfig())
 
 
-@pytest.mark.parametrize(("config_cls", "spec_cls"), [
-    (ContactConfig, RobotContactSpec), (RobotConfig, RobotSpec), (StonesConfig, StonesSpec),
-    (PatchConfig, PatchSpec), (TerrainConfig, TerrainSpec),
-])
-def test_every_config_field_reaches_the_spec(config_cls, spec_cls):
-    """A config field the spec does not have would be dropped silently by to_spec."""
-    config = {f.name for f in dataclasses.fields(config_cls)}
-    spec = {f.name for f in dataclasses.fields(spec_cls)}
-    assert config - APP_ONLY_FIELDS.get(config_cls.__name__, set()) <= spec
+def test_the_library_spec_checks_without_hydra():
+    """The range checks are the spec's own (one place): a library user gets them too."""
+    with pytest.raises(SettingError) as info:
+        PatchSpec(lower=(0.0, 0.0, 0.0), upper=(1.0, 1.0, 0.0), mu=-0.5)
+    assert info.value.key == "mu"
+    with pytest.raises(SettingError) as info:
+        RobotSpec(name="r", urdf="u", contacts={"a": RobotContactSpec(frame="f")},
+                  srdf="s.srdf")
+    assert info.value.key == "reference"
 
 
-def test_spec_by_keyword():
-    hand = PatchConfig(lower=[0.4, -0.3, 0.8], upper=[0.9, 0.3, 0.8], target=[0.6, 0.1, 0.8])
-    cfg = TerrainConfig(name="table", hand=hand, stones=StonesConfig(centres=[[0.1, 0.2]]),
-                        com_offset=[0.05, 0.0])
-    spec = cfg.spec()
-    assert spec == TerrainSpec(
+@pytest.mark.parametrize("spec_cls", [RobotContactSpec, RobotSpec, StonesSpec, PatchSpec,
+                                      TerrainSpec])
+def test_the_schema_is_the_spec(spec_cls):
+    """The Hydra schema has the spec's fields and defaults (declared once, in cwslib)."""
+    schema = schema_of(spec_cls)
+    assert [f.name for f in dataclasses.fields(schema)] == [
+        f.name for f in dataclasses.fields(spec_cls)]
+    for f in dataclasses.fields(spec_cls):
+        if f.default is None or isinstance(f.default, int | float | str):
+            assert getattr(schema, f.name) == f.default, f.name
+
+
+def test_the_posture_robot_adds_only_the_sim_boxes():
+    """The pipeline's robot is the library's RobotSpec plus the app-only pybullet boxes."""
+    own = {f.name for f in dataclasses.fields(PostureRobot)}
+    assert own - {f.name for f in dataclasses.fields(RobotSpec)} == {"sim_boxes"}
+    assert issubclass(PostureRobot, RobotSpec)
+
+
+def test_validate_returns_the_specs():
+    hand = _schema(PatchSpec, lower=[0.4, -0.3, 0.8], upper=[0.9, 0.3, 0.8],
+                   target=[0.6, 0.1, 0.8])
+    cfg = _schema(TerrainSpec, name="table", hand=hand,
+                  stones=_schema(StonesSpec, centres=[[0.1, 0.2]]), com_offset=[0.05, 0.0])
+    assert validate(cfg) == TerrainSpec(
         name="table", ground_mu=1.0, foot_region=None, reach=0.6,
         stones=StonesSpec(centres=((0.1, 0.2),)),
         hand=PatchSpec(lower=(0.4, -0.3, 0.8), upper=(0.9, 0.3, 0.8), target=(0.6, 0.1, 0.8)),
         stance_scale=(1.0, 1.0), com_offset=(0.05, 0.0))
-    robot = RobotConfig(name="r", urdf="u", contacts={"a": ContactConfig(frame="f")},
-                        joint_limits={"j": [-1.0, 1.0]}, min_distance=[["a", "b", 1]])
-    rspec = robot.spec()
+    robot = _schema(RobotSpec, name="r", urdf="u", contacts={"a": _contact()},
+                    joint_limits={"j": [-1.0, 1.0]}, min_distance=[["a", "b", 1.0]])
+    rspec = validate(robot)
     assert rspec.contacts == {"a": RobotContactSpec(frame="f")}
     assert rspec.joint_limits == {"j": (-1.0, 1.0)}
     assert rspec.min_distance == (("a", "b", 1.0),)
-    assert to_spec(StonesSpec, object(), height=0.2) == StonesSpec(height=0.2)
+
+
+def test_posture_config_resolves_to_the_library_specs():
+    """conf/posture composes into RobotSpec / TerrainSpec; a bad value names its dotted key."""
+    from conftest import hydra_config, hydra_config_error
+
+    cfg = validate(hydra_config("posture", "robot@quadruped.robot=go1",
+                                "terrain@quadruped.terrain=flat"))
+    assert isinstance(cfg.humanoid.robot, RobotSpec)
+    assert isinstance(cfg.humanoid.terrain.hand, PatchSpec)
+    assert cfg.quadruped.terrain.stance_scale == (0.57, 0.44)
+    assert cfg.humanoid.robot.sim_boxes["leg_left_6_link"].size == [0.2, 0.12, 0.01]
+    err = hydra_config_error("posture", "humanoid.terrain.hand.mu=-1")
+    assert err.key == "humanoid.terrain.hand.mu"
+    err = hydra_config_error("posture", "humanoid.robot.contacts.left_hand.max_force=0")
+    assert err.key == "humanoid.robot.contacts.left_hand.max_force"

@@ -32,9 +32,10 @@ def _problem(case: str, *overrides: str):
     """A posture problem built from the pipeline's config groups (conf/posture)."""
     from conftest import hydra_config
 
+    from experiments.config import validate
     from experiments.posture import build_problem
 
-    return build_problem(case, hydra_config("posture", *overrides))
+    return build_problem(case, validate(hydra_config("posture", *overrides)))
 TOL = 1e-6  # solver tolerance on a certified bound (metres)
 
 

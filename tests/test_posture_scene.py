@@ -23,9 +23,10 @@ def _posture_case(case: str):
     """Problem, optimized result, case config of the pipeline's default case."""
     from conftest import hydra_config
 
+    from experiments.config import validate
     from experiments.posture import build_problem
 
-    cfg = hydra_config("posture")
+    cfg = validate(hydra_config("posture"))
     problem = build_problem(case, cfg)
     res = optimize_posture(problem, facet_relaxation=cfg.nlp.facet_relaxation)
     return problem, res, getattr(cfg, case)
@@ -37,7 +38,7 @@ def settled(request):
     from experiments.posture import slabs
 
     problem, res, ccfg = _posture_case(request.param)
-    terrain = ccfg.terrain.spec()
+    terrain = ccfg.terrain
     normals = [n for n, c in zip(res.contact_normals, problem.contacts, strict=True)
                if c.is_facet_search]
     with PybulletSession() as sim:

@@ -60,11 +60,12 @@ Modules:
 * :mod:`~cwslib.posture.stance` -- initial stances (:func:`solve_stance`);
 * :mod:`~cwslib.posture.optimize` -- :func:`optimize_posture` (warm start, stages, selection);
 * :mod:`~cwslib.posture.result` -- :class:`PostureResult` and the exact margins;
-* :mod:`~cwslib.posture.scenarios` -- robot and terrain specs, :func:`build_posture_problem`;
+* :mod:`~cwslib.posture.scenarios` -- terrain specs, :func:`build_posture_problem`;
 * :mod:`~cwslib.posture.scene` -- the problem as a pybullet scene (:func:`posture_scene`,
   :func:`contact_report`); loaded on first use, so that ``import cwslib.posture`` does not
   import pybullet.
 
+``RobotSpec``, ``RobotContactSpec`` (a robot description, :mod:`cwslib.robots.spec`),
 ``data_path`` and ``nominal_posture`` live in :mod:`cwslib.robots` and are re-exported here.
 """
 
@@ -79,14 +80,7 @@ from cwslib.posture.layout import CertificateLayout
 from cwslib.posture.optimize import optimize_posture
 from cwslib.posture.problem import PostureProblem
 from cwslib.posture.result import PostureResult
-from cwslib.posture.scenarios import (
-    PatchSpec,
-    RobotContactSpec,
-    RobotSpec,
-    StonesSpec,
-    TerrainSpec,
-    build_posture_problem,
-)
+from cwslib.posture.scenarios import PatchSpec, StonesSpec, TerrainSpec, build_posture_problem
 from cwslib.posture.stance import solve_stance
 from cwslib.posture.surfaces import (
     PlanarSurface,
@@ -95,7 +89,7 @@ from cwslib.posture.surfaces import (
     shortest_arc_rotation,
     stepping_stone,
 )
-from cwslib.robots import data_path, nominal_posture
+from cwslib.robots import RobotContactSpec, RobotSpec, data_path, nominal_posture
 
 #: Names of :mod:`cwslib.posture.scene`, imported on first access (pybullet).
 _SCENE = ("PostureScene", "Slab", "box_collision_urdf", "contact_report", "posture_scene")

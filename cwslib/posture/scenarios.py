@@ -1,7 +1,8 @@
-"""Posture scenarios of Sec. 5.4.2 as data: robot and terrain specs, :func:`build_posture_problem`.
+"""Posture scenarios of Sec. 5.4.2 as data: terrain specs, :func:`build_posture_problem`.
 
-A :class:`RobotSpec` (URDF, contacts as :class:`RobotContactSpec`, nominal posture, limits)
-and a :class:`TerrainSpec` (ground or :class:`StonesSpec` stepping stones for the feet, a
+A :class:`~cwslib.robots.RobotSpec` (URDF, contacts as :class:`~cwslib.robots.RobotContactSpec`,
+nominal posture, limits; declared in :mod:`cwslib.robots.spec`, re-exported here) and a
+:class:`TerrainSpec` (ground or :class:`StonesSpec` stepping stones for the feet, a
 :class:`PatchSpec` table or wall for the hands, the initial stance) make a
 :class:`cwslib.posture.problem.PostureProblem` with its initial posture
 (:func:`cwslib.posture.stance.solve_stance`). Solo-12 stands in for Little Dog, TALOS for Atlas.
@@ -9,7 +10,7 @@ and a :class:`TerrainSpec` (ground or :class:`StonesSpec` stepping stones for th
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
@@ -18,7 +19,15 @@ from numpy.typing import NDArray
 from cwslib.posture.problem import PostureProblem
 from cwslib.posture.stance import solve_stance
 from cwslib.posture.surfaces import PlanarSurface, PostureContact, Surface, stepping_stone
-from cwslib.robots import frame_points, match_joints, nominal_posture, robot_mass
+from cwslib.robots import (
+    RobotContactSpec,
+    RobotSpec,
+    frame_points,
+    match_joints,
+    nominal_posture,
+    robot_mass,
+)
+from cwslib.settings import nonnegative, positive, require
 
 __all__ = [
     "PatchSpec",
@@ -28,87 +37,6 @@ __all__ = [
     "TerrainSpec",
     "build_posture_problem",
 ]
-
-
-@dataclass(frozen=True)
-class RobotContactSpec:
-    """A contact of a robot description (:class:`RobotSpec`), as data.
-
-    ``frame``, ``points``, ``radius``, ``align``, ``side_axis``, ``max_side_cos``,
-    ``max_force`` and ``keep_out`` mean what they mean for a
-    :class:`~cwslib.posture.surfaces.PostureContact` (as tuples: round feet give sphere
-    centres and their radius, flat soles their corners with ``align``, a hand its 200 N
-    ``max_force``); the surface, friction and cone come from the terrain (:class:`TerrainSpec`).
-
-    Parameters
-    ----------
-    role : {"foot", "hand"}
-        Feet go on the ground or on stepping stones, hands on a table or wall.
-    nominal_xy : array_like, shape (2,), optional
-        Where this foot stands in the nominal stance (stone centres, initial stance); by
-        default its contact point in the nominal posture.
-    """
-
-    frame: str
-    role: str = "foot"
-    points: tuple[tuple[float, float, float], ...] = ((0.0, 0.0, 0.0),)
-    radius: float = 0.0
-    align: bool = False
-    side_axis: tuple[float, float, float] | None = None
-    max_side_cos: float = 1.0
-    max_force: float | None = None
-    nominal_xy: tuple[float, float] | None = None
-    keep_out: tuple[tuple[float, float, float, float], ...] = ()
-
-
-@dataclass(frozen=True)
-class RobotSpec:
-    """A robot for the posture problem, as data (Sec. 5.4.2 uses Atlas and Little Dog).
-
-    Parameters
-    ----------
-    name : str
-        Label (problem names start with it).
-    urdf : str
-        :func:`cwslib.robots.robot_urdf_path` name, a path, or a path relative to
-        :func:`cwslib.robots.robot_data_dir` (e.g. ``go1_description/urdf/go1.urdf``).
-    contacts : dict of str to RobotContactSpec
-        Contacts by label, in order.
-    free_flyer : bool
-        Free-flyer root (required: the posture problem moves the base).
-    srdf, reference : str, optional
-        Nominal posture from an SRDF reference configuration (path as ``urdf``).
-    joints : dict of str to float
-        Nominal joint values; keys are regular expressions matched (``re.fullmatch``)
-        against joint names, applied in order after the SRDF posture.
-    base_height : float, optional
-        Nominal base height; by default the base is lowered until the lowest foot contact
-        point touches ``z = 0``.
-    joint_limits : dict of str to (float, float)
-        Extra joint bounds, keys as ``joints`` (intersected with the URDF's limits).
-    clearance : dict of str to float
-        Frames kept above a height (no penetration of the ground).
-    upright : dict of str to float
-        Frames whose z axis stays within an angle (degrees) of the vertical.
-    min_distance : sequence of (str, str, float)
-        Frame pairs with a minimum horizontal distance.
-    mass_range : (float, float), optional
-        Expected total mass (kg): a wrong or broken URDF is reported before any solve.
-    """
-
-    name: str
-    urdf: str
-    contacts: dict[str, RobotContactSpec]
-    free_flyer: bool = True
-    srdf: str | None = None
-    reference: str | None = None
-    joints: dict[str, float] = field(default_factory=dict)
-    base_height: float | None = None
-    joint_limits: dict[str, tuple[float, float]] = field(default_factory=dict)
-    clearance: dict[str, float] = field(default_factory=dict)
-    upright: dict[str, float] = field(default_factory=dict)
-    min_distance: tuple[tuple[str, str, float], ...] = ()
-    mass_range: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -124,6 +52,16 @@ class StonesSpec:
     shrink: float = 0.3
     centres: tuple[tuple[float, float], ...] | None = None
 
+    def __post_init__(self) -> None:
+        require(
+            positive(self, "top_half"),
+            [("bottom_half", lambda: self.bottom_half > self.top_half, "must exceed top_half")],
+            positive(self, "height"),
+            [("shrink", lambda: 0 <= self.shrink < 1, f"in [0, 1), got {self.shrink}"),
+             ("centres", lambda: self.centres is None or all(len(c) == 2 for c in self.centres),
+              "a list of [x, y] or null")],
+        )
+
 
 @dataclass(frozen=True)
 class PatchSpec:
@@ -134,7 +72,7 @@ class PatchSpec:
     behind its surface. The admissible contact region is the surface inset by
     ``edge_margin`` from its edges, so that the whole hand (TALOS's fingertips spread +-5 cm
     about its contact point) stays on the support. ``target`` is the hand's contact point in
-    the initial stance.
+    the initial stance. ``mu`` is the friction coefficient of a hand on it (>= 0).
     """
 
     lower: tuple[float, float, float]
@@ -144,6 +82,31 @@ class PatchSpec:
     mu: float = 0.5
     thickness: float = 0.04
     edge_margin: float = 0.05
+
+    def __post_init__(self) -> None:
+        require(
+            [("normal", self._normal_ok, f"a signed coordinate axis, got {self.normal}"),
+             ("lower", lambda: len(self.lower) == 3 and len(self.upper) == 3
+              and all(a <= b for a, b in zip(self.lower, self.upper, strict=True)),
+              "[x, y, z] with lower <= upper"),
+             ("upper", lambda: self.lower[self.axis] == self.upper[self.axis],
+              "the region must be flat along the normal's axis"),
+             ("target", lambda: self.target is None or len(self.target) == 3,
+              "[x, y, z] or null")],
+            nonnegative(self, "mu"),
+            positive(self, "thickness"),
+            [("edge_margin", self._region_nonempty, "must be >= 0 and leave a nonempty region")],
+        )
+
+    def _normal_ok(self) -> bool:
+        n = np.asarray(self.normal, dtype=float)
+        return n.shape == (3,) and np.count_nonzero(n) == 1 and abs(n.sum()) == 1.0
+
+    def _region_nonempty(self) -> bool:
+        k = self.axis
+        return self.edge_margin >= 0 and all(
+            b - a > 2 * self.edge_margin
+            for j, (a, b) in enumerate(zip(self.lower, self.upper, strict=True)) if j != k)
 
     @property
     def axis(self) -> int:
@@ -185,7 +148,7 @@ class TerrainSpec:
     name : str
         Label.
     ground_mu : float
-        Friction of the ground (and of the stones).
+        Friction coefficient (>= 0) of the ground (and of the stones).
     stones : StonesSpec, optional
         Feet on stepping stones with facet search (Eq. 5.34-5.36); else on the ground.
     foot_region : float, optional
@@ -195,8 +158,9 @@ class TerrainSpec:
         Half extent of the quadrant regions.
     hand : PatchSpec, optional
         The hands' support (required iff the robot has hand contacts).
-    stance_scale : float
-        Initial stance: feet at this multiple of their nominal positions (on the ground).
+    stance_scale : (float, float)
+        Initial stance: feet at these positive multiples ``(x, y)`` of their nominal
+        positions (on the ground).
     com_offset : (float, float), optional
         Initial stance: horizontal CoM target (a deliberately poor stance).
     """
@@ -207,9 +171,20 @@ class TerrainSpec:
     foot_region: float | None = None
     reach: float = 0.6
     hand: PatchSpec | None = None
-    stance_scale: float = 1.0
+    stance_scale: tuple[float, float] = (1.0, 1.0)
     com_offset: tuple[float, float] | None = None
 
+    def __post_init__(self) -> None:
+        require(
+            nonnegative(self, "ground_mu"),
+            [("foot_region", lambda: self.foot_region is None or self.foot_region >= 0,
+              "must be >= 0 or null")],
+            positive(self, "reach"),
+            [("stance_scale", lambda: len(self.stance_scale) == 2 and min(self.stance_scale) > 0,
+              "two positive factors [x, y]"),
+             ("com_offset", lambda: self.com_offset is None or len(self.com_offset) == 2,
+              "[x, y] or null")],
+        )
 
 
 def _joint_bounds(
@@ -254,7 +229,7 @@ def _foot_contact(
         ylim = (m, r) if sy >= 0 else (-r, -m)
         surf = PlanarSurface.horizontal(0.0, xlim, ylim)
     contact = PostureContact(c.frame, surf, align=c.align, **common)
-    return contact, (*(terrain.stance_scale * xy), 0.0)
+    return contact, (*(np.asarray(terrain.stance_scale) * xy), 0.0)
 
 
 def _hand_contact(

@@ -8,8 +8,10 @@ Modules:
 * :mod:`cwslib.robots.casadi_model` -- ``CasadiKinematics`` turns a pinocchio model into casadi
   functions of ``q`` for the forward kinematics (thesis Eq. 5.56), the centre of mass
   (Eq. 5.53) and the centroidal momentum matrix (Eq. 5.54);
+* :mod:`cwslib.robots.spec` -- :class:`RobotSpec`, a robot description as data (model,
+  nominal posture, limits, :class:`RobotContactSpec` contacts, their range checks);
 * :mod:`cwslib.robots.nominal` -- ``nominal_posture`` of a robot description
-  (:class:`cwslib.posture.RobotSpec`: SRDF posture, joint overrides, base height);
+  (:class:`RobotSpec`: SRDF posture, joint overrides, base height);
 * :mod:`cwslib.robots.humanoid` -- walking parameters of a humanoid (mass, CoM height, soles).
 """
 
@@ -24,8 +26,10 @@ from cwslib.robots.models import (
     robot_urdf_path,
 )
 from cwslib.robots.nominal import frame_points, match_joints, nominal_posture
+from cwslib.robots.spec import CONTACT_ROLES, RobotContactSpec, RobotSpec
 
 __all__ = [
+    "CONTACT_ROLES",
     "ROBOT_REGISTRY",
     "SUPPORTED_JOINTS",
     "CasadiKinematics",
@@ -38,4 +42,6 @@ __all__ = [
     "robot_data_dir",
     "robot_mass",
     "robot_urdf_path",
+    "RobotContactSpec",
+    "RobotSpec",
 ]

@@ -1,4 +1,4 @@
-"""The nominal posture of a robot description (:class:`cwslib.posture.RobotSpec`).
+"""The nominal posture of a robot description (:class:`cwslib.robots.RobotSpec`).
 
 :func:`nominal_posture` loads the free-flyer model of a robot description and its nominal
 configuration (SRDF reference posture, joint overrides matched by :func:`match_joints`, base
@@ -8,16 +8,13 @@ height); :func:`frame_points` maps points of a frame to the world at a configura
 from __future__ import annotations
 
 import re
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from cwslib.robots.models import data_path, load_robot
-
-if TYPE_CHECKING:
-    from cwslib.posture.scenarios import RobotSpec
+from cwslib.robots.spec import RobotSpec
 
 __all__ = ["frame_points", "match_joints", "nominal_posture"]
 
@@ -58,10 +55,9 @@ def nominal_posture(spec: RobotSpec) -> tuple[pin.Model, NDArray[np.float64]]:
     Raises
     ------
     ValueError
-        Without a free flyer, for an unknown reference posture, joint pattern or contact frame.
+        For an unknown reference posture, joint pattern or contact frame (a
+        :class:`RobotSpec` always has a free flyer: its ``__post_init__`` checks).
     """
-    if not spec.free_flyer:
-        raise ValueError("the posture problem needs a free-flyer robot")
     model = load_robot(data_path(spec.urdf), floating_base=True)
     q = np.array(pin.neutral(model), dtype=float)
     if spec.srdf is not None:
