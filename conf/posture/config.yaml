@@ -1,6 +1,7 @@
 # Section 5.4: static posture optimization (TALOS with a hand support, Solo-12 on stones).
-# Schema and range checks: experiments/posture.py (PostureConfig). Each case is a robot on a
-# terrain, chosen from the config groups conf/posture/robot and conf/posture/terrain, e.g.
+# Schema: experiments/posture_config.py (PostureConfig), derived from cwslib.robots.RobotSpec and
+# cwslib.posture.TerrainSpec, whose __post_init__ hold the range checks. Each case is a robot on
+# a terrain, chosen from the config groups conf/posture/robot and conf/posture/terrain, e.g.
 #   python -m experiments.posture robot@quadruped.robot=go1 terrain@humanoid.terrain=wall
 defaults:
   - posture_schema
