@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -27,13 +28,14 @@ from cwslib.grasp_arm.kinematics import TreeKinematics
 from cwslib.grasp_arm.start import tip_start
 from cwslib.grasp_arm.verify import fingertip_contacts
 from experiments import grasp_arm as ga
+from experiments.config import validate
 
 CONF = Path(__file__).resolve().parents[1] / "conf" / "grasp_arm"
 
 
 def _config(profile: str) -> ga.ArmGraspConfig:
     with initialize_config_dir(str(CONF), version_base="1.3"):
-        return OmegaConf.to_object(compose("config", overrides=[f"profile={profile}"]))
+        return validate(OmegaConf.to_object(compose("config", overrides=[f"profile={profile}"])))
 
 
 def contact_step(cfg: ga.ArmGraspConfig, setup: ga.Setup, q: np.ndarray) -> dict:
@@ -83,9 +85,8 @@ def main() -> None:
               f"{r['compile_s']:9.2f} {r['solve_s']:8.2f} {r['sdp_calls']:5d} "
               f"{r['solver_s']:8.2f} {r['psd_blocks']:6d} {r['largest_block']:4d} "
               f"{r['status']}")
-        settings = cfg.alternation.settings()
-        settings = type(settings)(**{**settings.__dict__, "max_iterations": args.iterations,
-                                     "time_limit_s": None, "rtol": 0.0})
+        settings = replace(cfg.alternation, max_iterations=args.iterations, time_limit_s=None,
+                           rtol=0.0)
         o = cfg.object
         res = arm_grasp_alternation(setup.robot, setup.free, st.q, setup.geometry,
                                     np.diag(o.Q_w_diag), o.mu, o.num_edges, settings)

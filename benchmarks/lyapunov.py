@@ -11,7 +11,6 @@ from __future__ import annotations
 import sys
 import time
 import warnings
-from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -20,10 +19,11 @@ from omegaconf import OmegaConf
 
 from cwslib.lyapunov.alternation import run_variant
 from cwslib.lyapunov.falsify import FALSIFY_MODES, falsify
-from cwslib.lyapunov.model import Controller, PusherBlock
+from cwslib.lyapunov.model import Controller
 from cwslib.lyapunov.pybullet_model import simulate_pybullet
 from cwslib.lyapunov.simulate import simulate_events, simulate_steps
-from experiments.lyapunov import _guess, options
+from experiments.config import validate
+from experiments.lyapunov import guess
 from experiments.lyapunov_config import LyapunovConfig
 
 
@@ -31,15 +31,13 @@ def main() -> None:
     conf = str(Path(__file__).resolve().parents[1] / "conf" / "lyapunov")
     with initialize_config_dir(config_dir=conf, version_base="1.3"):
         dcfg = compose("config", overrides=sys.argv[1:])
-    cfg: LyapunovConfig = OmegaConf.to_object(dcfg)
+    cfg: LyapunovConfig = validate(OmegaConf.to_object(dcfg))
     warnings.filterwarnings("ignore")
-    params = PusherBlock(**asdict(cfg.model))
+    params = cfg.model
     print(f"{'variant':<40}{'step':<13}{'solver':<10}{'n':>4}{'mean s':>9}{'total s':>9}")
     final = None
     for v in [cfg.thesis, *cfg.variants]:
-        res = run_variant(v.name, _guess(cfg, params, v), params, options(v), v.init,
-                          cfg.sos.iterations, cfg.sos.rel_tol, tuple(cfg.sos.rho_bounds),
-                          cfg.sos.bisect_iterations, cfg.sos.second_solver)
+        res = run_variant(v, guess(cfg, params, v), params, cfg.sos)
         groups: dict[tuple[str, str], list[float]] = {}
         for r in res.records:
             groups.setdefault((r.step, r.solver), []).append(r.time_s)

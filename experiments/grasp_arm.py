@@ -51,7 +51,7 @@ from cwslib.ik.chain import KinematicsError, kinematic_chain
 from cwslib.ik.models import placement
 from cwslib.robots.models import data_path
 from experiments.app import run_app
-from experiments.config import Check
+from experiments.config import Check, schema_of
 from experiments.io import stage
 
 __all__ = ["ArmGraspConfig", "build_setup", "run"]
@@ -164,41 +164,6 @@ class StartConfig:
 
 
 @dataclass
-class AlternationConfig:
-    """:class:`cwslib.grasp_arm.alternation.ArmGraspSettings`."""
-
-    max_iterations: int = 50
-    bmi_tol: float = 1e-3
-    bmi_iterations: int = 150
-    alpha: float = 0.05
-    restarts: int = 0
-    stall_iterations: int | None = 10
-    trust_radius: float = 0.3
-    min_trust_radius: float = 0.02
-    joint_trust: float = 0.15
-    objective_weight: float = 2.0
-    rtol: float = 1e-3
-    time_limit_s: float | None = 900.0
-
-    def checks(self) -> list[Check]:
-        return [("max_iterations", self.max_iterations >= 1, "must be >= 1"),
-                ("bmi_tol", self.bmi_tol > 0, "must be > 0"),
-                ("alpha", self.alpha > 0, "must be > 0"),
-                ("trust_radius", self.trust_radius >= self.min_trust_radius > 0,
-                 "trust_radius >= min_trust_radius > 0"),
-                ("joint_trust", self.joint_trust > 0, "must be > 0")]
-
-    def settings(self) -> ArmGraspSettings:
-        return ArmGraspSettings(
-            max_iterations=self.max_iterations, bmi_tol=self.bmi_tol,
-            bmi_iterations=self.bmi_iterations, alpha=self.alpha, restarts=self.restarts,
-            stall_iterations=self.stall_iterations, trust_radius=self.trust_radius,
-            min_trust_radius=self.min_trust_radius, joint_trust=self.joint_trust,
-            objective_weight=self.objective_weight, rtol=self.rtol,
-            time_limit_s=self.time_limit_s)
-
-
-@dataclass
 class ArmGraspConfig:
     """Arm grasp pipeline configuration (``conf/grasp_arm/config.yaml``)."""
 
@@ -208,7 +173,9 @@ class ArmGraspConfig:
     robot: RobotConfig = field(default_factory=RobotConfig)
     object: ObjectConfig = field(default_factory=ObjectConfig)
     start: StartConfig = field(default_factory=StartConfig)
-    alternation: AlternationConfig = field(default_factory=AlternationConfig)
+    #: Algorithm 1's loop and Algorithm 4 in the contact step (thesis code: res_tol 0.001,
+    #: 150 iterations, alpha 0.05, up to 50 alternations)
+    alternation: ArmGraspSettings = field(default_factory=ArmGraspSettings)
     penetration_depth_m: float = 1e-3
 
     def checks(self) -> list[Check]:
@@ -217,7 +184,7 @@ class ArmGraspConfig:
                 ("penetration_depth_m", self.penetration_depth_m >= 0, "must be >= 0")]
 
 
-ConfigStore.instance().store(name="grasp_arm_schema", node=ArmGraspConfig)
+ConfigStore.instance().store(name="grasp_arm_schema", node=schema_of(ArmGraspConfig))
 
 
 # ----------------------------------------------------------------------------- setup
@@ -370,7 +337,7 @@ def run(cfg: ArmGraspConfig, writer) -> dict:  # noqa: ANN001 - ResultWriter
         o = cfg.object
         res = arm_grasp_alternation(setup.robot, setup.free, st.q, setup.geometry,
                                     np.diag(o.Q_w_diag), o.mu, o.num_edges,
-                                    cfg.alternation.settings(), seed=cfg.seed, progress=progress)
+                                    cfg.alternation, seed=cfg.seed, progress=progress)
         bar.close()
     with stage("penetration"):
         pen = _penetration(cfg, setup, res)

@@ -23,7 +23,14 @@ from typing import Any
 
 import pandas as pd
 
-__all__ = ["ResultWriter", "atomic_write_text", "report_failure", "run_guarded"]
+__all__ = ["GZIP", "TABLE_FLOAT_FORMAT", "ResultWriter", "atomic_write_text", "report_failure",
+           "run_guarded"]
+
+#: How every table writes floats (ten significant digits).
+TABLE_FLOAT_FORMAT = "%.10g"
+#: The compression of a large table: gzip, level 9, no time stamp (the bytes depend on the
+#: content only).
+GZIP = {"method": "gzip", "compresslevel": 9, "mtime": 0}
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -80,10 +87,12 @@ class ResultWriter:
                 raise ValueError(f"metric {key!r} is not finite: {value}")
             self.metrics[key] = value
 
-    def table(self, name: str, frame: pd.DataFrame) -> Path:
-        """Stage ``tables/<name>.csv``."""
-        path = self.stage_dir / "tables" / f"{name}.csv"
-        frame.to_csv(path, index=False, float_format="%.10g")
+    def table(self, name: str, frame: pd.DataFrame, compress: bool = False) -> Path:
+        """Stage ``tables/<name>.csv``; with ``compress``, ``tables/<name>.csv.gz`` (the same
+        text gzip-compressed, reproducibly: no time stamp; ``pandas.read_csv`` reads it)."""
+        path = self.stage_dir / "tables" / f"{name}.csv{'.gz' if compress else ''}"
+        frame.to_csv(path, index=False, float_format=TABLE_FLOAT_FORMAT,
+                     compression=GZIP if compress else None)
         return path
 
     @property

@@ -21,7 +21,7 @@ import pandas as pd
 from omegaconf import DictConfig
 from tqdm import tqdm
 
-from cwslib.lyapunov.alternation import VariantResult, run_variant, thesis_steps
+from cwslib.lyapunov.alternation import Variant, VariantResult, run_variant, thesis_steps
 from cwslib.lyapunov.checks import (
     check_run,
     containment_eig,
@@ -40,31 +40,24 @@ from cwslib.lyapunov.program import Certificate, Options, solve_step
 from cwslib.lyapunov.simulate import simulate_events, simulate_steps
 from experiments.app import run_app
 from experiments.io import ResultWriter, stage
-from experiments.lyapunov_config import LyapunovConfig, VariantConfig
+from experiments.lyapunov_config import LyapunovConfig
 
-__all__ = ["run", "options"]
-
-
-def options(v: VariantConfig) -> Options:
-    """The library options of a variant."""
-    return Options(degree=v.degree, domains=v.domains, products=v.products, strict=v.strict,
-                   impact=v.impact, region=v.region, level_multiplier=v.level_multiplier,
-                   free_domain_multipliers=v.free_domain_multipliers,
-                   impact_level=v.impact_level, ball_level=v.ball_level,
-                   gain_trust=v.gain_trust, sublevel=v.sublevel,
-                   inner_radius=v.inner_radius, upper_multiplier=v.upper_multiplier,
-                   init_region=v.init_region, ball_domains=v.ball_domains,
-                   ball_multiplier=v.ball_multiplier, solver=v.solver,
-                   conditions=tuple(v.conditions) if v.conditions else CONDITIONS)
+__all__ = ["run", "guess"]
 
 
-def _guess(cfg: LyapunovConfig, params: PusherBlock, v: VariantConfig) -> Certificate:
+def _all_conditions(v: Variant) -> bool:
+    """The variant certifies all four conditions (not a diagnostic subset)."""
+    return set(v.conditions) == set(CONDITIONS)
+
+
+def guess(cfg: LyapunovConfig, params: PusherBlock, v: Variant) -> Certificate:
+    """The thesis's initial guess (Eq. 6.35-6.36) in the variant's state scaling."""
     c = cfg.controller
     scale = np.asarray(cfg.scale, float) if v.scaled else np.ones(8)
     return initial_certificate(params, c.q_pos, c.q_vel, c.r, c.gamma, scale)
 
 
-def _region(cert: Certificate, v: VariantConfig, radius: float) -> tuple[float, float | None]:
+def _region(cert: Certificate, v: Variant, radius: float) -> tuple[float, float | None]:
     """The sampling radius and the upper level of the set the SOS conditions cover: the ball
     ``|z - z*| <= region`` (no level) or the sublevel set ``{V <= kappa rho}`` (a ball
     around it, the level ``kappa rho``)."""
@@ -74,7 +67,7 @@ def _region(cert: Certificate, v: VariantConfig, radius: float) -> tuple[float, 
     return (v.region if v.region is not None else radius), None
 
 
-def _sealed_level(cert: Certificate, v: VariantConfig, params: PusherBlock) -> float:
+def _sealed_level(cert: Certificate, v: Variant, params: PusherBlock) -> float:
     """The level below which the sublevel set lies in the covered set: ``kappa rho`` for the
     sublevel form, else the lowest ``V`` on the region's sphere (over the physical states,
     by an SOS lower bound, when the variant seals on physical states)."""
@@ -87,7 +80,7 @@ def _sealed_level(cert: Certificate, v: VariantConfig, params: PusherBlock) -> f
     return level_in_ball(cert, v.region)
 
 
-def _quick_checks(cert: Certificate, params: PusherBlock, v: VariantConfig, n: int,
+def _quick_checks(cert: Certificate, params: PusherBlock, v: Variant, n: int,
                   radius: float, tol: float, rng: np.random.Generator) -> dict[str, Any]:
     r, level = _region(cert, v, radius)
     fr = (1.0,) if v.impact == "jump" else (0.1, 0.25, 0.5, 0.75, 1.0)
@@ -102,14 +95,14 @@ def _quick_checks(cert: Certificate, params: PusherBlock, v: VariantConfig, n: i
     return out
 
 
-def _variant_row(res: VariantResult, v: VariantConfig, checks: dict[str, Any]) -> dict:
+def _variant_row(res: VariantResult, v: Variant, checks: dict[str, Any]) -> dict:
     ok = [r for r in res.records if r.status == "optimal"]
     return {"variant": res.name, "init": v.init, "domains": v.domains, "products": v.products,
             "strict": v.strict, "impact": v.impact, "region": v.region, "scaled": v.scaled,
             "free_domain_multipliers": v.free_domain_multipliers,
             "sublevel": v.sublevel, "inner_radius": v.inner_radius,
             "ball_level": v.ball_level, "ball_domains": v.ball_domains,
-            "conditions": ",".join(v.conditions) if v.conditions else "all",
+            "conditions": "all" if _all_conditions(v) else ",".join(v.conditions),
             "init_status": res.init_status, "sdp_solves": len(res.records),
             "sdp_optimal": len(ok),
             "initial_trace_G": float(np.trace(res.initial.G)) if res.initial else np.nan,
@@ -157,15 +150,7 @@ def _simulate(cfg: LyapunovConfig, cert: Certificate, params: PusherBlock, radiu
     return pd.DataFrame(rows), metrics, np.array(finals)
 
 
-def _run_variant(cfg: LyapunovConfig, v: VariantConfig, guess: Certificate,
-                 params: PusherBlock, opts: Options) -> VariantResult:
-    """Algorithm 3 for one variant from ``guess``, with the config's alternation settings."""
-    return run_variant(v.name, guess, params, opts, v.init, cfg.sos.iterations,
-                       cfg.sos.rel_tol, tuple(cfg.sos.rho_bounds), cfg.sos.bisect_iterations,
-                       cfg.sos.second_solver)
-
-
-def _conditions_table(cfg: LyapunovConfig, guess: Certificate, params: PusherBlock,
+def _conditions_table(cfg: LyapunovConfig, start: Certificate, params: PusherBlock,
                       opts: Options) -> pd.DataFrame:
     """Each SOS condition of the thesis formulation alone, with and without the mode-domain
     multipliers, as a feasibility program at the largest ``rho`` of the bisection."""
@@ -174,7 +159,7 @@ def _conditions_table(cfg: LyapunovConfig, guess: Certificate, params: PusherBlo
     for c in opts.conditions:
         for dom in (True, False):
             o = Options(conditions=(c,), domains=dom)
-            r = solve_step("feasibility", guess.copy(rho=rho), params, o)
+            r = solve_step("feasibility", start.copy(rho=rho), params, o)
             rows.append({"condition": c, "domains": dom, "rho": rho,
                          "status": r.status, "time_s": r.time_s})
     return pd.DataFrame(rows)
@@ -186,12 +171,12 @@ def _thesis(cfg: LyapunovConfig, params: PusherBlock, rng: np.random.Generator,
     ``rng``), the per-condition table, Algorithm 3 from the LQR guess and the single steps
     tried from the guess. Returns the metrics, the alternation records and the result."""
     v = cfg.thesis
-    guess, opts = _guess(cfg, params, v), options(v)
+    start = guess(cfg, params, v)
     metrics: dict[str, Any] = {
-        "superposition_residual": superposition_residual(guess.copy(rho=1.0), params, rng)}
-    writer.table("conditions", _conditions_table(cfg, guess, params, opts))
-    res = _run_variant(cfg, v, guess, params, opts)
-    steps, formed, failed = thesis_steps(v.name, res.initial, guess, params, opts)
+        "superposition_residual": superposition_residual(start.copy(rho=1.0), params, rng)}
+    writer.table("conditions", _conditions_table(cfg, start, params, v))
+    res = run_variant(v, start, params, cfg.sos)
+    steps, formed, failed = thesis_steps(v.name, res.initial, start, params, v)
     metrics["initial_rho_feasible"] = int(res.initial is not None)
     metrics["steps_formed"], metrics["steps_failed"] = formed, failed
     metrics["thesis_formulation.status"] = res.init_status + "; steps from the guess: " \
@@ -200,20 +185,20 @@ def _thesis(cfg: LyapunovConfig, params: PusherBlock, rng: np.random.Generator,
 
 
 def _variants(cfg: LyapunovConfig, params: PusherBlock
-              ) -> tuple[list, dict[str, tuple[VariantResult, VariantConfig]]]:
+              ) -> tuple[list, dict[str, tuple[VariantResult, Variant]]]:
     """Algorithm 3 for each "make it work" variant of the config, in order (no random
     draws). Returns the alternation records and the results by variant name."""
     records, results = [], {}
     for v in tqdm(cfg.variants, desc="variants", leave=False):
         with stage(f"variant/{v.name}"):
-            res = _run_variant(cfg, v, _guess(cfg, params, v), params, options(v))
+            res = run_variant(v, guess(cfg, params, v), params, cfg.sos)
             records += res.records
             results[v.name] = (res, v)
     return records, results
 
 
 def _select(cfg: LyapunovConfig, params: PusherBlock,
-            results: dict[str, tuple[VariantResult, VariantConfig]],
+            results: dict[str, tuple[VariantResult, Variant]],
             rng: np.random.Generator) -> tuple[list[dict], str | None]:
     """The quick checks of every variant with a certificate (in ``results`` order, drawing
     from ``rng``): the rows of the diagnostic table and the name of the passing variant
@@ -227,7 +212,7 @@ def _select(cfg: LyapunovConfig, params: PusherBlock,
                                     cfg.verify.sample_radius, cfg.verify.tol, rng)
                 passes = (chk["falsify_counterexamples"] == 0 and chk["containment_eig"] >= 0
                           and chk["region_covers_level"] and v.strict > 0
-                          and v.conditions is None)
+                          and _all_conditions(v))
                 chk["passes_quick_checks"] = bool(passes)
                 gain = np.trace(res.final.G)
                 if passes and (best is None or gain > np.trace(results[best][0].final.G)):
@@ -236,7 +221,7 @@ def _select(cfg: LyapunovConfig, params: PusherBlock,
     return rows, best
 
 
-def _falsification(cfg: LyapunovConfig, cert: Certificate, v: VariantConfig,
+def _falsification(cfg: LyapunovConfig, cert: Certificate, v: Variant,
                    params: PusherBlock, rng: np.random.Generator,
                    writer: ResultWriter) -> tuple[dict[str, Any], float]:
     """Sampled falsification of the final certificate in every mode (tables
@@ -260,7 +245,7 @@ def _falsification(cfg: LyapunovConfig, cert: Certificate, v: VariantConfig,
     return metrics, r
 
 
-def _containment(cfg: LyapunovConfig, cert: Certificate, v: VariantConfig,
+def _containment(cfg: LyapunovConfig, cert: Certificate, v: Variant,
                  params: PusherBlock, rng: np.random.Generator
                  ) -> tuple[dict[str, Any], float]:
     """Containment of the sublevel set in the grasp set (eigenvalues, sampling from
@@ -309,7 +294,7 @@ def _write_certificate(writer: ResultWriter, cfg: LyapunovConfig, cert: Certific
         "note": f"the SOS programs use z = x * {Dinv.tolist()}"}, indent=2) + "\n")
 
 
-def _verify(cfg: LyapunovConfig, params: PusherBlock, res: VariantResult, v: VariantConfig,
+def _verify(cfg: LyapunovConfig, params: PusherBlock, res: VariantResult, v: Variant,
             name: str, passed: bool, rng: np.random.Generator,
             writer: ResultWriter) -> dict[str, Any]:
     """The independent checks of the chosen certificate (``G_O`` backed off by the solvers'
@@ -334,7 +319,7 @@ def _verify(cfg: LyapunovConfig, params: PusherBlock, res: VariantResult, v: Var
         pb_traj, pb_m = _pybullet(cfg, cert, params, rng, sim_m["sim.start_level"], radius)
         metrics.update(pb_m)
         traj = pd.concat([traj, pb_traj], ignore_index=True)
-    writer.table("trajectories", traj)
+    writer.table("trajectories", traj, compress=True)   # 400 runs: 8 MB as plain text
     writer.table("finals", pd.DataFrame(finals.reshape(-1, 8), columns=list(STATE)))
     writer.table("V", _v_table(cert))
     _write_certificate(writer, cfg, cert, name)
@@ -356,7 +341,7 @@ def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
     certificate's falsification, containment, event-driven and pybullet runs.
     """
     rng = np.random.default_rng(cfg.seed)
-    params = PusherBlock(**asdict(cfg.model))
+    params = cfg.model
     with stage("thesis"):
         metrics, records, thesis_res = _thesis(cfg, params, rng, writer)
     var_records, var_results = _variants(cfg, params)

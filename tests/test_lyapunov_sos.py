@@ -3,11 +3,16 @@ superposition identity (Eq. 6.18-6.21), the containment tests, config errors, th
 
 from __future__ import annotations
 
+import gzip
 import json
+from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
+from conftest import hydra_config_error
 
+from cwslib.lyapunov.alternation import AlternationSettings, Variant
 from cwslib.lyapunov.checks import (
     containment_eig,
     containment_sampled,
@@ -19,8 +24,12 @@ from cwslib.lyapunov.falsify import falsify, sample_states, superposition_residu
 from cwslib.lyapunov.initial import initial_certificate
 from cwslib.lyapunov.model import PusherBlock
 from cwslib.lyapunov.program import Options, solve_step
+from cwslib.settings import SettingError
 from cwslib.sos import Polynomial
+from experiments.io import ResultWriter
 
+RESULTS = Path(__file__).resolve().parents[1] / "results" / "lyapunov"
+TRAJECTORY_COLUMNS = ["simulator", "run", "t", *[f"x{j}" for j in range(8)], "V", "mode"]
 PARAMS = PusherBlock()
 SCALE = np.array([0.1, 0.1, 0.1, 4.0, 4.0, 1.0, 1.0, 1.0])
 
@@ -121,6 +130,53 @@ def test_bad_config_names_the_key(run_pipeline):
     assert proc.returncode == 2 and "controller.gamma" in proc.stderr
 
 
+@pytest.mark.parametrize(("override", "key"), [
+    ("model.mu=0", "model.mu"), ("thesis.degree=3", "thesis.degree"),
+    ("thesis.ball_level=2.0", "thesis.ball_level"), ("variants.0.init=lqr2", "variants.0.init"),
+    ("variants.0.conditions=[slide+,slip]", "variants.0.conditions"),
+    ("sos.rho_bounds=[1.0,0.5]", "sos.rho_bounds"), ("sos.iterations=0", "sos.iterations")])
+def test_library_checks_name_the_config_key(override, key):
+    """The checks live in PusherBlock, Options/Variant and AlternationSettings; the config
+    reports the dotted key."""
+    assert hydra_config_error("lyapunov", "profile=quick", override).key == key
+
+
+def test_settings_checks_in_the_library():
+    for make, key in ((lambda: PusherBlock(k=-1.0), "k"),
+                      (lambda: Options(inner_radius=0.2), "inner_radius"),
+                      (lambda: Options(conditions=()), "conditions"),
+                      (lambda: Variant(init="guess"), "init"),
+                      (lambda: AlternationSettings(rel_tol=0.0), "rel_tol")):
+        with pytest.raises(SettingError) as exc:
+            make()
+        assert exc.value.key == key
+    assert Variant().conditions == Options().conditions and Variant().name == "thesis"
+
+
+def test_compressed_table_round_trip(tmp_path):
+    """``compress=True``: the same text as the plain table, gzip without a time stamp."""
+    frame = pd.DataFrame({"simulator": ["events", "pybullet"], "run": [0, 1],
+                          "t": [0.0, 0.02], "V": [1.0 / 3.0, 2.5e-12]})
+    writer = ResultWriter(tmp_path / "lyapunov")
+    plain = writer.table("plain", frame)
+    packed = writer.table("packed", frame, compress=True)
+    assert packed.name == "packed.csv.gz" and packed.read_bytes()[4:8] == b"\0\0\0\0"
+    assert gzip.decompress(packed.read_bytes()) == plain.read_bytes()
+    pd.testing.assert_frame_equal(pd.read_csv(packed), pd.read_csv(plain))
+    writer.discard()
+
+
+@pytest.mark.skipif(not (RESULTS / "tables" / "trajectories.csv.gz").exists(),
+                    reason="no committed lyapunov tables")
+def test_committed_trajectories_read_directly():
+    """The committed runs (200 event-driven, 200 pybullet) read by ``pandas.read_csv``."""
+    traj = pd.read_csv(RESULTS / "tables" / "trajectories.csv.gz")
+    assert list(traj.columns) == TRAJECTORY_COLUMNS
+    m = json.loads((RESULTS / "metrics.json").read_text())
+    runs = traj.groupby("simulator")["run"].nunique()
+    assert runs["events"] == m["sim.runs"] and runs["pybullet"] == m["pybullet.runs"]
+
+
 @pytest.mark.slow
 def test_quick_profile_end_to_end(quick_pipeline):
     out = quick_pipeline("lyapunov")
@@ -132,12 +188,14 @@ def test_quick_profile_end_to_end(quick_pipeline):
                 "superposition_residual", "initial_rho_feasible", "steps_failed"):
         assert key in m
     tables = out / "tables"
-    for name in ("V.csv", "certificate.json", "alternation.csv", "trajectories.csv",
+    for name in ("V.csv", "certificate.json", "alternation.csv", "trajectories.csv.gz",
                  "variants.csv", "falsification.csv"):
         assert (tables / name).exists()
     cert = json.loads((tables / "certificate.json").read_text())
     assert np.asarray(cert["G_O"]).shape == (8, 8) and np.asarray(cert["K"]).shape == (2, 6)
     header = (tables / "alternation.csv").read_text().splitlines()[0]
     assert header == "variant,iteration,step,solver,status,rho,trace_G,time_s"
-    header = (tables / "trajectories.csv").read_text().splitlines()[0]
-    assert header.startswith("simulator,run,t,x0,x1,x2,x3,x4,x5,x6,x7,V,mode")
+    traj = pd.read_csv(tables / "trajectories.csv.gz")
+    assert list(traj.columns) == TRAJECTORY_COLUMNS
+    assert traj.groupby("simulator")["run"].nunique().to_dict() == {
+        "events": m["sim.runs"], "pybullet": m["pybullet.runs"]}

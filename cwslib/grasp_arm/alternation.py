@@ -40,13 +40,15 @@ from cwslib.grasp.synthesis import characteristic_length
 from cwslib.grasp_arm.kinematics import TreeKinematics
 from cwslib.grasp_arm.model import ArmHand
 from cwslib.grasp_arm.verify import GraspCheck, check_grasp, fingertip_contacts
+from cwslib.settings import at_least, nonnegative, positive, require
 
 __all__ = ["ArmGraspIteration", "ArmGraspResult", "ArmGraspSettings", "arm_grasp_alternation"]
 
 
 @dataclass(frozen=True)
 class ArmGraspSettings:
-    """Settings of :func:`arm_grasp_alternation` (thesis code values as defaults).
+    """Settings of :func:`arm_grasp_alternation` (thesis code values as defaults), with their
+    range checks.
 
     Attributes
     ----------
@@ -68,6 +70,7 @@ class ArmGraspSettings:
         Relative slack of the monotonicity test.
     solver : str
     time_limit_s : float or None
+        No new iteration after this wall time (None: no limit).
     """
 
     max_iterations: int = 50
@@ -84,6 +87,17 @@ class ArmGraspSettings:
     accept_tol: float = 1e-9
     solver: str = "CLARABEL"
     time_limit_s: float | None = None
+
+    def __post_init__(self) -> None:
+        require(at_least(self, 1, "max_iterations", "bmi_iterations"),
+                positive(self, "bmi_tol", "alpha", "joint_trust"),
+                nonnegative(self, "restarts", "accept_tol"),
+                [("trust_radius", self.trust_radius >= self.min_trust_radius > 0,
+                  "trust_radius >= min_trust_radius > 0"),
+                 ("stall_iterations", self.stall_iterations is None or self.stall_iterations >= 1,
+                  f"must be >= 1 or null, got {self.stall_iterations}"),
+                 ("time_limit_s", self.time_limit_s is None or self.time_limit_s > 0,
+                  f"must be > 0 or null, got {self.time_limit_s}")])
 
 
 @dataclass

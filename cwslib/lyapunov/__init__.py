@@ -9,8 +9,9 @@ Modules: :mod:`~cwslib.lyapunov.model` (Eq. 6.1-6.17), :mod:`~cwslib.lyapunov.si
 :mod:`~cwslib.lyapunov.checks`, :mod:`~cwslib.lyapunov.polynomials`.
 """
 
+from cwslib.lyapunov.alternation import AlternationSettings, Variant, run_variant
 from cwslib.lyapunov.model import Controller, PusherBlock, lqr_controller
 from cwslib.lyapunov.program import Certificate, Options, solve_step
 
-__all__ = ["Controller", "PusherBlock", "lqr_controller", "Certificate", "Options",
-           "solve_step"]
+__all__ = ["AlternationSettings", "Controller", "PusherBlock", "lqr_controller", "Certificate",
+           "Options", "Variant", "run_variant", "solve_step"]

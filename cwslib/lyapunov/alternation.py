@@ -14,9 +14,58 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from cwslib.lyapunov.model import PusherBlock
-from cwslib.lyapunov.program import STEPS, Certificate, Options, StepResult, bisect_rho, solve_step
+from cwslib.lyapunov.program import (
+    SOLVERS,
+    STEPS,
+    Certificate,
+    Options,
+    StepResult,
+    bisect_rho,
+    solve_step,
+)
+from cwslib.settings import at_least, one_of, positive, require
 
-__all__ = ["Record", "VariantResult", "run_variant", "thesis_steps"]
+__all__ = ["INITS", "AlternationSettings", "Record", "Variant", "VariantResult", "run_variant",
+           "thesis_steps"]
+
+#: How a variant starts: the thesis's LQR guess with ``rho`` by bisection, or the ``v_init`` SDP.
+INITS = ("lqr", "v_init")
+
+
+@dataclass(frozen=True)
+class Variant(Options):
+    """One formulation of the diagnostic table: the :class:`Options` of its SDPs, its name,
+    how it starts (:data:`INITS`) and whether the SOS programs use the scaled state
+    ``z = D^-1 x`` (``scaled``; false: ``D = I``)."""
+
+    name: str = "thesis"
+    init: str = "lqr"
+    scaled: bool = True
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        require(one_of(self, "init", INITS))
+
+
+@dataclass(frozen=True)
+class AlternationSettings:
+    """Algorithm 3's loop: at most ``iterations`` rounds of steps 1-3 until ``trace G_O``
+    grows by less than ``rel_tol`` (relative); the initial level by ``bisect_iterations``
+    bisections in ``rho_bounds``; ``second_solver`` retries the initial multipliers (None:
+    no retry)."""
+
+    iterations: int = 5
+    rel_tol: float = 1.0e-3
+    rho_bounds: tuple[float, float] = (1.0e-3, 1.0e4)
+    bisect_iterations: int = 12
+    second_solver: str | None = "SCS"
+
+    def __post_init__(self) -> None:
+        require(at_least(self, 1, "iterations", "bisect_iterations"),
+                positive(self, "rel_tol"),
+                [("rho_bounds", lambda: len(self.rho_bounds) == 2
+                  and 0 < self.rho_bounds[0] < self.rho_bounds[1], "[lo, hi] with 0 < lo < hi")],
+                [] if self.second_solver is None else one_of(self, "second_solver", SOLVERS))
 
 
 @dataclass
@@ -51,13 +100,14 @@ def _record(out: VariantResult, it: int, res: StepResult, rho: float) -> None:
                               res.trace_G, res.time_s))
 
 
-def run_variant(name: str, guess: Certificate, params: PusherBlock, opts: Options, init: str,
-                iterations: int, rel_tol: float, rho_bounds: tuple[float, float],
-                bisect_iterations: int, second_solver: str | None = "SCS") -> VariantResult:
+def run_variant(variant: Variant, guess: Certificate, params: PusherBlock,
+                settings: AlternationSettings | None = None) -> VariantResult:
     """One row group of the diagnostic table (see the module docstring)."""
-    out = VariantResult(name)
-    if init == "lqr":
-        rho, log = bisect_rho(guess, params, opts, *rho_bounds, bisect_iterations)
+    s = settings or AlternationSettings()
+    opts, rho_bounds = variant, s.rho_bounds
+    out = VariantResult(variant.name)
+    if variant.init == "lqr":
+        rho, log = bisect_rho(guess, params, opts, *rho_bounds, s.bisect_iterations)
         for r in log:
             _record(out, 0, r, float("nan"))
         if rho is None:
@@ -65,11 +115,12 @@ def run_variant(name: str, guess: Certificate, params: PusherBlock, opts: Option
                               f" ({log[0].status} at the largest)"
             return out
         start = guess.copy(rho=rho)
-    elif init == "v_init":
+    elif variant.init == "v_init":
         # a sublevel formulation starts from the ball-region v_init (constant level
         # multipliers cannot carry both V >= rho and V <= kappa rho)
         o = opts if opts.init_region is None else replace(
-            opts, region=opts.init_region, sublevel=None, inner_radius=None, sos_degree=2)
+            opts, region=opts.init_region, sublevel=None, inner_radius=None, sos_degree=2,
+            init_region=None)
         res = solve_step("v_init", guess, params, o)
         _record(out, 0, res, float("nan"))
         if res.certificate is None:
@@ -77,11 +128,11 @@ def run_variant(name: str, guess: Certificate, params: PusherBlock, opts: Option
             return out
         start = res.certificate
     else:
-        raise ValueError(f"init {init!r}: 'lqr' or 'v_init'")
+        raise ValueError(f"init {variant.init!r}: 'lqr' or 'v_init'")
     res = solve_step("multipliers", start, params, opts)
     _record(out, 0, res, start.rho)
-    if res.certificate is None and second_solver:
-        res = solve_step("multipliers", start, params, opts, solver=second_solver)
+    if res.certificate is None and s.second_solver:
+        res = solve_step("multipliers", start, params, opts, solver=s.second_solver)
         _record(out, 0, res, start.rho)
     if res.certificate is None:
         out.init_status = f"multipliers {res.status}"
@@ -89,7 +140,7 @@ def run_variant(name: str, guess: Certificate, params: PusherBlock, opts: Option
     out.init_status = "ok"
     out.initial = out.final = res.certificate
     current, trace = res.certificate, res.trace_G
-    for it in range(1, iterations + 1):
+    for it in range(1, s.iterations + 1):
         for step in STEPS:
             res = solve_step(step, current, params, opts)
             _record(out, it, res, current.rho)
@@ -97,7 +148,7 @@ def run_variant(name: str, guess: Certificate, params: PusherBlock, opts: Option
                 current = res.certificate
         new = float(np.trace(current.G))
         out.final = current
-        if abs(new - trace) <= rel_tol * max(abs(trace), 1e-12):
+        if abs(new - trace) <= s.rel_tol * max(abs(trace), 1e-12):
             break
         trace = new
     return out

@@ -23,6 +23,8 @@ import numpy as np
 import scipy.linalg as sla
 from numpy.typing import ArrayLike, NDArray
 
+from cwslib.settings import positive, require
+
 __all__ = ["STATE", "OUTPUT", "PusherBlock", "Controller", "lqr_controller", "output_matrix",
            "impulse_direction", "flow", "guards", "guard_rates", "impact_map",
            "contact_forces", "target_state"]
@@ -34,7 +36,8 @@ P0, P1, P2, Z1, Z2, V0, V1, V2 = range(8)
 
 @dataclass(frozen=True)
 class PusherBlock:
-    """Model parameters (SI units). The thesis gives only ``k = 50`` (a 20 ms sensor)."""
+    """Model parameters (SI units, Eq. 6.1-6.9, all > 0). The thesis gives only ``k = 50``
+    (a 20 ms sensor); the rest are assumptions (``conf/lyapunov/config.yaml``)."""
 
     m: float = 1.0       # block mass
     m1: float = 0.5      # pusher masses
@@ -43,6 +46,9 @@ class PusherBlock:
     mu: float = 0.4      # table friction
     g: float = 9.81
     k: float = 50.0      # sensor gain (thesis)
+
+    def __post_init__(self) -> None:
+        require(positive(self, "m", "m1", "m2", "l", "mu", "g", "k"))
 
     @property
     def friction_acc(self) -> float:

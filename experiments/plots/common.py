@@ -14,22 +14,32 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
 __all__ = ["save_figure", "draw_available", "redraw_main", "equal_axes_3d", "read_table",
-           "optional_table"]
+           "optional_table", "table_path"]
 
 log = logging.getLogger(__name__)
 
 Figures = Mapping[str, tuple[Callable[[Path, Path], Path], Sequence[str]]]
 
 
+def table_path(tables: Path, name: str) -> Path | None:
+    """``tables/<name>.csv``, else its gzip-compressed ``tables/<name>.csv.gz`` (a large
+    table, :meth:`experiments.io.ResultWriter.table` with ``compress``), else None."""
+    for path in (Path(tables) / f"{name}.csv", Path(tables) / f"{name}.csv.gz"):
+        if path.exists():
+            return path
+    return None
+
+
 def read_table(tables: Path, name: str) -> pd.DataFrame:
-    """``tables/<name>.csv``."""
-    return pd.read_csv(Path(tables) / f"{name}.csv")
+    """``tables/<name>.csv`` (or ``<name>.csv.gz``)."""
+    path = table_path(tables, name)
+    return pd.read_csv(path if path is not None else Path(tables) / f"{name}.csv")
 
 
 def optional_table(tables: Path, name: str) -> pd.DataFrame | None:
-    """``tables/<name>.csv``, or None when absent."""
-    path = Path(tables) / f"{name}.csv"
-    return pd.read_csv(path) if path.exists() else None
+    """``tables/<name>.csv`` (or ``<name>.csv.gz``), or None when absent."""
+    path = table_path(tables, name)
+    return pd.read_csv(path) if path is not None else None
 
 
 def save_figure(fig: plt.Figure, figures: Path, name: str, dpi: int = 120) -> Path:
@@ -59,7 +69,7 @@ def draw_available(figures_spec: Figures, tables: Path, figures: Path) -> list[P
     figures.mkdir(parents=True, exist_ok=True)
     out = []
     for name, (draw, needs) in figures_spec.items():
-        missing = [n for n in needs if not (tables / f"{n}.csv").exists()]
+        missing = [n for n in needs if table_path(tables, n) is None]
         if missing:
             log.info("skipping %s: no %s", name, ", ".join(f"{n}.csv" for n in missing))
             continue
