@@ -15,6 +15,7 @@ from conftest import hydra_config, hydra_config_error
 from cwslib.bmi import BMIProblem
 from cwslib.contacts import Contact
 from cwslib.grasp.quality import epsilon_metric
+from cwslib.grasp_arm.alternation import ArmGraspSettings
 from cwslib.grasp_arm.kinematics import TreeKinematics
 from cwslib.ik.models import placement
 from cwslib.robots.models import data_path
@@ -27,8 +28,9 @@ Q_W = np.diag([10.0, 10.0, 10.0, 500.0, 500.0, 500.0])
 
 
 def config(*overrides: str) -> ga.ArmGraspConfig:
-    """The quick-profile config with ``overrides`` (not validated)."""
-    return hydra_config("grasp_arm", "profile=quick", *overrides)
+    """The quick-profile config with ``overrides``, validated (its dataclasses, the alternation
+    an :class:`~cwslib.grasp_arm.alternation.ArmGraspSettings`)."""
+    return validate(hydra_config("grasp_arm", "profile=quick", *overrides))
 
 
 def config_error(*overrides: str) -> ConfigError:
@@ -89,7 +91,17 @@ def test_tree_kinematics_reaches_fk_targets(move_arm):
 # ----------------------------------------------------------------------------- config
 def test_profiles_validate():
     for prof in ("quick", "full"):
-        validate(hydra_config("grasp_arm", f"profile={prof}"))
+        cfg = validate(hydra_config("grasp_arm", f"profile={prof}"))
+        assert isinstance(cfg.alternation, ArmGraspSettings)
+        # the committed full run's guard (the library default is no limit)
+        assert cfg.alternation.time_limit_s == (900.0 if prof == "full" else None)
+
+
+def test_bad_alternation_settings_are_named():
+    """The checks live in ArmGraspSettings; the config names the dotted key."""
+    assert config_error("alternation.bmi_tol=0").key == "alternation.bmi_tol"
+    assert config_error("alternation.min_trust_radius=0.5").key == "alternation.trust_radius"
+    assert config_error("alternation.max_iterations=0").key == "alternation.max_iterations"
 
 
 def test_unknown_tip_frame_is_named():

@@ -1,5 +1,6 @@
 # Section 5.3.5: arm + hand grasp optimization on a cylinder (Fig. 5-21 to 5-23).
-# Schema and range checks: experiments/grasp_arm.py (ArmGraspConfig).
+# Schema and range checks: experiments/grasp_arm.py (ArmGraspConfig); alternation is
+# cwslib.grasp_arm.alternation.ArmGraspSettings (its defaults and checks).
 #   python -m experiments.grasp_arm                 # full profile: arm + hand move
 #   python -m experiments.grasp_arm profile=quick   # arm fixed, hand only (tests)
 defaults:
@@ -52,7 +53,8 @@ alternation:                     # thesis code: res_tol 0.001 / 150 its in the c
   joint_trust: 0.15              # half-angle trust region at trust_radius
   objective_weight: 2.0
   rtol: 1.0e-3
-  time_limit_s: 900.0            # a guard only: no new iteration after this (the run converges)
+  time_limit_s: 900.0            # a guard only: no new iteration after this (the run converges;
+                                 # the library default is null, no limit)
 penetration_depth_m: 1.0e-3      # overlaps reported beyond this depth
 
 hydra:

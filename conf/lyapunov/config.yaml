@@ -1,5 +1,8 @@
 # Chapter 6: force-feedback grasp controller with an SOS Lyapunov certificate (Eq. 6.1-6.36,
-# Algorithm 3). Schema and range checks: experiments/lyapunov_config.py (LyapunovConfig).
+# Algorithm 3). Schema: experiments/lyapunov_config.py (LyapunovConfig), derived from the
+# library's settings with their range checks: model = cwslib.lyapunov.PusherBlock, sos =
+# AlternationSettings, thesis and variants = Variant (the Options of the SDPs + name, init,
+# scaled; unset keys take the library defaults, e.g. conditions: all four).
 # The thesis gives only the sensor gain k = 50 (20 ms); every other model and controller value
 # below is an ASSUMPTION (no chapter-6 code is public).
 defaults:
