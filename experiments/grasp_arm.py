@@ -24,6 +24,7 @@ final postures), ``tables/robot.json``, the metrics and the figures of
 from __future__ import annotations
 
 import json
+import sys
 import time
 from dataclasses import dataclass, field
 
@@ -52,7 +53,7 @@ from cwslib.ik.models import placement
 from cwslib.robots.models import data_path
 from experiments.app import launch, run_app
 from experiments.config import Check, schema_of
-from experiments.io import stage
+from experiments.io import log, stage
 
 __all__ = ["ArmGraspConfig", "build_setup", "run"]
 
@@ -328,11 +329,15 @@ def run(cfg: ArmGraspConfig, writer) -> dict:  # noqa: ANN001 - ResultWriter
                           f"distance error {st.distance_error_m:.3g} m): move object.offset_in_"
                           "palm or the start targets")
     with stage("alternation"):
-        bar = tqdm(total=cfg.alternation.max_iterations + 1, desc="grasp_arm", disable=None)
+        tty = sys.stderr.isatty()
+        bar = tqdm(total=cfg.alternation.max_iterations + 1, desc="grasp_arm", disable=not tty)
 
         def progress(h: ArmGraspIteration) -> None:
             bar.update(1)
             bar.set_postfix(eps=f"{h.exact_eps:.4f}", z=f"{h.contact_height_m:.3f}")
+            if not tty:
+                log.info("grasp_arm iteration %d: exact eps %.4f, mean contact height %.3f m",
+                         bar.n, h.exact_eps, h.contact_height_m)
 
         o = cfg.object
         res = arm_grasp_alternation(setup.robot, setup.free, st.q, setup.geometry,

@@ -38,7 +38,6 @@ import pandas as pd
 import pinocchio as pin
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig
-from tqdm import tqdm
 
 from cwslib.ik import (
     REACHABLE,
@@ -59,7 +58,7 @@ from cwslib.ik import (
 from cwslib.robots import robot_data_dir
 from experiments.app import launch, run_app, validated_config
 from experiments.config import Check, ConfigError, schema_of
-from experiments.io import ResultWriter, atomic_write_text, stage
+from experiments.io import ResultWriter, atomic_write_text, progress, stage
 
 __all__ = ["ReachabilityConfig", "RobotConfig", "build_chain", "run", "sample_targets",
            "solve_shard"]
@@ -249,7 +248,7 @@ def solve_shard(cfg: ReachabilityConfig, k: int) -> dict:
     targets = sample_targets(cfg)
     idx = range(k, cfg.samples, cfg.shards)
     rows = [target_row(solver, nlp, cfg, i, targets[i])
-            for i in tqdm(idx, desc=f"reachability shard {k}", disable=None)]
+            for i in progress(idx, f"reachability shard {k}")]
     thesis = IKSolver(chain, replace(cfg.ik, axis_cuts=False))
     trows = []
     for i in range(k, cfg.thesis_samples, cfg.shards):

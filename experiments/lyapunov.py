@@ -19,7 +19,6 @@ import hydra
 import numpy as np
 import pandas as pd
 from omegaconf import DictConfig
-from tqdm import tqdm
 
 from cwslib.lyapunov.alternation import Variant, VariantResult, run_variant, thesis_steps
 from cwslib.lyapunov.checks import (
@@ -39,7 +38,7 @@ from cwslib.lyapunov.polynomials import rescale
 from cwslib.lyapunov.program import Certificate, Options, solve_step
 from cwslib.lyapunov.simulate import simulate_events, simulate_steps
 from experiments.app import launch, run_app
-from experiments.io import ResultWriter, stage
+from experiments.io import ResultWriter, progress, stage
 from experiments.lyapunov_config import LyapunovConfig
 
 __all__ = ["run", "guess"]
@@ -125,7 +124,7 @@ def _simulate(cfg: LyapunovConfig, cert: Certificate, params: PusherBlock, radiu
     X0 = initial_states(rng, cfg.verify.sim_runs, cert, params, level, radius)
     ctrl = Controller(cert.K, cert.b)
     rows, conv, finals, incomplete = [], 0, [], 0
-    for run_id, x0 in enumerate(tqdm(X0, desc="event-driven runs", leave=False)):
+    for run_id, x0 in enumerate(progress(X0, "event-driven runs")):
         traj = simulate_events(x0, ctrl, params, cfg.verify.sim_t_end, dt_out=0.02,
                                max_norm=1e3)
         complete = traj.t[-1] >= cfg.verify.sim_t_end - 1e-9
@@ -189,7 +188,7 @@ def _variants(cfg: LyapunovConfig, params: PusherBlock
     """Algorithm 3 for each "make it work" variant of the config, in order (no random
     draws). Returns the alternation records and the results by variant name."""
     records, results = [], {}
-    for v in tqdm(cfg.variants, desc="variants", leave=False):
+    for v in progress(cfg.variants, "variants"):
         with stage(f"variant/{v.name}"):
             res = run_variant(v, guess(cfg, params, v), params, cfg.sos)
             records += res.records
@@ -271,7 +270,7 @@ def _pybullet(cfg: LyapunovConfig, cert: Certificate, params: PusherBlock,
 
     X0 = initial_states(rng, cfg.verify.pybullet_runs, cert, params, level, radius)
     rows, conv = [], 0
-    for run_id, x0 in enumerate(tqdm(X0, desc="pybullet runs", leave=False)):
+    for run_id, x0 in enumerate(progress(X0, "pybullet runs")):
         tr = simulate_pybullet(x0, Controller(cert.K, cert.b), params,
                                cfg.verify.sim_t_end, cfg.verify.pybullet_dt)
         chk = check_run(cert, tr)
@@ -354,11 +353,11 @@ def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
     # has a certificate goes through the full checks, for the record
     name = best or next((n for n in cfg.verify.fallback_variants
                          if n in results and results[n][0].final is not None), None)
-    metrics["final.variant"] = name or "none"
-    if name is None:
-        metrics.update({"final.certified": False, "initial.rho": -1.0,
-                        "initial.trace_G": 0.0, "final.trace_G": 0.0})
-        return metrics
+    if name is None:  # nothing to verify: fail rather than write a result without its checks
+        with stage("verify"):
+            raise RuntimeError("no variant passed and none of verify.fallback_variants "
+                               f"({cfg.verify.fallback_variants}) has a certificate to check")
+    metrics["final.variant"] = name
     res, v = results[name]
     metrics.update(_verify(cfg, params, res, v, name, best == name, rng, writer))
     with stage("figures"):

@@ -79,6 +79,9 @@ class LyapunovConfig:
             ("scale", lambda: len(self.scale) == 8 and min(self.scale) > 0,
              "8 positive numbers (x = D z)"),
             ("variants", len(set(names)) == len(names), f"names must be distinct: {names}"),
+            ("verify.fallback_variants", lambda: set(self.verify.fallback_variants) <= set(names),
+             f"must name variants of this config ({', '.join(names)}); got "
+             f"{[n for n in self.verify.fallback_variants if n not in names]}"),
         ]
 
 

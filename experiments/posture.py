@@ -16,7 +16,6 @@ import numpy as np
 import pandas as pd
 import pinocchio as pin
 from omegaconf import DictConfig
-from tqdm import tqdm
 
 from cwslib.contact_sets import contacts_table_rows
 from cwslib.margin import support_region
@@ -33,7 +32,7 @@ from cwslib.posture import (
 from cwslib.sim import PushSettings, PybulletSession, push_test
 from experiments.app import launch, run_app
 from experiments.config import ConfigError
-from experiments.io import ResultWriter, stage
+from experiments.io import ResultWriter, progress, stage
 from experiments.posture_config import CaseConfig, PostureConfig, PostureRobot, PushConfig
 
 __all__ = ["CASES", "CaseConfig", "PostureConfig", "PostureRobot", "build_problem",
@@ -174,7 +173,7 @@ def run(cfg: PostureConfig, writer: ResultWriter) -> dict:
     metrics: dict = {}
     cases = [c for c in CASES if getattr(cfg, c).enabled]
     push_rows, case_rows, sim_rows = [], [], []
-    for case in tqdm(cases, desc="posture", disable=None):
+    for case in progress(cases, "posture"):
         ccfg: CaseConfig = getattr(cfg, case)
         terrain = ccfg.terrain
         with stage(f"{case}/setup"):

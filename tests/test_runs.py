@@ -111,3 +111,12 @@ def test_an_interrupt_exits_130_and_says_so(tmp_path: Path):
     assert status["status"] == "interrupted"
     assert not (out / "metrics.json").exists()
     assert not list((tmp_path / "results").glob(".cws.staging-*"))
+
+
+def test_an_unknown_fallback_variant_is_a_config_error(tmp_path: Path):
+    before = _digest(ROOT / "results" / "lyapunov")
+    proc = _run("experiments.lyapunov", "verify.fallback_variants=[bogus]",
+                f"hydra.run.dir={tmp_path}", cwd=ROOT)
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    assert "verify.fallback_variants" in proc.stderr and "bogus" in proc.stderr
+    assert _digest(ROOT / "results" / "lyapunov") == before
