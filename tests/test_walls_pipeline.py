@@ -3,10 +3,7 @@
 from __future__ import annotations
 
 import json
-import os
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,21 +15,9 @@ PHASES = ("initial", "optimized")
 pytestmark = pytest.mark.slow
 
 
-def _run(work: Path, *overrides: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "experiments.walls", "profile=quick", *overrides],
-        cwd=work, env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True, text=True,
-        timeout=900,
-    )
-
-
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory) -> Path:
-    work = tmp_path_factory.mktemp("walls")
-    out = work / "results" / "walls"
-    proc = _run(work, f"out_dir={out}")
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return out
+def run_dir(quick_pipeline) -> Path:
+    return quick_pipeline("walls")
 
 
 def _contacts(rows: pd.DataFrame):
@@ -104,11 +89,13 @@ def test_pinocchio_dynamics_match_casadi_at_the_solution(run_dir: Path):
             assert np.abs(np.concatenate([m * comd, kG]) - robot.momentum(q, v)).max() <= 1e-5
 
 
-def test_wall_out_of_reach_names_knot_and_contact(run_dir: Path, tmp_path: Path):
+def test_wall_out_of_reach_names_knot_and_contact(run_dir: Path, tmp_path: Path,
+                                                 run_pipeline):
     out = tmp_path / "results" / "walls"
     shutil.copytree(run_dir, out)
     before = (out / "metrics.json").read_text()
-    proc = _run(tmp_path, f"out_dir={out}", "scene.inner_y=1.5")
+    proc = run_pipeline("walls", "profile=quick", f"out_dir={out}", "scene.inner_y=1.5",
+                        cwd=tmp_path)
     assert proc.returncode == 1
     assert "knot 0" in proc.stderr and "hand" in proc.stderr and "reach" in proc.stderr
     assert (out / "metrics.json").read_text() == before
@@ -116,8 +103,9 @@ def test_wall_out_of_reach_names_knot_and_contact(run_dir: Path, tmp_path: Path)
         p.name for p in (run_dir / "tables").iterdir())
 
 
-def test_bad_config_names_the_key(tmp_path: Path):
-    proc = _run(tmp_path, f"out_dir={tmp_path / 'out'}", "robot.contacts.left_hand.mu=-1")
+def test_bad_config_names_the_key(tmp_path: Path, run_pipeline):
+    proc = run_pipeline("walls", "profile=quick", f"out_dir={tmp_path / 'out'}",
+                        "robot.contacts.left_hand.mu=-1", cwd=tmp_path)
     assert proc.returncode == 2, proc.stderr[-2000:]
     assert "robot.contacts.left_hand.mu" in proc.stderr
     assert not (tmp_path / "out").exists()
