@@ -23,9 +23,9 @@ from cwslib.grasp.certificate_bmi import build_certificate_bmi
 from cwslib.grasp.sos_bound import grasp_epsilon_sos, whitening
 from cwslib.grasp.synthesis import characteristic_length
 from cwslib.grasp_arm.alternation import arm_grasp_alternation
-from cwslib.grasp_arm.kinematics import TreeKinematics
 from cwslib.grasp_arm.start import tip_start
 from cwslib.grasp_arm.verify import fingertip_contacts
+from cwslib.ik import TreeKinematics
 from experiments import grasp_arm as ga
 
 CONF = Path(__file__).resolve().parents[1] / "conf" / "grasp_arm"

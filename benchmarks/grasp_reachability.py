@@ -20,7 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from cwslib.bmi import BMIProblem, solve_bmi
-from cwslib.ik import IKSettings, IKSolver, ReachNLP, kinematic_chain
+from cwslib.ik import IKSettings, IKSolver, ReachNLP, half_angle_bounds, kinematic_chain
 from cwslib.ik.quaternion import quaternion_from_matrix, right_matrix, rotation_forms
 from cwslib.robots import robot_data_dir
 
@@ -30,8 +30,6 @@ CENTRE, SIZE = np.array([0.75, 0.0, 0.3]), 0.6
 
 def cvxpy_ik(chain) -> tuple[BMIProblem, cp.Parameter]:  # noqa: ANN001 - KinematicChain
     """The same Eq. 5.23-5.26 (no axis cuts, box and chord bounds) as a cvxpy BMIProblem."""
-    from cwslib.ik.formulation import half_angle_bounds
-
     prob = BMIProblem()
     target = cp.Parameter(3, value=np.zeros(3))
     q: cp.Expression | np.ndarray = np.array([1.0, 0.0, 0.0, 0.0])

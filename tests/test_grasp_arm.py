@@ -15,7 +15,7 @@ from conftest import hydra_config, hydra_config_error
 from cwslib.bmi import BMIProblem
 from cwslib.contacts import Contact
 from cwslib.grasp.quality import epsilon_metric
-from cwslib.grasp_arm.kinematics import TreeKinematics
+from cwslib.ik import TreeKinematics
 from cwslib.ik.models import placement
 from cwslib.robots.models import data_path
 from experiments import grasp_arm as ga

@@ -1,12 +1,11 @@
 """UR5 + Allegro arm-and-hand grasp optimization (thesis Sec. 5.3.5, Fig. 5-21 to 5-23).
 
 Algorithm 1 (Sec. 5.3.4) with the robot's maximal-coordinate kinematics (Eq. 5.23-5.26) in the
-contact step. Modules:
+contact step (:class:`cwslib.ik.TreeKinematics`, the kinematic tree to the fingertips as
+BMI constraints in a :class:`cwslib.bmi.BMIProblem`, and angle recovery). Modules:
 
 * :mod:`cwslib.grasp_arm.model`: :class:`ArmHand`, the arm with the hand on its flange
   (pinocchio ``appendModel``), its fingertips and the placement in the object frame;
-* :mod:`cwslib.grasp_arm.kinematics`: :class:`TreeKinematics`, the kinematic tree to the
-  fingertips as BMI constraints in a :class:`cwslib.bmi.BMIProblem`, and angle recovery;
 * :mod:`cwslib.grasp_arm.start`: :func:`tip_start`, the force-closure "tip" start posture;
 * :mod:`cwslib.grasp_arm.verify`: fingertip contacts from forward kinematics and the checks of
   every iteration (:func:`check_grasp`);
@@ -20,7 +19,6 @@ from cwslib.grasp_arm.alternation import (
     ArmGraspSettings,
     arm_grasp_alternation,
 )
-from cwslib.grasp_arm.kinematics import TreeKinematics
 from cwslib.grasp_arm.model import (
     ArmHand,
     compose_arm_hand,
@@ -39,7 +37,6 @@ __all__ = [
     "GraspCheck",
     "PenetrationReport",
     "StartResult",
-    "TreeKinematics",
     "arm_grasp_alternation",
     "check_grasp",
     "compose_arm_hand",

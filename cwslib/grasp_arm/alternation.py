@@ -8,7 +8,7 @@ Starting from a force-closure posture ``q_0`` (the "tip" grasp, Fig. 5-21), repe
 2. fix the multipliers ``l0, l2``; search the contacts, the cone axes, ``eps >= eps_k`` and the
    joint half-angles together subject to Eq. (5.41a), the cylinder constraints
    (:func:`cwslib.grasp.certificate_bmi.build_certificate_bmi`) and the kinematics of
-   Eq. (5.23)-(5.26) (:class:`cwslib.grasp_arm.kinematics.TreeKinematics`) tying every
+   Eq. (5.23)-(5.26) (:class:`cwslib.ik.TreeKinematics`) tying every
    fingertip sphere centre to its contact, ``FK_i(q) = p_i - r_t c_i``; trust regions on the
    contacts (``rho``, normalized frame) and on the half-angles (``joint_rho``). A BMI, solved
    by Algorithm 4 (:meth:`cwslib.bmi.BMIProblem.solve`).
@@ -37,9 +37,9 @@ from cwslib.grasp.quadrics import Cylinder
 from cwslib.grasp.sos_bound import GraspSOSCertificate, grasp_epsilon_sos, whitening
 from cwslib.grasp.steps import certify
 from cwslib.grasp.synthesis import characteristic_length
-from cwslib.grasp_arm.kinematics import TreeKinematics
 from cwslib.grasp_arm.model import ArmHand
 from cwslib.grasp_arm.verify import GraspCheck, check_grasp, fingertip_contacts
+from cwslib.ik import TreeKinematics
 
 __all__ = ["ArmGraspIteration", "ArmGraspResult", "ArmGraspSettings", "arm_grasp_alternation"]
 

@@ -18,7 +18,11 @@ Modules:
 * :mod:`cwslib.ik.lifted`: :class:`BlockSDP`, a lifted SDP over its blocks only, solved by
   Clarabel directly and re-solved with a new right-hand side (the target) and cost (the
   directions); it follows the problem protocol of :func:`cwslib.bmi.solve_bmi`;
-* :mod:`cwslib.ik.formulation`: :class:`IKFormulation`, Eq. 5.23-5.26 as a :class:`BlockSDP`
+* :mod:`cwslib.ik.kinematics`: :class:`KinematicTree`, the one writing of Eq. 5.23-5.26 over
+  the joints of a tree (:func:`half_angle_bounds`, :func:`child_quaternion_maps`) through a
+  :class:`KinematicsBackend`; :class:`TreeKinematics`, its cvxpy form in a
+  :class:`cwslib.bmi.BMIProblem` (the arm grasp's contact step);
+* :mod:`cwslib.ik.formulation`: :class:`IKFormulation`, the same walk on a :class:`BlockSDP`
   (one block per joint), with the optional joint-axis equalities;
 * :mod:`cwslib.ik.solve`: :class:`IKSolver`, the three outcomes and angle recovery
   (:class:`IKResult`);
@@ -28,7 +32,14 @@ Modules:
 
 from cwslib.ik.boundary import ReachBoundary, boundary_distance, reach_boundary
 from cwslib.ik.chain import KinematicChain, KinematicsError, RevoluteJoint, kinematic_chain
-from cwslib.ik.formulation import IKFormulation, half_angle_bounds
+from cwslib.ik.formulation import IKFormulation
+from cwslib.ik.kinematics import (
+    KinematicsBackend,
+    KinematicTree,
+    TreeKinematics,
+    child_quaternion_maps,
+    half_angle_bounds,
+)
 from cwslib.ik.lifted import BlockSDP
 from cwslib.ik.models import JointSpec, place_base, serial_model
 from cwslib.ik.nlp import NLPOutcome, ReachNLP
@@ -45,12 +56,16 @@ __all__ = [
     "IKSolver",
     "JointSpec",
     "KinematicChain",
+    "KinematicTree",
+    "KinematicsBackend",
     "KinematicsError",
     "NLPOutcome",
     "ReachBoundary",
     "ReachNLP",
     "RevoluteJoint",
+    "TreeKinematics",
     "boundary_distance",
+    "child_quaternion_maps",
     "half_angle_bounds",
     "kinematic_chain",
     "place_base",
