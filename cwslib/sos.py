@@ -13,9 +13,7 @@ single sparse matrix times a coefficient vector (no per-monomial cvxpy expressio
 from __future__ import annotations
 
 import itertools
-import time
-import warnings
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from functools import lru_cache
 
 import cvxpy as cp
@@ -23,9 +21,17 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
-from cwslib.solvers import solver_options
+from cwslib.solvers import solve_sdp
 
-__all__ = ["Monomial", "monomial_basis", "Polynomial", "SOSProgram", "solve_sdp"]
+__all__ = [
+    "Monomial",
+    "monomial_basis",
+    "gram_map",
+    "shift_map",
+    "Polynomial",
+    "SOSProgram",
+    "solve_sdp",
+]
 
 Monomial = tuple[int, ...]
 
@@ -196,15 +202,48 @@ class Polynomial:
         return f"Polynomial(nvars={self.nvars}, terms={len(self.monomials)}, {kind})"
 
 
-def _gram_map(basis: Sequence[Monomial], index: dict[Monomial, int]) -> sp.csr_matrix:
-    """Sparse map from ``vec(M)`` (column-major) to the coefficients of ``m^T M m``."""
+def gram_map(basis: Sequence[Monomial], index: Mapping[Monomial, int]) -> sp.csr_matrix:
+    """Sparse map from ``vec(M)`` (column-major) to the coefficients of ``m^T M m``.
+
+    The Gram form of an SOS polynomial (Eq. A.12): entry ``(i, j)`` of ``M`` adds to the
+    coefficient of the monomial ``m_i m_j``.
+
+    Parameters
+    ----------
+    basis : sequence of Monomial
+        The Gram basis ``m``.
+    index : mapping of Monomial to int
+        Row of each monomial that ``m_i m_j`` can be (every product must be a key).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (len(index), len(basis) ** 2)
+    """
     n = len(basis)
-    rows, cols = [], []
-    for j, bj in enumerate(basis):
-        for i, bi in enumerate(basis):
-            rows.append(index[_add_monomials(bi, bj)])
-            cols.append(i + n * j)
-    return sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(len(index), n * n))
+    rows = [index[_add_monomials(basis[i], basis[j])] for j in range(n) for i in range(n)]
+    return sp.csr_matrix((np.ones(n * n), (rows, range(n * n))), shape=(len(index), n * n))
+
+
+def shift_map(src: Sequence[Monomial], e: Monomial, index: Mapping[Monomial, int]
+              ) -> sp.csr_matrix:
+    """Sparse map from coefficients on ``src`` to those of ``x^e`` times that polynomial.
+
+    Parameters
+    ----------
+    src : sequence of Monomial
+        Monomials of the polynomial's coefficient vector.
+    e : Monomial
+        Exponent of the monomial factor ``x^e``.
+    index : mapping of Monomial to int
+        Row of each shifted monomial (every ``m + e`` must be a key).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (len(index), len(src))
+    """
+    rows = [index[_add_monomials(m, e)] for m in src]
+    return sp.csr_matrix((np.ones(len(src)), (rows, range(len(src)))),
+                         shape=(len(index), len(src)))
 
 
 class SOSProgram:
@@ -238,7 +277,7 @@ class SOSProgram:
         index = {m: i for i, m in enumerate(mons)}
         M = cp.Variable((len(basis), len(basis)), PSD=True)
         self.grams[self._name(name)] = M
-        return Polynomial(self.nvars, mons, _gram_map(basis, index) @ cp.vec(M, order="F"))
+        return Polynomial(self.nvars, mons, gram_map(basis, index) @ cp.vec(M, order="F"))
 
     def free_polynomial(self, degree: int) -> Polynomial:
         """A new polynomial of ``degree`` with free coefficients."""
@@ -265,22 +304,9 @@ class SOSProgram:
         M = cp.Variable((len(basis), len(basis)), PSD=True)
         self.grams[self._name(name)] = M
         E = _embedding(p.monomials, index)
-        self.constraints.append(E @ p.coeffs == _gram_map(basis, index) @ cp.vec(M, order="F"))
+        self.constraints.append(E @ p.coeffs == gram_map(basis, index) @ cp.vec(M, order="F"))
         return M
 
     def add_constraints(self, constraints: Iterable[cp.Constraint]) -> None:
         """Append extra cvxpy constraints (e.g. bounds on decision variables)."""
         self.constraints.extend(constraints)
-
-
-def solve_sdp(problem: cp.Problem, solver: str = "CLARABEL") -> tuple[str, float]:
-    """Solve ``problem``, returning ``(status, wall time)``; solver failures and inaccurate
-    solutions are reported through the status string, never raised or warned about."""
-    t0 = time.perf_counter()
-    try:
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-            problem.solve(solver=solver, **solver_options(solver))
-    except cp.error.SolverError as exc:
-        return f"solver error: {exc}", time.perf_counter() - t0
-    return str(problem.status), time.perf_counter() - t0

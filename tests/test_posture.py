@@ -18,7 +18,7 @@ from cwslib.contact_sets import random_contact_set
 from cwslib.margin import support_region_halfplanes
 from cwslib.posture import (
     CasadiSupportCertificate,
-    CertificateLayout,
+    SupportCertificateLayout,
     gram_factor,
     optimize_posture,
     shortest_arc_rotation,
@@ -165,7 +165,7 @@ def test_casadi_identity_holds_at_sdp_certificate_and_detects_changes():
         assert np.abs(np.asarray(res(z, (com + 0.01 - o[:2]) / L))).max() > 1e-3
         z[0] += 0.01
         assert np.abs(np.asarray(res(z, (com - o[:2]) / L))).max() > 1e-3
-        assert C.layout.num_monomials == len(CertificateLayout(bool(verts)).monomials)
+        assert C.layout.num_monomials == len(SupportCertificateLayout(bool(verts)).monomials)
 
 
 def test_shortest_arc_rotation_is_a_rotation_taking_z_to_c():

@@ -16,7 +16,6 @@ every iteration only changes parameter values and re-solves without re-canonical
 from __future__ import annotations
 
 import time
-import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -27,6 +26,7 @@ from numpy.typing import NDArray
 
 from cwslib.bmi.result import CERTIFIED_INFEASIBLE, CONVERGED, NOT_CONVERGED, BMIResult
 from cwslib.errors import SolverError
+from cwslib.solvers import solve_accepting_inaccurate
 from cwslib.solvers import solver_options as default_solver_options
 
 if TYPE_CHECKING:
@@ -100,19 +100,10 @@ class _Run:
         """Set the directions ``w_k`` and re-solve the SDP; the solver status."""
         for c, w in zip(self.components, ws, strict=True):
             c.direction.value = w
-        t0 = time.perf_counter()
-        try:
-            with warnings.catch_warnings():  # inaccuracy is judged from the status
-                warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-                self.sdp.solve(solver=self.solver, **self.opts)
-            status = self.sdp.status
-        except cp.error.SolverError as err:
-            status = f"solver_error: {err}"
-        self.sdp_times.append(time.perf_counter() - t0)
-        stats = getattr(self.sdp, "solver_stats", None)  # duck-typed SDPs may lack it
-        own = getattr(stats, "solve_time", None) if stats is not None else None
-        self.solver_times.append(float("nan") if own is None else float(own))
-        return status
+        out = solve_accepting_inaccurate(self.sdp, self.solver, self.opts)
+        self.sdp_times.append(out.wall_time_s)
+        self.solver_times.append(out.solver_time_s)
+        return out.status
 
     def measure(self, ws: Sequence[NDArray[np.float64]]) -> tuple[float, float]:
         """``t_k`` of Lemma 3 and the rank gap at the current solution; both recorded."""

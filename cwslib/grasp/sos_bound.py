@@ -58,7 +58,6 @@ axes as BMI variables.
 from __future__ import annotations
 
 import time
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -80,7 +79,7 @@ from cwslib.grasp.quality import (
     soc_epsilon_bracket,
 )
 from cwslib.margin import disturbance_metric
-from cwslib.solvers import solver_options
+from cwslib.solvers import solve_accepting_inaccurate, solver_options
 from cwslib.sos import Polynomial, SOSProgram, monomial_basis
 
 __all__ = [
@@ -409,19 +408,10 @@ def certificate_solver_options(solver: str) -> dict[str, Any]:
 def _solve_timed(prob: cp.Problem, solver: str) -> tuple[str, float]:
     """Solve ``prob`` (status, wall time) with :func:`certificate_solver_options`, adding the
     solver's own time to ``_SOLVER_CLOCK``; failures are reported through the status."""
-    t0 = time.perf_counter()
-    try:
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-            prob.solve(solver=solver, **certificate_solver_options(solver))
-        st = str(prob.status)
-    except cp.error.SolverError as exc:
-        st = f"solver error: {exc}"
-    dt = time.perf_counter() - t0
-    stats = prob.solver_stats
-    own = getattr(stats, "solve_time", None) if stats is not None else None
-    _SOLVER_CLOCK[0] += float(own) if own is not None else 0.0
-    return st, dt
+    out = solve_accepting_inaccurate(prob, solver, certificate_solver_options(solver))
+    if not np.isnan(out.solver_time_s):
+        _SOLVER_CLOCK[0] += out.solver_time_s
+    return out.status, out.wall_time_s
 
 
 def grasp_epsilon_sos(

@@ -17,8 +17,8 @@ is the SOS certificate of Eq. (5.48)-(5.50) with ``l0 = 1``:
 
 ``l2, l3, l4`` SOS (Eq. 5.50) and ``l1`` free, quadratic as in the thesis. Only the part of
 those quadratic bases that can be nonzero is kept (multipliers in ``(a_4, a_5)`` only, see
-:class:`CertificateLayout`): 3 x 3 multiplier Grams and a 6 x 6 main Gram, with the same bound
-as the full bases. Everything is written in a normalized frame: origin ``o`` (near the
+:class:`SupportCertificateLayout`): 3 x 3 multiplier Grams and a 6 x 6 main Gram, with the
+same bound as the full bases. Everything is written in a normalized frame: origin ``o`` (near the
 contacts), lengths divided by ``L`` and forces by ``m g``, so ``r -> (r - o) / L`` and the
 certified radius is ``L eps``.
 
@@ -49,7 +49,7 @@ are in ``conf/posture``).
 Modules:
 
 * :mod:`~cwslib.posture.layout` -- monomial bookkeeping of Eq. (5.48)-(5.50)
-  (:class:`CertificateLayout`);
+  (:class:`SupportCertificateLayout`);
 * :mod:`~cwslib.posture.certificate` -- the SDP at fixed contacts (:func:`support_region_sos_sdp`);
 * :mod:`~cwslib.posture.gram` -- Gram factors ``N N^T`` (Eq. 5.21) and the casadi certificate;
 * :mod:`~cwslib.posture.surfaces` -- planar surfaces, stepping stones, :class:`PostureContact`;
@@ -75,7 +75,7 @@ from typing import Any
 
 from cwslib.posture.certificate import SupportRegionCertificate, support_region_sos_sdp
 from cwslib.posture.gram import CasadiSupportCertificate, gram_factor
-from cwslib.posture.layout import CertificateLayout
+from cwslib.posture.layout import SupportCertificateLayout
 from cwslib.posture.optimize import optimize_posture
 from cwslib.posture.problem import PostureProblem
 from cwslib.posture.result import PostureResult
@@ -103,7 +103,7 @@ _SCENE = ("PostureScene", "Slab", "box_collision_urdf", "contact_report", "postu
 __all__ = [
     "SupportRegionCertificate",
     "support_region_sos_sdp",
-    "CertificateLayout",
+    "SupportCertificateLayout",
     "CasadiSupportCertificate",
     "gram_factor",
     "PlanarSurface",

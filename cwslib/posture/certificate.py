@@ -1,7 +1,7 @@
 """The support-region SOS certificate at fixed contacts as one SDP, Eq. (5.46)-(5.50).
 
 :func:`support_region_sos_sdp` maximizes the certified margin ``eps`` with cvxpy + Clarabel
-over the multipliers of :class:`cwslib.posture.layout.CertificateLayout`, in the normalized
+over the multipliers of :class:`cwslib.posture.layout.SupportCertificateLayout`, in the normalized
 frame of :func:`default_frame` (origin near the contacts, lengths divided by ``L``, forces by
 ``m g``), and returns every Gram matrix in a :class:`SupportRegionCertificate`.
 """
@@ -9,8 +9,6 @@ frame of :func:`default_frame` (origin near the contacts, lengths divided by ``L
 from __future__ import annotations
 
 import itertools
-import time
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -22,7 +20,8 @@ from numpy.typing import ArrayLike, NDArray
 from cwslib.contacts import Contact
 from cwslib.errors import EmptyContactSetError, SolverError
 from cwslib.geometry import GRAVITY
-from cwslib.posture.layout import CertificateLayout
+from cwslib.posture.layout import SupportCertificateLayout
+from cwslib.solvers import solve_accepting_inaccurate
 
 __all__ = ["SupportRegionCertificate", "default_frame", "support_region_sos_sdp"]
 
@@ -70,7 +69,7 @@ def default_frame(contacts: Sequence[Contact]) -> tuple[NDArray[np.float64], flo
 
 
 # ============================================================================ the SDP
-def _ray_map(lay: CertificateLayout, g: NDArray, with_b: bool) -> sp.csr_matrix:
+def _ray_map(lay: SupportCertificateLayout, g: NDArray, with_b: bool) -> sp.csr_matrix:
     """Gram of a multiplier -> coefficients of that multiplier times ``a^T g [+ b]``."""
     M = 0.0 * lay.XG[0]
     for k in range(6):
@@ -82,7 +81,7 @@ def _ray_map(lay: CertificateLayout, g: NDArray, with_b: bool) -> sp.csr_matrix:
 
 
 def _certificate_sdp(
-    lay: CertificateLayout,
+    lay: SupportCertificateLayout,
     rays: NDArray[np.float64],
     verts: NDArray[np.float64],
     r: NDArray[np.float64],
@@ -138,7 +137,7 @@ class SupportRegionCertificate:
         (contact by contact, edge by edge), and with bounded contacts ``"l3"`` (times ``b``)
         and ``"l4_<j>"`` per Minkowski-sum vertex (Eq. 5.50).
     l1 : ndarray
-        Coefficients of the free multiplier ``l1`` (:attr:`CertificateLayout.l1_monomials`).
+        Coefficients of the free multiplier ``l1`` (:attr:`SupportCertificateLayout.l1_monomials`).
     origin : ndarray, shape (3,)
         Origin ``o`` of the normalized frame.
     scale : float
@@ -172,7 +171,7 @@ def support_region_sos_sdp(
     The multiplier ``l0`` is fixed to 1 (Eq. 5.50 ``l0 - 1`` SOS holds trivially), so the
     certificate is linear in ``eps``, which the SDP maximizes. Multipliers ``l2`` (one per
     wrench ray), ``l3`` and ``l4`` (bounded contacts only) are SOS quadratics in
-    ``(a_4, a_5)``, ``l1`` is free (see :class:`CertificateLayout` for why these bases lose
+    ``(a_4, a_5)``, ``l1`` is free (see :class:`SupportCertificateLayout` for why these bases lose
     nothing against full quadratics in ``(a, b)``). The bound is valid up to the SDP
     solver's tolerance (Clarabel: it exceeded the exact margin by at most ~1e-7 relative on
     random stances).
@@ -194,7 +193,7 @@ def support_region_sos_sdp(
         ``M >= 0``: a slightly weaker bound whose Gram matrix is well conditioned, used to
         warm-start the NLP (see :func:`optimize_posture`).
     degree : int
-        Half degree of the multipliers (:class:`CertificateLayout`); 1 = quadratic (Eq. 5.50
+        Half degree of the multipliers (:class:`SupportCertificateLayout`); 1 = quadratic (Eq. 5.50
         as in the thesis).
     solver : str
         cvxpy SDP solver.
@@ -224,16 +223,14 @@ def support_region_sos_sdp(
     rays = _normalized_rays(contacts, o, L)
     verts = _normalized_vertices(contacts, o, L, mg)
     bounded = len(verts) > 0
-    lay = CertificateLayout(bounded, degree)
+    lay = SupportCertificateLayout(bounded, degree)
     problem, eps, l1, grams = _certificate_sdp(lay, rays, verts, r, min_eig)
-    t0 = time.perf_counter()
-    try:
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-            problem.solve(solver=solver)
-    except cp.error.SolverError as exc:
-        raise SolverError("support_region_sos_sdp", "solver error", str(exc)) from None
-    dt = time.perf_counter() - t0
+    # the solver's own defaults (not solver_options): the bounds of results/posture
+    out = solve_accepting_inaccurate(problem, solver, options={})
+    if out.status.startswith("solver error: "):
+        raise SolverError("support_region_sos_sdp", "solver error",
+                          out.status.removeprefix("solver error: "))
+    dt = out.wall_time_s
     if problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
         raise SolverError("support_region_sos_sdp", str(problem.status), "maximizing eps")
     return SupportRegionCertificate(

@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import casadi as ca
 import numpy as np
-import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
 from cwslib.posture.certificate import SupportRegionCertificate
-from cwslib.posture.layout import CertificateLayout
+from cwslib.posture.layout import SupportCertificateLayout
+from cwslib.robots.casadi_model import sparse_dm
 
 __all__ = ["CasadiSupportCertificate", "gram_factor"]
 
@@ -41,10 +41,6 @@ def gram_factor(M: ArrayLike, kind: str = "triangular") -> NDArray[np.float64]:
     return R.T * s
 
 
-def _dm(A: sp.spmatrix) -> ca.DM:
-    return ca.DM(sp.csc_matrix(A))
-
-
 class CasadiSupportCertificate:
     """The certificate Eq. (5.48)-(5.50) as casadi equalities, Grams ``M = N N^T`` (Eq. 5.21).
 
@@ -64,7 +60,7 @@ class CasadiSupportCertificate:
     factor : {"triangular", "full"}
         Parametrization of ``N``.
     degree : int
-        Half degree of the multipliers (:class:`CertificateLayout`).
+        Half degree of the multipliers (:class:`SupportCertificateLayout`).
     """
 
     def __init__(
@@ -75,7 +71,7 @@ class CasadiSupportCertificate:
         self.num_rays = int(num_rays)
         self.num_vertices = int(num_vertices)
         self.factor = factor
-        self.layout = lay = CertificateLayout(num_vertices > 0, degree)
+        self.layout = lay = SupportCertificateLayout(num_vertices > 0, degree)
         self._names = [f"l2_{k}" for k in range(num_rays)]
         if lay.bounded:
             self._names += ["l3"] + [f"l4_{j}" for j in range(num_vertices)]
@@ -93,10 +89,10 @@ class CasadiSupportCertificate:
         for name, ne in zip(self._names, n_entries, strict=True):
             self._slices[name] = slice(k, k + ne)
             k += ne
-        self._G_mult = _dm(lay.G_mult)
-        self._G_main = _dm(lay.G_main)
-        self._XG = [_dm(m) for m in lay.XG]
-        self._P = _dm(lay.P_norm)
+        self._G_mult = sparse_dm(lay.G_mult)
+        self._G_main = sparse_dm(lay.G_main)
+        self._XG = [sparse_dm(m) for m in lay.XG]
+        self._P = sparse_dm(lay.P_norm)
 
     def _entries(self, n: int) -> int:
         return n * (n + 1) // 2 if self.factor == "triangular" else n * n
@@ -127,7 +123,8 @@ class CasadiSupportCertificate:
         return ca.vec(ca.mtimes(N, N.T))
 
     def residual(self, rays: ca.SX, vertices: ca.SX | None, r_xy: ca.SX) -> ca.SX:
-        """Coefficient residual of Eq. (5.48), one entry per row of :class:`CertificateLayout`.
+        """Coefficient residual of Eq. (5.48), one entry per row of the layout
+        (:class:`SupportCertificateLayout`).
 
         Parameters
         ----------

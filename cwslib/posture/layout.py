@@ -1,6 +1,6 @@
 """Monomial bookkeeping of the support-region SOS certificate, Eq. (5.48)-(5.50).
 
-:class:`CertificateLayout` fixes the indeterminates ``x = (a_1, ..., a_6[, b])``, the reduced
+:class:`SupportCertificateLayout` fixes the indeterminates ``x = (a_1, ..., a_6[, b])``, the reduced
 Gram bases of the multipliers and of the main polynomial, and the sparse maps from Gram
 matrices and multiplier coefficients to the coefficients of Eq. (5.48). The SDP
 (:mod:`cwslib.posture.certificate`) and the casadi form (:mod:`cwslib.posture.gram`) share it.
@@ -8,36 +8,16 @@ matrices and multiplier coefficients to the coefficients of Eq. (5.48). The SDP
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import Any
 
-import numpy as np
-import scipy.sparse as sp
+from cwslib.sos import Monomial, gram_map, monomial_basis, shift_map
 
-from cwslib.sos import Monomial, monomial_basis
-
-__all__ = ["CertificateLayout"]
+__all__ = ["SupportCertificateLayout"]
 
 _IDX_FZ, _IDX_TX, _IDX_TY = 2, 3, 4  # a_3, a_4, a_5 of Eq. (5.46) (0-based wrench indices)
 
-def _shift_map(src: Sequence[Monomial], e: Monomial, index: dict[Monomial, int]) -> sp.csr_matrix:
-    """Sparse map from coefficients on ``src`` to those of ``x^e`` times that polynomial."""
-    rows = [index[tuple(a + b for a, b in zip(m, e, strict=True))] for m in src]
-    return sp.csr_matrix((np.ones(len(src)), (rows, range(len(src)))), shape=(len(index), len(src)))
 
-
-def _gram_map(basis: Sequence[Monomial], index: dict[Monomial, int]) -> sp.csr_matrix:
-    """Sparse map from ``vec(M)`` (column-major) to the coefficients of ``m^T M m``."""
-    n = len(basis)
-    rows = [
-        index[tuple(a + b for a, b in zip(basis[i], basis[j], strict=True))]
-        for j in range(n)
-        for i in range(n)
-    ]
-    return sp.csr_matrix((np.ones(n * n), (rows, range(n * n))), shape=(len(index), n * n))
-
-
-class CertificateLayout:
+class SupportCertificateLayout:
     """Monomial bookkeeping of the certificate Eq. (5.48)-(5.50), shared by SDP and NLP.
 
     Indeterminates ``x = (a_1, ..., a_6[, b])``. Write ``u = (a_4, a_5)`` (the torque
@@ -107,19 +87,19 @@ class CertificateLayout:
         index = {m: i for i, m in enumerate(self.monomials)}
         self.index = index
         #: Gram of a multiplier -> its coefficients (on :attr:`mult_monomials`).
-        self.G_mult = _gram_map(self.mult_basis, {m: i for i, m in enumerate(mm)})
+        self.G_mult = gram_map(self.mult_basis, {m: i for i, m in enumerate(mm)})
         #: Gram of the main polynomial -> coefficients.
-        self.G_main = _gram_map(self.main_basis, index)
+        self.G_main = gram_map(self.main_basis, index)
         #: ``X[k] @ c``: coefficients of ``x_k * l`` for a multiplier ``l`` with coefficients c.
-        self.X = [_shift_map(mm, unit[k], index) for k in range(nv)]
+        self.X = [shift_map(mm, unit[k], index) for k in range(nv)]
         #: ``X[k] @ G_mult``: a multiplier Gram times ``x_k``.
         self.XG = [(X @ self.G_mult).tocsr() for X in self.X]
         l1m = self.l1_monomials
         #: ``P @ c``: coefficients of ``l1 * (a_4^2 + a_5^2 - 1)``.
         self.P_norm = (
-            _shift_map(l1m, add(a4, a4), index)
-            + _shift_map(l1m, add(a5, a5), index)
-            - _shift_map(l1m, zero, index)
+            shift_map(l1m, add(a4, a4), index)
+            + shift_map(l1m, add(a5, a5), index)
+            - shift_map(l1m, zero, index)
         ).tocsr()
         self.i_const = index[zero]
         self.i_fz, self.i_tx, self.i_ty = (index[unit[k]] for k in (_IDX_FZ, _IDX_TX, _IDX_TY))

@@ -49,7 +49,7 @@ class NLPSettings:
         Lower bound ``sqrt(min_eig)`` on the diagonal of the main triangular Gram factor
         (and ``M >= min_eig I`` in the warm-start SDP).
     degree : int
-        Half degree of the multipliers (:class:`cwslib.posture.layout.CertificateLayout`).
+        Half degree of the multipliers (:class:`cwslib.posture.layout.SupportCertificateLayout`).
     factor : {"triangular", "full"}
         Gram factor parametrization.
     facet_relaxation : float or None

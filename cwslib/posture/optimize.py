@@ -217,7 +217,7 @@ def optimize_posture(
         equalities keep full rank (with a singular ``N`` the Jacobian of ``N N^T`` loses rank
         and IPOPT stalls). Costs about ``min_eig`` (normalized) of certified margin.
     degree : int
-        Half degree of the multipliers (:class:`CertificateLayout`): 1 = quadratic, as in
+        Half degree of the multipliers (:class:`SupportCertificateLayout`): 1 = quadratic, as in
         the thesis; 2 is tighter with bounded contacts (a larger NLP).
     factor : {"triangular", "full"}
         Gram factor parametrization (Eq. 5.21 uses triangular).

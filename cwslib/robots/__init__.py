@@ -13,7 +13,7 @@ Modules:
 * :mod:`cwslib.robots.humanoid` -- walking parameters of a humanoid (mass, CoM height, soles).
 """
 
-from cwslib.robots.casadi_model import SUPPORTED_JOINTS, CasadiKinematics
+from cwslib.robots.casadi_model import SUPPORTED_JOINTS, CasadiKinematics, skew_sx, sparse_dm
 from cwslib.robots.models import (
     ROBOT_REGISTRY,
     data_path,
@@ -38,4 +38,6 @@ __all__ = [
     "robot_data_dir",
     "robot_mass",
     "robot_urdf_path",
+    "skew_sx",
+    "sparse_dm",
 ]

@@ -31,8 +31,9 @@ from collections.abc import Callable, Sequence
 import casadi as ca
 import numpy as np
 import pinocchio as pin
+import scipy.sparse as sp
 
-__all__ = ["SUPPORTED_JOINTS", "CasadiKinematics"]
+__all__ = ["SUPPORTED_JOINTS", "CasadiKinematics", "skew_sx", "sparse_dm"]
 
 _AXES = {"X": 0, "Y": 1, "Z": 2}
 
@@ -58,8 +59,14 @@ SUPPORTED_JOINTS: tuple[str, ...] = (
 _Placement = tuple[ca.SX, ca.SX]  # (R 3x3, p 3x1)
 
 
-def _skew(w: ca.SX) -> ca.SX:
-    """Cross-product matrix ``[w]x`` of a 3-vector (casadi)."""
+def sparse_dm(A: sp.spmatrix) -> ca.DM:
+    """A scipy sparse matrix as a sparse casadi ``DM`` (same pattern)."""
+    return ca.DM(sp.csc_matrix(A))
+
+
+def skew_sx(w: ca.SX) -> ca.SX:
+    """Cross-product matrix ``[w]x`` of a casadi 3-vector, Eq. (3.13) (:func:`cwslib.geometry.skew`
+    for numbers)."""
     return ca.vertcat(
         ca.horzcat(0, -w[2], w[1]),
         ca.horzcat(w[2], 0, -w[0]),
@@ -96,7 +103,7 @@ def _axis_rot(axis: int, c: ca.SX, s: ca.SX) -> ca.SX:
 def _unaligned_rot(a: np.ndarray, c: ca.SX, s: ca.SX) -> ca.SX:
     """Rodrigues' formula ``c I + s [a]x + (1 - c) a a^T`` for a unit axis ``a``."""
     a_dm = ca.DM(a.reshape(3, 1))
-    return c * ca.DM.eye(3) + s * _skew(a_dm) + (1 - c) * (a_dm @ a_dm.T)
+    return c * ca.DM.eye(3) + s * skew_sx(a_dm) + (1 - c) * (a_dm @ a_dm.T)
 
 
 def _unit(axis: int) -> np.ndarray:
@@ -444,7 +451,7 @@ class CasadiKinematics:
             if m_i != 0.0 or np.any(np.asarray(inertia.inertia) != 0.0):
                 c_w = self._com_w[i]
                 i_w = self._rot[i] @ ca.DM(np.asarray(inertia.inertia)) @ self._rot[i].T
-                sc = _skew(c_w)
+                sc = skew_sx(c_w)
                 big_m[i] += m_i
                 mc[i] = mc[i] + m_i * c_w
                 ibar[i] = ibar[i] - m_i * (sc @ sc) + i_w
@@ -463,11 +470,11 @@ class CasadiKinematics:
             # World-frame motion subspace Ad(oMj) S: [R S_lin + p x (R S_ang); R S_ang].
             s_lin = r @ ca.DM(s_loc[:3])
             s_ang = r @ ca.DM(s_loc[3:])
-            s_lin = s_lin + _skew(p) @ s_ang
-            skew_mc = _skew(mc[j])
+            s_lin = s_lin + skew_sx(p) @ s_ang
+            skew_mc = skew_sx(mc[j])
             lin = big_m[j] * s_lin - skew_mc @ s_ang
             ang_o = skew_mc @ s_lin + ibar[j] @ s_ang
-            cols.append(ca.vertcat(lin, ang_o - _skew(com) @ lin))
+            cols.append(ca.vertcat(lin, ang_o - skew_sx(com) @ lin))
         if not cols:
             return ca.SX.zeros(6, 0)
         return ca.horzcat(*cols)

@@ -20,17 +20,13 @@ from collections.abc import Sequence
 
 import casadi as ca
 import numpy as np
-import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from cwslib.posture import gram_factor
+from cwslib.robots.casadi_model import sparse_dm
 from cwslib.walls.certificate import CertificateLayout, GramCertificate, minkowski_vertex_index
 
 __all__ = ["CasadiCertificate"]
-
-
-def _dm(A: sp.spmatrix) -> ca.DM:
-    return ca.DM(sp.csc_matrix(A))
 
 
 class CasadiCertificate:
@@ -133,19 +129,19 @@ class CasadiCertificate:
         if lay.bounded:
             t[lay.i_b] = 1.0
         t[lay.i_const] = t[lay.i_const] - z[0]
-        res = t - ca.mtimes(_dm(lay.l1_map(self._S)), z[1 : 1 + self.num_l1])
+        res = t - ca.mtimes(sparse_dm(lay.l1_map(self._S)), z[1 : 1 + self.num_l1])
         if self.num_rays:
             Y = self._gram_vecs(z, fixed, [f"l2_{r}" for r in range(self.num_rays)])
             for k in range(6):
-                res = res - ca.mtimes(_dm(lay.XG_ray[k]), ca.mtimes(Y, rays[k, :].T))
+                res = res - ca.mtimes(sparse_dm(lay.XG_ray[k]), ca.mtimes(Y, rays[k, :].T))
         if lay.bounded:
-            res = res - ca.mtimes(_dm(lay.XG_bnd[6]), self._gram_vecs(z, fixed, ["l3"]))
+            res = res - ca.mtimes(sparse_dm(lay.XG_bnd[6]), self._gram_vecs(z, fixed, ["l3"]))
             verts = ca.mtimes(hand_rays, ca.DM(self._combine.T))  # 6 x V
             Y4 = self._gram_vecs(z, fixed, [f"l4_{j}" for j in range(self.num_vertices)])
             for k in range(6):
-                res = res - ca.mtimes(_dm(lay.XG_bnd[k]), ca.mtimes(Y4, verts[k, :].T))
-            res = res - ca.mtimes(_dm(lay.XG_bnd[6]), ca.sum2(Y4))
-        return res - ca.mtimes(_dm(lay.G_main), self._gram_vecs(z, fixed, ["main"]))
+                res = res - ca.mtimes(sparse_dm(lay.XG_bnd[k]), ca.mtimes(Y4, verts[k, :].T))
+            res = res - ca.mtimes(sparse_dm(lay.XG_bnd[6]), ca.sum2(Y4))
+        return res - ca.mtimes(sparse_dm(lay.G_main), self._gram_vecs(z, fixed, ["main"]))
 
     @property
     def name(self) -> str:

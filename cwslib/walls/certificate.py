@@ -45,7 +45,7 @@ import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
 from cwslib.geometry import skew
-from cwslib.sos import Monomial, monomial_basis
+from cwslib.sos import Monomial, gram_map, monomial_basis, shift_map
 
 __all__ = [
     "NormalizedFrame",
@@ -92,19 +92,6 @@ class NormalizedFrame:
 
 def _add(a: Monomial, b: Monomial) -> Monomial:
     return tuple(x + y for x, y in zip(a, b, strict=True))
-
-
-def _gram_map(basis: Sequence[Monomial], index: dict[Monomial, int]) -> sp.csr_matrix:
-    """``vec(M)`` (column-major) -> coefficients of ``m^T M m`` on ``index``."""
-    n = len(basis)
-    rows = [index[_add(basis[i], basis[j])] for j in range(n) for i in range(n)]
-    return sp.csr_matrix((np.ones(n * n), (rows, range(n * n))), shape=(len(index), n * n))
-
-
-def _shift_map(src: Sequence[Monomial], e: Monomial, index: dict[Monomial, int]) -> sp.csr_matrix:
-    """Coefficients on ``src`` -> those of ``x^e`` times the polynomial, on ``index``."""
-    rows = [index[_add(m, e)] for m in src]
-    return sp.csr_matrix((np.ones(len(src)), (rows, range(len(src)))), shape=(len(index), len(src)))
 
 
 class CertificateLayout:
@@ -156,10 +143,10 @@ class CertificateLayout:
         support |= {_add(m, e) for m in self.l1_monomials for e in [zero, *quad]}
         self.monomials = tuple(m for m in monomial_basis(nv, 4) if m in support)
         self.index = index = {m: i for i, m in enumerate(self.monomials)}
-        self.G_main = _gram_map(self.main_basis, index)
+        self.G_main = gram_map(self.main_basis, index)
         self.XG_ray = self._shifted_grams(self.ray_basis, ray_mons)
         self.XG_bnd = self._shifted_grams(self.bnd_basis, bnd_mons) if bounded else []
-        self._l1_shift = {e: _shift_map(self.l1_monomials, e, index) for e in [zero, *quad]}
+        self._l1_shift = {e: shift_map(self.l1_monomials, e, index) for e in [zero, *quad]}
         self._quad = quad
         self.i_const = index[zero]
         self.i_a = [index[unit[k]] for k in range(6)]
@@ -171,8 +158,8 @@ class CertificateLayout:
 
     def _shifted_grams(self, basis: Sequence[Monomial], mons: Sequence[Monomial]) -> list:
         """``XG[k] @ vec(L)``: coefficients of ``x_k * (m^T L m)``, one map per ``x_k``."""
-        G = _gram_map(basis, {m: i for i, m in enumerate(mons)})
-        return [(_shift_map(mons, u, self.index) @ G).tocsr() for u in self._unit]
+        G = gram_map(basis, {m: i for i, m in enumerate(mons)})
+        return [(shift_map(mons, u, self.index) @ G).tocsr() for u in self._unit]
 
     @property
     def num_monomials(self) -> int:

@@ -15,16 +15,14 @@ import math
 import casadi as ca
 import pinocchio as pin
 
-__all__ = ["configuration_integrator", "has_free_flyer"]
+from cwslib.robots.casadi_model import skew_sx
+from cwslib.robots.models import has_free_flyer
+
+__all__ = ["configuration_integrator"]
 
 _TERMS = 12
 _SIMPLE = ("JointModelR", "JointModelP", "JointModelRevoluteUnaligned",
            "JointModelPrismaticUnaligned")
-
-
-def has_free_flyer(model: pin.Model) -> bool:
-    """True when joint 1 is a free-flyer (``q = [xyz, quaternion xyzw, ...]``)."""
-    return model.njoints > 1 and model.joints[1].shortname() == "JointModelFreeFlyer"
 
 
 def _series(t2: ca.SX, start: int, scale: float = 1.0) -> ca.SX:
@@ -34,12 +32,6 @@ def _series(t2: ca.SX, start: int, scale: float = 1.0) -> ca.SX:
     for k in range(_TERMS):
         out = out + (-1) ** k * x**k / math.factorial(2 * k + start)
     return out
-
-
-def _skew(w: ca.SX) -> ca.SX:
-    return ca.vertcat(
-        ca.horzcat(0, -w[2], w[1]), ca.horzcat(w[2], 0, -w[0]), ca.horzcat(-w[1], w[0], 0)
-    )
 
 
 def _quat_mul(a: ca.SX, b: ca.SX) -> ca.SX:
@@ -64,7 +56,7 @@ def _free_flyer_step(q: ca.SX, nu: ca.SX) -> ca.SX:
     p, quat = q[0:3], q[3:7]
     v, w = nu[0:3], nu[3:6]
     t2 = ca.dot(w, w)
-    W = _skew(w)
+    W = skew_sx(w)
     V = ca.SX.eye(3) + _series(t2, 2) * W + _series(t2, 3) * ca.mtimes(W, W)
     half_sinc = 0.5 * _series(t2, 1, 0.5)  # sin(t/2) / t
     dq = ca.vertcat(half_sinc * w, _series(t2, 0, 0.5))  # cos(t/2)

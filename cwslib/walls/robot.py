@@ -20,8 +20,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from cwslib.robots import CasadiKinematics, load_robot, robot_data_dir
-from cwslib.walls.integration import configuration_integrator, has_free_flyer
+from cwslib.robots import CasadiKinematics, has_free_flyer, load_robot, robot_data_dir
+from cwslib.walls.integration import configuration_integrator
 
 __all__ = ["WholeBody", "match_joints", "nominal_configuration"]
 
