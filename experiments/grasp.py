@@ -45,7 +45,7 @@ from cwslib.grasp.sos_bound import exact_epsilon, grasp_epsilon_sos, whitening
 from cwslib.grasp.synthesis import synthesize_force_closure
 from experiments.app import run_app
 from experiments.config import Check, ConfigError, at_least, positive
-from experiments.grasp_scaling import point_path, sweep_grid
+from experiments.grasp_common import point_path, sweep_grid
 from experiments.io import ResultWriter, stage
 from experiments.trends import fit_trend, loglog_slope, relative_trend
 

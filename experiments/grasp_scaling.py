@@ -2,7 +2,7 @@
 
 A job synthesizes a force-closure grasp (Eq. 5.27, linearized cones, facet search of
 Eq. 5.34-5.36) with ``num_contacts`` contacts on a random polyhedron with ``num_facets``
-facets (:func:`cwslib.grasp.geometry.random_polyhedron`, drawn from ``seed``; the same seed
+facets (:func:`cwslib.polyhedron.random_polyhedron`, drawn from ``seed``; the same seed
 randomizes the sequential SDP) and records the number of SDP calls, the time per SDP and
 the size of the SDP in ``<out_dir>/<sweep>/c<contacts>_f<facets>_s<seed>.json`` (written
 atomically; a synthesis that does not converge is a data point too). The sweeps are Hydra
@@ -25,22 +25,20 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import hydra
 import numpy as np
 from hydra.core.config_store import ConfigStore
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from cwslib.grasp.synthesis import synthesize_force_closure
 from cwslib.polyhedron import random_polyhedron
 from experiments.app import resolve_out_dir, validated_config
-from experiments.config import Check, ConfigError, at_least, nonnegative, positive
+from experiments.config import Check, at_least, nonnegative, positive
+from experiments.grasp_common import point_path
 from experiments.io import atomic_write_text
 
-__all__ = ["ScalingConfig", "point_path", "scaling_point", "sweep_grid"]
-
-SWEEP_DIR = Path(__file__).resolve().parent.parent / "conf" / "grasp_scaling" / "sweep"
+__all__ = ["ScalingConfig", "scaling_point"]
 
 
 @dataclass
@@ -72,27 +70,6 @@ class ScalingConfig:
 
 
 ConfigStore.instance().store(name="grasp_scaling_schema", node=ScalingConfig)
-
-
-def point_path(out_dir: str | Path, sweep: str, num_contacts: int, num_facets: int,
-               seed: int) -> Path:
-    """Where the job of a sweep point writes its record."""
-    return Path(out_dir) / sweep / f"c{num_contacts}_f{num_facets}_s{seed}.json"
-
-
-def sweep_grid(sweep: str) -> list[tuple[int, int, int]]:
-    """The ``(num_contacts, num_facets, seed)`` points of ``conf/grasp_scaling/sweep/<sweep>``
-    (the Hydra sweeper's comma lists), so the sweep is defined in one place."""
-    path = SWEEP_DIR / f"{sweep}.yaml"
-    if not path.exists():
-        raise ConfigError("scaling.sweeps", f"no sweep file {path}")
-    params = OmegaConf.load(path).hydra.sweeper.params
-
-    def values(key: str) -> list[int]:
-        return [int(v) for v in str(params[key]).split(",")]
-
-    return [(c, f, s) for c in values("num_contacts") for f in values("num_facets")
-            for s in values("seed")]
 
 
 def scaling_point(cfg: ScalingConfig) -> dict:

@@ -1,4 +1,5 @@
-"""Tests of cwslib.grasp.geometry: contact regions of thesis Sec. 5.3.3, Eq. 5.34-5.36.
+"""Tests of the grasp contact geometries (cwslib.grasp.quadrics, cwslib.polyhedron): contact
+regions of thesis Sec. 5.3.3, Eq. 5.34-5.36.
 
 Oracles are independent of the module: brute-force / scipy minimization of the distance over
 explicit surface parametrizations, closed-form areas (spheroid zones by quadrature, box faces),
@@ -384,15 +385,11 @@ def test_surface_mesh_lies_on_the_surface():
             assert np.all(d < 1e-12) and len(T) == 8
 
 
-def test_former_import_paths_reexport_the_shared_classes():
+def test_the_package_exports_the_shared_classes():
     import cwslib.grasp
-    import cwslib.grasp.geometry as old
     import cwslib.polyhedron
 
-    for name in old.__all__:
-        assert getattr(old, name) is not None
-    assert old.ConvexPolyhedron is cwslib.grasp.ConvexPolyhedron
-    assert old.ConvexPolyhedron is cwslib.polyhedron.ConvexPolyhedron
+    assert cwslib.grasp.ConvexPolyhedron is cwslib.polyhedron.ConvexPolyhedron
     assert issubclass(cwslib.polyhedron.ConvexPolyhedron, ContactGeometry)
     box = cwslib.polyhedron.ConvexPolyhedron.box([1.0, 2.0, 3.0], [0.5, 0.0, 0.0])
     assert np.allclose(np.sort(box.vertices, axis=0),

@@ -152,13 +152,11 @@ def test_binary_search_increases_epsilon_on_the_diamond():
     assert any(h.trial_eps is not None for h in res.history[1:])
 
 
-def test_former_import_path_reexports_algorithms_1_and_2():
-    import cwslib.grasp.optimize as old
+def test_the_package_exports_algorithms_1_and_2():
+    import cwslib.grasp
 
-    for name in old.__all__:
-        assert getattr(old, name) is not None
-    assert old.bilinear_alternation is bilinear_alternation
-    assert old.binary_search is binary_search
+    assert cwslib.grasp.bilinear_alternation is bilinear_alternation
+    assert cwslib.grasp.binary_search is binary_search
 
 
 def _cube_start():

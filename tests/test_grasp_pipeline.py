@@ -63,7 +63,7 @@ def test_quick_run_writes_the_contract_tables_and_figures(quick_run: Path):
 def test_sphere_alternation_table_recheck(quick_run: Path):
     """Every accepted iteration's grasp, rebuilt from its rows, has the exact epsilon the
     table states (recomputed with Q_w and torques about the sphere's centre)."""
-    from cwslib.grasp.optimize import SPHERE_Q_W
+    from cwslib.grasp.examples import SPHERE_Q_W
 
     t = pd.read_csv(quick_run / "tables" / "sphere_lin_contacts.csv")
     for _, g in t.groupby("iteration"):
@@ -80,7 +80,7 @@ def test_sphere_alternation_table_recheck(quick_run: Path):
 def test_scaling_metrics_closed_form_and_missing_points(tmp_path: Path):
     from experiments.config import ConfigError
     from experiments.grasp import ScalingCollectConfig, collect_scaling, scaling_metrics
-    from experiments.grasp_scaling import sweep_grid
+    from experiments.grasp_common import sweep_grid
 
     rows = [{"sweep": "contacts", "num_contacts": n, "num_facets": 30, "seed": s,
              "success": True, "num_sdp": 10, "time_per_sdp_s": 0.05 * n + 0.01,

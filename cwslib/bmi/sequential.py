@@ -18,7 +18,7 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import cvxpy as cp
 import numpy as np
@@ -29,10 +29,36 @@ from cwslib.errors import SolverError
 from cwslib.solvers import solve_accepting_inaccurate
 from cwslib.solvers import solver_options as default_solver_options
 
-if TYPE_CHECKING:
-    from cwslib.bmi.problem import BMIProblem
+__all__ = ["LiftedProblem", "solve_bmi", "sample_direction"]
 
-__all__ = ["solve_bmi", "sample_direction"]
+
+class LiftedProblem(Protocol):
+    """What Algorithm 4 needs of a lifted BMI: :class:`cwslib.bmi.BMIProblem` (cvxpy) and
+    :class:`cwslib.ik.BlockSDP` (Clarabel directly) both provide it.
+
+    ``sdp`` solves the relaxation (``solve(solver=..., **opts)``, ``status``);
+    ``components`` are its :class:`cwslib.bmi.LiftedComponent` blocks whose directions
+    ``w_k`` Algorithm 4 sets; ``component_points`` is needed only for a warm start
+    (``initial``).
+    """
+
+    @property
+    def sdp(self) -> Any: ...
+
+    @property
+    def components(self) -> Sequence[Any]: ...
+
+    def canonicalize(self, solver: str, solver_opts: Mapping[str, Any]) -> float: ...
+
+    def component_points(self, values: Mapping[str, Any]) -> list[NDArray[np.float64]]: ...
+
+    def snapshot(self) -> Any: ...
+
+    def restore(self, snap: Any) -> None: ...
+
+    def declared_values(self) -> dict[str, Any]: ...
+
+    def rank_one_check(self) -> tuple[float, float | None]: ...
 
 _USABLE = (cp.OPTIMAL, cp.OPTIMAL_INACCURATE)
 
@@ -76,7 +102,7 @@ class _Run:
 
     def __init__(
         self,
-        problem: BMIProblem,
+        problem: LiftedProblem,
         solver: str,
         opts: Mapping[str, Any],
         compile_time: float,
@@ -252,7 +278,7 @@ def _restart(
 
 
 def solve_bmi(
-    problem: BMIProblem,
+    problem: LiftedProblem,
     solver: str = "CLARABEL",
     tol: float = 1e-3,
     max_iterations: int = 200,
@@ -272,8 +298,9 @@ def solve_bmi(
 
     Parameters
     ----------
-    problem : BMIProblem
-        The lifted problem; its variables hold the returned iterate afterwards.
+    problem : LiftedProblem
+        The lifted problem (a :class:`cwslib.bmi.BMIProblem` or another
+        :class:`LiftedProblem`); its variables hold the returned iterate afterwards.
     solver : str
         ``"CLARABEL"`` (default) or ``"SCS"`` (any cvxpy SDP solver name works).
     tol : float

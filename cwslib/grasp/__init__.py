@@ -5,7 +5,7 @@ Thesis Sec. 5.3. Modules:
 * :mod:`cwslib.grasp.quadrics`: sphere, ellipsoid and cylinder contact surfaces (Sec. 5.3.3),
   with :mod:`cwslib.grasp.closest_point` (exact projection onto the ellipsoid); the polyhedra
   are :mod:`cwslib.polyhedron` (facet search of Eq. 5.34-5.36) and the common interface
-  :mod:`cwslib.contact_geometry`; :mod:`cwslib.grasp.geometry` gathers them all;
+  :mod:`cwslib.contact_geometry`;
 * :mod:`cwslib.grasp.mesh`: triangle meshes of the surfaces, for drawing;
 * :mod:`cwslib.grasp.force_closure`: the force-closure tests of Eq. (5.27)-(5.33) for fixed
   contacts;
@@ -21,37 +21,49 @@ Thesis Sec. 5.3. Modules:
   :mod:`cwslib.grasp.facet_search` (moves of a contact to an adjacent facet);
 * :mod:`cwslib.grasp.steps`: the steps Algorithms 1 and 2 share;
 * :mod:`cwslib.grasp.records`: their iteration records and table rows;
-* :mod:`cwslib.grasp.examples`: the thesis code's ``Q_w`` and the diamond polyhedron;
-* :mod:`cwslib.grasp.optimize`: Algorithms 1 and 2 under their former import path.
+* :mod:`cwslib.grasp.examples`: the thesis code's ``Q_w`` and the diamond polyhedron.
 """
 
-from cwslib.contact_geometry import ContactGeometry
-from cwslib.grasp.alternation import bilinear_alternation
-from cwslib.grasp.bisection import binary_search
-from cwslib.grasp.examples import diamond_polyhedron
-from cwslib.grasp.force_closure import (
-    ForceClosureResult,
-    force_closure_conic,
-    force_closure_lp,
-    grasp_matrix,
-    grasp_rank_margin,
-    is_force_closure,
-)
-from cwslib.grasp.quadrics import Cylinder, Ellipsoid, Quadric, QuadricGeometry, Sphere
-from cwslib.grasp.quality import (
-    EdgeNormalization,
-    EpsilonBracket,
-    EpsilonResult,
-    epsilon_from_wrenches,
-    epsilon_metric,
-    grasp_wrenches,
-    reference_point_of,
-    soc_epsilon_bracket,
-)
-from cwslib.grasp.records import OptimizationResult
-from cwslib.grasp.sos_bound import GraspSOSCertificate, grasp_epsilon_sos
-from cwslib.grasp.synthesis import SynthesisResult, synthesize_force_closure, verify_grasp
-from cwslib.polyhedron import ConvexPolyhedron, SupportingPlaneResiduals
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+#: Public name -> the module that defines it; imported on first access (PEP 562), so
+#: importing one submodule (e.g. from a plot) does not load the others' solver stack.
+_EXPORTS: dict[str, str] = {
+    "ContactGeometry": "cwslib.contact_geometry",
+    "ConvexPolyhedron": "cwslib.polyhedron",
+    "Cylinder": "cwslib.grasp.quadrics",
+    "EdgeNormalization": "cwslib.grasp.quality",
+    "Ellipsoid": "cwslib.grasp.quadrics",
+    "EpsilonBracket": "cwslib.grasp.quality",
+    "EpsilonResult": "cwslib.grasp.quality",
+    "ForceClosureResult": "cwslib.grasp.force_closure",
+    "Quadric": "cwslib.grasp.quadrics",
+    "QuadricGeometry": "cwslib.grasp.quadrics",
+    "Sphere": "cwslib.grasp.quadrics",
+    "SupportingPlaneResiduals": "cwslib.polyhedron",
+    "epsilon_from_wrenches": "cwslib.grasp.quality",
+    "epsilon_metric": "cwslib.grasp.quality",
+    "force_closure_conic": "cwslib.grasp.force_closure",
+    "force_closure_lp": "cwslib.grasp.force_closure",
+    "grasp_matrix": "cwslib.grasp.force_closure",
+    "grasp_rank_margin": "cwslib.grasp.force_closure",
+    "grasp_wrenches": "cwslib.grasp.quality",
+    "is_force_closure": "cwslib.grasp.force_closure",
+    "reference_point_of": "cwslib.grasp.quality",
+    "soc_epsilon_bracket": "cwslib.grasp.quality",
+    "GraspSOSCertificate": "cwslib.grasp.sos_bound",
+    "grasp_epsilon_sos": "cwslib.grasp.sos_bound",
+    "SynthesisResult": "cwslib.grasp.synthesis",
+    "synthesize_force_closure": "cwslib.grasp.synthesis",
+    "verify_grasp": "cwslib.grasp.synthesis",
+    "OptimizationResult": "cwslib.grasp.records",
+    "bilinear_alternation": "cwslib.grasp.alternation",
+    "binary_search": "cwslib.grasp.bisection",
+    "diamond_polyhedron": "cwslib.grasp.examples",
+}
 
 __all__ = [
     "ContactGeometry",
@@ -86,3 +98,17 @@ __all__ = [
     "binary_search",
     "diamond_polyhedron",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """The names of :data:`__all__`, imported from their modules on first access."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))

@@ -9,20 +9,30 @@ its wrench, Eq. 4.5), :mod:`~cwslib.planning.integration` (Eq. 4.1),
 :mod:`~cwslib.planning.zmp_planner` and :mod:`~cwslib.planning.evaluate`.
 """
 
-from cwslib.planning.cws_planner import CWSPlannerWeights, plan_cws
-from cwslib.planning.evaluate import PlanEvaluation, evaluate_plan
-from cwslib.planning.footsteps import (
-    Block,
-    Footstep,
-    cinderblock_course,
-    cinderblock_footsteps,
-    flat_footsteps,
-    rectangle_corners,
-    surface_rotation,
-)
-from cwslib.planning.plan import Plan
-from cwslib.planning.schedule import ContactSchedule, build_schedule
-from cwslib.planning.zmp_planner import plan_zmp
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+#: Public name -> the module that defines it; imported on first access (PEP 562), so
+#: importing one submodule (e.g. from a plot) does not load the others' solver stack.
+_EXPORTS: dict[str, str] = {
+    "Block": "cwslib.planning.footsteps",
+    "CWSPlannerWeights": "cwslib.planning.cws_planner",
+    "ContactSchedule": "cwslib.planning.schedule",
+    "Footstep": "cwslib.planning.footsteps",
+    "Plan": "cwslib.planning.plan",
+    "PlanEvaluation": "cwslib.planning.evaluate",
+    "build_schedule": "cwslib.planning.schedule",
+    "cinderblock_course": "cwslib.planning.footsteps",
+    "cinderblock_footsteps": "cwslib.planning.footsteps",
+    "evaluate_plan": "cwslib.planning.evaluate",
+    "flat_footsteps": "cwslib.planning.footsteps",
+    "plan_cws": "cwslib.planning.cws_planner",
+    "plan_zmp": "cwslib.planning.zmp_planner",
+    "rectangle_corners": "cwslib.planning.footsteps",
+    "surface_rotation": "cwslib.planning.footsteps",
+}
 
 __all__ = [
     "Block",
@@ -41,3 +51,17 @@ __all__ = [
     "rectangle_corners",
     "surface_rotation",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """The names of :data:`__all__`, imported from their modules on first access."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))

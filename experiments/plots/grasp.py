@@ -29,7 +29,7 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
 from cwslib.contacts import friction_cone_edges
 from cwslib.geometry import tangent_basis
-from cwslib.grasp.optimize import POLYHEDRON_Q_W, SPHERE_Q_W
+from cwslib.grasp.examples import POLYHEDRON_Q_W, SPHERE_Q_W
 from experiments.plots.common import (
     draw_available,
     equal_axes_3d,
