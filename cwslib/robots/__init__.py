@@ -13,17 +13,29 @@ Modules:
 * :mod:`cwslib.robots.humanoid` -- walking parameters of a humanoid (mass, CoM height, soles).
 """
 
-from cwslib.robots.casadi_model import SUPPORTED_JOINTS, CasadiKinematics, skew_sx, sparse_dm
-from cwslib.robots.models import (
-    ROBOT_REGISTRY,
-    data_path,
-    has_free_flyer,
-    load_robot,
-    robot_data_dir,
-    robot_mass,
-    robot_urdf_path,
-)
-from cwslib.robots.nominal import frame_points, match_joints, nominal_posture
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+#: Public name -> the module that defines it; imported on first access (PEP 562), so
+#: importing one submodule (e.g. ``models`` from a plot) does not load casadi.
+_EXPORTS: dict[str, str] = {
+    "ROBOT_REGISTRY": "cwslib.robots.models",
+    "SUPPORTED_JOINTS": "cwslib.robots.casadi_model",
+    "CasadiKinematics": "cwslib.robots.casadi_model",
+    "data_path": "cwslib.robots.models",
+    "frame_points": "cwslib.robots.nominal",
+    "has_free_flyer": "cwslib.robots.models",
+    "load_robot": "cwslib.robots.models",
+    "match_joints": "cwslib.robots.nominal",
+    "nominal_posture": "cwslib.robots.nominal",
+    "robot_data_dir": "cwslib.robots.models",
+    "robot_mass": "cwslib.robots.models",
+    "robot_urdf_path": "cwslib.robots.models",
+    "skew_sx": "cwslib.robots.casadi_model",
+    "sparse_dm": "cwslib.robots.casadi_model",
+}
 
 __all__ = [
     "ROBOT_REGISTRY",
@@ -41,3 +53,17 @@ __all__ = [
     "skew_sx",
     "sparse_dm",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """The names of :data:`__all__`, imported from their modules on first access."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))

@@ -57,7 +57,7 @@ def robot_urdf(name: str) -> Path | None:
     """URDF of a robot named in a ``cases.csv`` (``talos``, ``solo12``, ``go1``): the
     ``urdf`` of ``conf/posture/robot/<name>.yaml``, else a :data:`cwslib.robots.ROBOT_REGISTRY`
     name; None when neither resolves to a file."""
-    from cwslib.robots import data_path
+    from cwslib.robots.models import data_path
 
     cfg = ROBOT_CONFIGS / f"{name}.yaml"
     urdf = name
