@@ -4,8 +4,7 @@ Wrenches are ``[force; torque about the world origin]`` in SI units; gravity is
 ``(0, 0, -9.81)``.
 """
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from cwslib.contacts import Contact, friction_cone_edges
 from cwslib.errors import (
@@ -16,6 +15,7 @@ from cwslib.errors import (
     UnboundedRegionError,
 )
 from cwslib.geometry import GRAVITY, force_to_wrench, gravity_wrench, skew, wrench_transform
+from cwslib.lazy import lazy_attributes
 
 if TYPE_CHECKING:
     from cwslib.margin import (
@@ -43,19 +43,7 @@ _LAZY = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    """Import a name of :data:`_LAZY` from its module on first access (PEP 562)."""
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
-
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, globals())
 
 __all__ = [
     "GRAVITY",

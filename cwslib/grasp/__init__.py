@@ -26,8 +26,7 @@ Thesis Sec. 5.3. Modules:
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from cwslib.lazy import lazy_attributes
 
 #: Public name -> the module that defines it; imported on first access (PEP 562), so
 #: importing one submodule (e.g. from a plot) does not load the others' solver stack.
@@ -100,15 +99,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    """The names of :data:`__all__`, imported from their modules on first access."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__ = lazy_attributes(__name__, _EXPORTS, globals())

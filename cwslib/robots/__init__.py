@@ -15,8 +15,7 @@ Modules:
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from cwslib.lazy import lazy_attributes
 
 #: Public name -> the module that defines it; imported on first access (PEP 562), so
 #: importing one submodule (e.g. ``models`` from a plot) does not load casadi.
@@ -55,15 +54,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    """The names of :data:`__all__`, imported from their modules on first access."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__ = lazy_attributes(__name__, _EXPORTS, globals())
