@@ -14,7 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from cwslib.posture.certificate import SupportRegionCertificate
 from cwslib.posture.layout import SupportCertificateLayout
-from cwslib.robots.casadi_model import sparse_dm
+from cwslib.robots.casadi_model import scatter_sx, sparse_dm
 
 __all__ = ["CasadiSupportCertificate", "gram_factor"]
 
@@ -107,10 +107,7 @@ class CasadiSupportCertificate:
         n = self._sizes[name]
         zz = self.z[self._slices[name]]
         rows, cols = self._index(n)
-        N = ca.SX(n, n)
-        for k, (i, j) in enumerate(zip(rows, cols, strict=True)):
-            N[int(i), int(j)] = zz[k]
-        return N
+        return scatter_sx(zz, n, rows, cols)
 
     def diagonal_indices(self, name: str) -> NDArray[np.int64]:
         """Positions in :attr:`z` of the diagonal entries of the factor ``N`` of ``name``."""

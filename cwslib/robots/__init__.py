@@ -32,6 +32,7 @@ _EXPORTS: dict[str, str] = {
     "robot_data_dir": "cwslib.robots.models",
     "robot_mass": "cwslib.robots.models",
     "robot_urdf_path": "cwslib.robots.models",
+    "scatter_sx": "cwslib.robots.casadi_model",
     "skew_sx": "cwslib.robots.casadi_model",
     "sparse_dm": "cwslib.robots.casadi_model",
 }
@@ -49,6 +50,7 @@ __all__ = [
     "robot_data_dir",
     "robot_mass",
     "robot_urdf_path",
+    "scatter_sx",
     "skew_sx",
     "sparse_dm",
 ]

@@ -33,7 +33,7 @@ import numpy as np
 import pinocchio as pin
 import scipy.sparse as sp
 
-__all__ = ["SUPPORTED_JOINTS", "CasadiKinematics", "skew_sx", "sparse_dm"]
+__all__ = ["SUPPORTED_JOINTS", "CasadiKinematics", "scatter_sx", "skew_sx", "sparse_dm"]
 
 _AXES = {"X": 0, "Y": 1, "Z": 2}
 
@@ -62,6 +62,15 @@ _Placement = tuple[ca.SX, ca.SX]  # (R 3x3, p 3x1)
 def sparse_dm(A: sp.spmatrix) -> ca.DM:
     """A scipy sparse matrix as a sparse casadi ``DM`` (same pattern)."""
     return ca.DM(sp.csc_matrix(A))
+
+
+def scatter_sx(values: ca.SX, n: int, rows: Sequence[int], cols: Sequence[int]) -> ca.SX:
+    """The ``n x n`` SX matrix with ``values[k]`` at ``(rows[k], cols[k])`` (e.g. a Gram
+    factor ``N`` of Eq. 5.21 from its lower-triangle entries), structural zeros elsewhere."""
+    N = ca.SX(n, n)
+    for k, (i, j) in enumerate(zip(rows, cols, strict=True)):
+        N[int(i), int(j)] = values[k]
+    return N
 
 
 def skew_sx(w: ca.SX) -> ca.SX:

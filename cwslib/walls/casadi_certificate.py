@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from cwslib.posture import gram_factor
-from cwslib.robots.casadi_model import sparse_dm
+from cwslib.robots.casadi_model import scatter_sx, sparse_dm
 from cwslib.walls.certificate import CertificateLayout, GramCertificate, minkowski_vertex_index
 
 __all__ = ["CasadiCertificate"]
@@ -95,11 +95,7 @@ class CasadiCertificate:
     def _factor(self, z: ca.SX, name: str) -> ca.SX:
         n = self.sizes[name]
         rows, cols = np.tril_indices(n)
-        zz = z[self.slices[name]]
-        N = ca.SX(n, n)
-        for k, (i, j) in enumerate(zip(rows, cols, strict=True)):
-            N[int(i), int(j)] = zz[k]
-        return N
+        return scatter_sx(z[self.slices[name]], n, rows, cols)
 
     def _gram_vecs(self, z: ca.SX, fixed: ca.SX, names: Sequence[str]) -> ca.SX:
         """Columns ``vec(M)`` of the Gram matrices ``names`` (free: ``N N^T``; fixed: input)."""
