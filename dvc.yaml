@@ -8,6 +8,7 @@ stages:
     cmd: python -m experiments.cws
     deps:
       - cwslib/__init__.py
+      - cwslib/lazy.py
       - cwslib/checks.py
       - cwslib/contact_sets.py
       - cwslib/contacts.py
@@ -47,6 +48,7 @@ stages:
     cmd: python -m experiments.walking
     deps:
       - cwslib/__init__.py
+      - cwslib/lazy.py
       - cwslib/contact_geometry.py
       - cwslib/contact_sets.py
       - cwslib/contacts.py
@@ -96,6 +98,7 @@ stages:
       - python -m experiments.grasp_scaling --multirun +sweep=facets out_dir=results/grasp_scaling
     deps:
       - cwslib/__init__.py
+      - cwslib/lazy.py
       - cwslib/bmi
       - cwslib/contact_geometry.py
       - cwslib/contacts.py
@@ -112,6 +115,7 @@ stages:
       - cwslib/settings.py
       - experiments/__init__.py
       - experiments/grasp_scaling.py
+      - experiments/grasp_common.py
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
@@ -128,6 +132,7 @@ stages:
     cmd: python -m experiments.grasp
     deps:
       - cwslib/__init__.py
+      - cwslib/lazy.py
       - cwslib/bmi
       - cwslib/contact_geometry.py
       - cwslib/contact_sets.py
@@ -147,6 +152,7 @@ stages:
       - experiments/grasp.py
       - experiments/trends.py
       - experiments/grasp_scaling.py
+      - experiments/grasp_common.py
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
@@ -174,6 +180,7 @@ stages:
     cmd: python -m experiments.posture
     deps:
       - cwslib/__init__.py
+      - cwslib/lazy.py
       - cwslib/contact_geometry.py
       - cwslib/contact_sets.py
       - cwslib/contacts.py
@@ -228,6 +235,7 @@ stages:
       - python -m experiments.grasp_reachability
     deps:
       - cwslib/__init__.py
+      - cwslib/lazy.py
       - cwslib/bmi
       - cwslib/contact_geometry.py
       - cwslib/contacts.py
@@ -273,6 +281,7 @@ stages:
     cmd: python -m experiments.grasp_arm
     deps:
       - cwslib/__init__.py
+      - cwslib/lazy.py
       - cwslib/bmi
       - cwslib/contact_geometry.py
       - cwslib/contact_sets.py
@@ -320,6 +329,7 @@ stages:
     cmd: python -m experiments.walls
     deps:
       - cwslib/__init__.py
+      - cwslib/lazy.py
       - cwslib/contact_geometry.py
       - cwslib/contact_sets.py
       - cwslib/contacts.py
@@ -366,6 +376,7 @@ stages:
     cmd: python -m experiments.lyapunov
     deps:
       - cwslib/__init__.py
+      - cwslib/lazy.py
       - cwslib/contact_geometry.py
       - cwslib/contact_sets.py
       - cwslib/contacts.py

@@ -16,10 +16,9 @@ every iteration only changes parameter values and re-solves without re-canonical
 from __future__ import annotations
 
 import time
-import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import cvxpy as cp
 import numpy as np
@@ -27,12 +26,39 @@ from numpy.typing import NDArray
 
 from cwslib.bmi.result import CERTIFIED_INFEASIBLE, CONVERGED, NOT_CONVERGED, BMIResult
 from cwslib.errors import SolverError
+from cwslib.solvers import solve_accepting_inaccurate
 from cwslib.solvers import solver_options as default_solver_options
 
-if TYPE_CHECKING:
-    from cwslib.bmi.problem import BMIProblem
+__all__ = ["LiftedProblem", "solve_bmi", "sample_direction"]
 
-__all__ = ["solve_bmi", "sample_direction"]
+
+class LiftedProblem(Protocol):
+    """What Algorithm 4 needs of a lifted BMI: :class:`cwslib.bmi.BMIProblem` (cvxpy) and
+    :class:`cwslib.ik.BlockSDP` (Clarabel directly) both provide it.
+
+    ``sdp`` solves the relaxation (``solve(solver=..., **opts)``, ``status``);
+    ``components`` are its :class:`cwslib.bmi.LiftedComponent` blocks whose directions
+    ``w_k`` Algorithm 4 sets; ``component_points`` is needed only for a warm start
+    (``initial``).
+    """
+
+    @property
+    def sdp(self) -> Any: ...
+
+    @property
+    def components(self) -> Sequence[Any]: ...
+
+    def canonicalize(self, solver: str, solver_opts: Mapping[str, Any]) -> float: ...
+
+    def component_points(self, values: Mapping[str, Any]) -> list[NDArray[np.float64]]: ...
+
+    def snapshot(self) -> Any: ...
+
+    def restore(self, snap: Any) -> None: ...
+
+    def declared_values(self) -> dict[str, Any]: ...
+
+    def rank_one_check(self) -> tuple[float, float | None]: ...
 
 _USABLE = (cp.OPTIMAL, cp.OPTIMAL_INACCURATE)
 
@@ -76,7 +102,7 @@ class _Run:
 
     def __init__(
         self,
-        problem: BMIProblem,
+        problem: LiftedProblem,
         solver: str,
         opts: Mapping[str, Any],
         compile_time: float,
@@ -100,19 +126,10 @@ class _Run:
         """Set the directions ``w_k`` and re-solve the SDP; the solver status."""
         for c, w in zip(self.components, ws, strict=True):
             c.direction.value = w
-        t0 = time.perf_counter()
-        try:
-            with warnings.catch_warnings():  # inaccuracy is judged from the status
-                warnings.filterwarnings("ignore", message="Solution may be inaccurate")
-                self.sdp.solve(solver=self.solver, **self.opts)
-            status = self.sdp.status
-        except cp.error.SolverError as err:
-            status = f"solver_error: {err}"
-        self.sdp_times.append(time.perf_counter() - t0)
-        stats = getattr(self.sdp, "solver_stats", None)  # duck-typed SDPs may lack it
-        own = getattr(stats, "solve_time", None) if stats is not None else None
-        self.solver_times.append(float("nan") if own is None else float(own))
-        return status
+        out = solve_accepting_inaccurate(self.sdp, self.solver, self.opts)
+        self.sdp_times.append(out.wall_time_s)
+        self.solver_times.append(out.solver_time_s)
+        return out.status
 
     def measure(self, ws: Sequence[NDArray[np.float64]]) -> tuple[float, float]:
         """``t_k`` of Lemma 3 and the rank gap at the current solution; both recorded."""
@@ -261,7 +278,7 @@ def _restart(
 
 
 def solve_bmi(
-    problem: BMIProblem,
+    problem: LiftedProblem,
     solver: str = "CLARABEL",
     tol: float = 1e-3,
     max_iterations: int = 200,
@@ -281,8 +298,9 @@ def solve_bmi(
 
     Parameters
     ----------
-    problem : BMIProblem
-        The lifted problem; its variables hold the returned iterate afterwards.
+    problem : LiftedProblem
+        The lifted problem (a :class:`cwslib.bmi.BMIProblem` or another
+        :class:`LiftedProblem`); its variables hold the returned iterate afterwards.
     solver : str
         ``"CLARABEL"`` (default) or ``"SCS"`` (any cvxpy SDP solver name works).
     tol : float

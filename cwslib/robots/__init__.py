@@ -15,18 +15,32 @@ Modules:
 * :mod:`cwslib.robots.humanoid` -- walking parameters of a humanoid (mass, CoM height, soles).
 """
 
-from cwslib.robots.casadi_model import SUPPORTED_JOINTS, CasadiKinematics
-from cwslib.robots.models import (
-    ROBOT_REGISTRY,
-    data_path,
-    has_free_flyer,
-    load_robot,
-    robot_data_dir,
-    robot_mass,
-    robot_urdf_path,
-)
-from cwslib.robots.nominal import frame_points, match_joints, nominal_posture
-from cwslib.robots.spec import CONTACT_ROLES, RobotContactSpec, RobotSpec
+from __future__ import annotations
+
+from cwslib.lazy import lazy_attributes
+
+#: Public name -> the module that defines it; imported on first access (PEP 562), so
+#: importing one submodule (e.g. ``models`` from a plot) does not load casadi.
+_EXPORTS: dict[str, str] = {
+    "ROBOT_REGISTRY": "cwslib.robots.models",
+    "SUPPORTED_JOINTS": "cwslib.robots.casadi_model",
+    "CONTACT_ROLES": "cwslib.robots.spec",
+    "CasadiKinematics": "cwslib.robots.casadi_model",
+    "data_path": "cwslib.robots.models",
+    "frame_points": "cwslib.robots.nominal",
+    "has_free_flyer": "cwslib.robots.models",
+    "load_robot": "cwslib.robots.models",
+    "match_joints": "cwslib.robots.nominal",
+    "nominal_posture": "cwslib.robots.nominal",
+    "robot_data_dir": "cwslib.robots.models",
+    "robot_mass": "cwslib.robots.models",
+    "RobotContactSpec": "cwslib.robots.spec",
+    "RobotSpec": "cwslib.robots.spec",
+    "robot_urdf_path": "cwslib.robots.models",
+    "scatter_sx": "cwslib.robots.casadi_model",
+    "skew_sx": "cwslib.robots.casadi_model",
+    "sparse_dm": "cwslib.robots.casadi_model",
+}
 
 __all__ = [
     "CONTACT_ROLES",
@@ -44,4 +58,10 @@ __all__ = [
     "robot_urdf_path",
     "RobotContactSpec",
     "RobotSpec",
+    "scatter_sx",
+    "skew_sx",
+    "sparse_dm",
 ]
+
+
+__getattr__, __dir__ = lazy_attributes(__name__, _EXPORTS, globals())

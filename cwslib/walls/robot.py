@@ -20,9 +20,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from cwslib.robots import CasadiKinematics, load_robot, robot_data_dir
+from cwslib.robots import CasadiKinematics, has_free_flyer, load_robot, robot_data_dir
 from cwslib.settings import require
-from cwslib.walls.integration import configuration_integrator, has_free_flyer
+from cwslib.walls.integration import configuration_integrator
 from cwslib.walls.scene import WallsContact
 
 __all__ = ["WallsRobot", "WholeBody", "hand_reach", "match_joints", "nominal_configuration"]
