@@ -15,7 +15,7 @@ from experiments.provenance import is_provenance
 
 #: (pipeline, overrides) exactly as the pipeline's own test module runs it (shared run).
 CASES = [("cws",), ("walking",), ("grasp",), ("posture", "push.enabled=false"), ("grasp_arm",),
-         ("lyapunov",), ("walls",)]
+         ("lyapunov",), ("walls",), ("grasp_reachability",)]
 
 
 def _metrics(folder: Path) -> dict:

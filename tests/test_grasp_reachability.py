@@ -4,9 +4,6 @@ quick profile end to end with its tables re-checked independently."""
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -80,12 +77,9 @@ def test_bad_values_are_named():
     assert config_error("+robot.joints=[{name: j, axis: [0, 0, 1]}]").key == "robot.urdf"
 
 
-def test_config_error_exits_before_any_solve(tmp_path):
-    proc = subprocess.run(
-        [sys.executable, "-m", "experiments.grasp_reachability", "profile=quick",
-         "robot.ee_frame=nowhere", f"out_dir={tmp_path / 'out'}"],
-        cwd=tmp_path, env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True,
-        text=True, timeout=300)
+def test_config_error_exits_before_any_solve(tmp_path, run_pipeline):
+    proc = run_pipeline("grasp_reachability", "profile=quick", "robot.ee_frame=nowhere",
+                        f"out_dir={tmp_path / 'out'}", cwd=tmp_path, timeout=300)
     assert proc.returncode == 2
     assert "robot.ee_frame" in proc.stderr and "nowhere" in proc.stderr
     assert not (tmp_path / "out").exists()
@@ -117,16 +111,8 @@ def test_shards_partition_the_targets(tmp_path):
 
 # ----------------------------------------------------------------------------- pipeline
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory) -> Path:
-    work = tmp_path_factory.mktemp("reach")
-    out = work / "results" / "grasp_reachability"
-    proc = subprocess.run(
-        [sys.executable, "-m", "experiments.grasp_reachability", "profile=quick",
-         f"out_dir={out}"],
-        cwd=work, env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True, text=True,
-        timeout=900)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return out
+def run_dir(quick_pipeline) -> Path:
+    return quick_pipeline("grasp_reachability")
 
 
 @pytest.mark.slow
@@ -166,21 +152,18 @@ def test_quick_run_recheck(run_dir: Path):
 
 
 @pytest.mark.slow
-def test_multirun_shards_then_collect(tmp_path):
+def test_multirun_shards_then_collect(tmp_path, run_pipeline):
     """The profile's sweep writes one shard per job; the plain run only collects them."""
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
     common = ["profile=quick", "samples=4", "thesis_samples=0", "ipopt.starts=1",
               f"out_dir={tmp_path / 'results' / 'grasp_reachability'}",
               f"shards_dir={tmp_path / 'shards'}"]
-    proc = subprocess.run([sys.executable, "-m", "experiments.grasp_reachability", "--multirun",
-                           "hydra.launcher.n_jobs=1", *common], cwd=tmp_path, env=env,
-                          capture_output=True, text=True, timeout=600)
+    proc = run_pipeline("grasp_reachability", "--multirun", "hydra.launcher.n_jobs=1",
+                        *common, cwd=tmp_path, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert sorted(p.name for p in (tmp_path / "shards").iterdir()) == ["shard_000.json",
                                                                       "shard_001.json"]
-    proc = subprocess.run([sys.executable, "-m", "experiments.grasp_reachability",
-                           "run_missing_shards=false", *common], cwd=tmp_path, env=env,
-                          capture_output=True, text=True, timeout=600)
+    proc = run_pipeline("grasp_reachability", "run_missing_shards=false", *common,
+                        cwd=tmp_path, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     df = pd.read_csv(tmp_path / "results" / "grasp_reachability" / "tables" / "targets.csv")
     assert list(df["target"]) == [0, 1, 2, 3]
