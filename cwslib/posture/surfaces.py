@@ -2,7 +2,7 @@
 
 A contact of the posture problem (:class:`PostureContact`) puts points of a robot frame on a
 :class:`PlanarSurface` (fixed normal, optional region ``A x <= b``) or on a
-:class:`~cwslib.grasp.geometry.ConvexPolyhedron` whose contact facet is searched with the
+:class:`~cwslib.polyhedron.ConvexPolyhedron` whose contact facet is searched with the
 supporting-hyperplane constraints Eq. (5.34)-(5.36), e.g. a :func:`stepping_stone`.
 :func:`shortest_arc_rotation` orients the friction cone about a searched normal.
 """
