@@ -2,7 +2,8 @@
 
 ``python -m experiments.grasp`` writes ``results/grasp/``: the 2 x 4 synthesis grid
 (sphere, ellipsoid, cylinder band, polyhedron x linearized / second-order cones, Fig. 5-8),
-the 3-contact sphere alternation (Algorithm 1, Fig. 5-14 to 5-16) and the diamond binary
+the 3-contact sphere alternation (Algorithm 1, Fig. 5-14 to 5-16; case ``sphere_lin_thesis`` with the thesis' step 2 as
+written, cold-started, beside this workspace's ``sphere_lin``) and the diamond binary
 search (Algorithm 2, Fig. 5-18 to 5-20), each with the per-iteration contact tables
 ``<case>_contacts.csv`` (``iteration``, the common per-contact columns of
 :func:`cwslib.contact_sets.contacts_table_rows`, ``sos_eps,exact_eps``; ``num_edges`` empty
@@ -39,7 +40,7 @@ from cwslib.grasp.examples import (
 )
 from cwslib.grasp.mesh import surface_mesh
 from cwslib.grasp.quadrics import Cylinder, Ellipsoid, Sphere
-from cwslib.grasp.records import OptimizationResult, facets_of, pairwise_angles
+from cwslib.grasp.records import IterationRecord, OptimizationResult, facets_of, pairwise_angles
 from cwslib.grasp.sos_bound import exact_epsilon, grasp_epsilon_sos, whitening
 from cwslib.grasp.synthesis import synthesize_force_closure
 from experiments.app import launch, run_app
@@ -48,7 +49,7 @@ from experiments.grasp_scaling import point_path, sweep_grid
 from experiments.io import ResultWriter, progress, stage
 from experiments.trends import fit_trend, loglog_slope, relative_trend
 
-__all__ = ["GraspConfig", "run"]
+__all__ = ["GraspConfig", "run", "THESIS_STEP2", "bmi_only_history", "facet_metrics"]
 
 
 @dataclass
@@ -87,6 +88,10 @@ class OptimizationConfig:
     #: also run the other start (case ``sphere_lin_<other>``) and the thesis' step 2 without
     #: the ``eps >= eps_k`` modification (case ``sphere_lin_feasibility``)
     extra_sphere_cases: bool = True
+    #: also run the thesis' step 2 literally (case ``sphere_lin_thesis``): ``eps`` fixed at
+    #: ``eps_k``, any feasible grasp accepted, and Algorithm 4 cold-started (the trace
+    #: heuristic, not the incumbent: warm-started, a feasibility BMI returns its start point)
+    thesis_step2_case: bool = True
     #: Algorithm 2 on the diamond: ``joint`` (multipliers and contacts together) or ``reduced``
     binary_search_variant: str = "joint"
     joint_multipliers: str = "scaled_diagonal"
@@ -384,6 +389,32 @@ def synthesis_grid(cfg: SynthesisConfig, writer: ResultWriter,
     return found
 
 
+def bmi_only_history(res: OptimizationResult) -> list[IterationRecord]:
+    """The accepted iterations of Algorithm 2 as the thesis runs it: the initial grasp and
+    the levels the BMI accepted before the first facet move of this workspace's facet search
+    (``bmi_status == "facet_move"``; every accepted level when there is none). Past a facet
+    move, the incumbent is one Algorithm 2 alone would not have reached."""
+    out = []
+    for h in res.history:
+        if h.bmi_status == "facet_move":
+            break
+        if h.iteration == 0 or h.accepted:
+            out.append(h)
+    return out
+
+
+def facet_metrics(diamond: object, res: OptimizationResult) -> dict:
+    """Facet changes and epsilon gain of Algorithm 2 without the facet move
+    (:func:`bmi_only_history`): ``polyhedron.facets_changed_by_bmi`` (contacts whose facet
+    differs between the start and the last such level) and ``polyhedron.eps_ratio_by_bmi``
+    (its exact epsilon over the start's)."""
+    hist = bmi_only_history(res)
+    f0, f1 = facets_of(diamond, hist[0].contacts), facets_of(diamond, hist[-1].contacts)
+    return {"polyhedron.facets_changed_by_bmi": int(sum(a != b for a, b in zip(f0, f1,
+                                                                             strict=True))),
+            "polyhedron.eps_ratio_by_bmi": float(hist[-1].eps_exact / hist[0].eps_exact)}
+
+
 def _binary_search_metrics(diamond: object, res: OptimizationResult) -> dict:
     hist = [h for h in res.history if h.accepted]
     f0, f1 = facets_of(diamond, hist[0].contacts), facets_of(diamond, hist[-1].contacts)
@@ -407,6 +438,7 @@ def _binary_search_metrics(diamond: object, res: OptimizationResult) -> dict:
         "polyhedron.facet_moves": int(res.facet_moves),
         "polyhedron.contact_resultant_final_over_initial": float(
             contact_resultant(hist[-1].contacts) / contact_resultant(hist[0].contacts)),
+        **facet_metrics(diamond, res),
         **timing_metrics("polyhedron", res),
     }
 
@@ -449,6 +481,8 @@ def _sphere_cases(cfg: OptimizationConfig, found: dict[str, list[Contact]],
             if name != cfg.sphere_start:
                 cases.append((f"sphere_lin_{name}", start, lin))
         cases.append(("sphere_lin_feasibility", starts["fc"], {**lin, "step2": "feasibility"}))
+    if cfg.thesis_step2_case:
+        cases.append(("sphere_lin_thesis", starts["fc"], {**lin, **THESIS_STEP2}))
     if "sphere_soc" in found and cfg.soc_alternation_iterations > 0:
         cases.append(("sphere_soc", found["sphere_soc"], {
             "max_iterations": cfg.soc_alternation_iterations,
@@ -457,6 +491,11 @@ def _sphere_cases(cfg: OptimizationConfig, found: dict[str, list[Contact]],
             "stall_iterations": cfg.soc_stall_iterations, "rtol": cfg.soc_rtol,
             "l0_refreshes": cfg.soc_l0_refreshes, "recertify": cfg.soc_recertify}))
     return cases
+
+
+#: ``bilinear_alternation`` keywords of the thesis' step 2 as written (Algorithm 1): ``eps``
+#: fixed, a feasible grasp, Algorithm 4 from the trace heuristic (cold start)
+THESIS_STEP2 = {"step2": "feasibility", "warm_start": False}
 
 
 def optimum_metrics(cfg: OptimizationConfig, sphere: Sphere) -> dict:

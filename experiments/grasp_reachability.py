@@ -295,7 +295,9 @@ def _frac(mask: pd.Series) -> float:
 
 
 def outcome_metrics(df: pd.DataFrame, prefix: str = "") -> dict:
-    """Fractions of the three outcomes, SDP calls and BMI time."""
+    """Fractions of the three outcomes, SDP calls and BMI time. "Within 5 SDP calls" (Fig.
+    5-13) is read both ways: ``within5_frac`` at most 5 calls, ``within5_strict_frac`` fewer
+    than 5."""
     reach = df[df["status"] == REACHABLE]
     calls = reach["sdp_calls"].to_numpy()
     return {
@@ -304,6 +306,7 @@ def outcome_metrics(df: pd.DataFrame, prefix: str = "") -> dict:
         f"{prefix}unreachable_frac": _frac(df["status"] == UNREACHABLE),
         f"{prefix}unknown_frac": _frac(df["status"] == UNKNOWN),
         f"{prefix}within5_frac": _frac(reach["sdp_calls"] <= 5),
+        f"{prefix}within5_strict_frac": _frac(reach["sdp_calls"] < 5),
         f"{prefix}sdp_calls_median": float(np.median(calls)) if len(calls) else 0.0,
         f"{prefix}mean_bmi_time_s": float(df["time_s"].mean()),
         f"{prefix}mean_bmi_time_reachable_s": float(reach["time_s"].mean()) if len(reach)

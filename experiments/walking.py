@@ -9,7 +9,7 @@ knot's contact forces, ``cases.csv``, ``metrics.json`` and the chapter-4 figures
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import hydra
 import numpy as np
@@ -32,13 +32,14 @@ from cwslib.planning import (
     plan_cws,
     plan_zmp,
 )
+from cwslib.planning.evaluate import walking_speed
 from cwslib.planning.footsteps import Block, surface_rotation
 from cwslib.robots.humanoid import HumanoidParameters, humanoid_parameters
 from experiments.app import launch, run_app
 from experiments.config import Check, nonnegative, positive, positive_definite
 from experiments.io import ResultWriter, progress, stage
 
-__all__ = ["WalkingConfig", "run", "PLANNERS", "GROUNDS"]
+__all__ = ["WalkingConfig", "run", "PLANNERS", "GROUNDS", "cam_metrics", "cam_sweep"]
 
 PLANNERS = ("zmp", "cws_polytope", "cws_ellipsoid")  # zmp first: its worst knot is reused
 GROUNDS = ("flat", "terrain")
@@ -178,6 +179,22 @@ class PlannerConfig:
 
 
 @dataclass
+class CamSweepConfig:
+    """The CAM explanation (issue 22): the flat-ground CWS plan (polytope CoM region) re-planned
+    for every CoM box half size (x and y; z kept) and CAM weight ``c_s``, written to
+    ``tables/cam_sweep.csv`` and ``figures/cam_sweep.png``; [] for either list skips it."""
+
+    half_sizes_xy: list[float] = field(default_factory=lambda: [0.05, 0.1, 0.2, 0.3])
+    cam_weights: list[float] = field(default_factory=lambda: [3.0, 30.0, 300.0])
+
+    def checks(self) -> list[Check]:
+        return [("half_sizes_xy", lambda: all(h > 0 for h in self.half_sizes_xy),
+                 f"must be positive, got {self.half_sizes_xy}"),
+                ("cam_weights", lambda: all(w > 0 for w in self.cam_weights),
+                 f"must be positive, got {self.cam_weights}")]
+
+
+@dataclass
 class WalkingConfig:
     """Chapter-4 pipeline configuration (``conf/walking/config.yaml``)."""
 
@@ -187,6 +204,7 @@ class WalkingConfig:
     flat: FlatConfig = field(default_factory=FlatConfig)
     terrain: TerrainConfig = field(default_factory=TerrainConfig)
     planner: PlannerConfig = field(default_factory=PlannerConfig)
+    cam_sweep: CamSweepConfig = field(default_factory=CamSweepConfig)
 
     def checks(self) -> list[Check]:
         return [("grounds", lambda: len(self.grounds) > 0 and set(self.grounds) <= set(GROUNDS),
@@ -329,6 +347,7 @@ def _planner_case(ground: str, planner: str, schedule: ContactSchedule, cfg: Wal
         writer.table(f"{ground}_{planner}_forces_at_zmp_worst",
                      worst_forces_table(schedule, ev, zmp_worst))
     summary = ev.summary()
+    cam = cam_metrics(plan, ev, schedule)
     st = plan.stats
     row = {"ground": ground, "planner": planner, "knots": schedule.num_knots,
            "decision_variables": st["n_vars"], "constraints": st["n_constraints"],
@@ -336,7 +355,7 @@ def _planner_case(ground: str, planner: str, schedule: ContactSchedule, cfg: Wal
            "solver_status": st["status"], **summary,
            "worst_knot": worst, "com_y_std_m": float(np.std(plan.r[:, 1])),
            "max_cam_bound_gap": float(np.min(plan.slack["cam_bound"] - ev.cam_l1))
-           if "cam_bound" in plan.slack else np.nan}
+           if "cam_bound" in plan.slack else np.nan, "walk_speed_mps": cam["walk_speed_mps"]}
     prefix = f"{ground}.{planner}."
     metrics = {prefix + k: v for k, v in summary.items()}
     double = np.array([ph == "double" for ph in schedule.phase])
@@ -349,8 +368,45 @@ def _planner_case(ground: str, planner: str, schedule: ContactSchedule, cfg: Wal
         prefix + "n_knots": schedule.num_knots,
         prefix + "n_vars": st["n_vars"],
         prefix + "com_y_std_m": row["com_y_std_m"],
+        **{prefix + k: v for k, v in cam.items()},
     })
     return plan, ev, row, metrics
+
+
+def cam_metrics(plan: Plan, ev: PlanEvaluation, schedule: ContactSchedule) -> dict[str, float]:
+    """The numbers behind the normalized CAM (Fig. 4-8, Eq. 4.13): the walking speed V used
+    (``walk_speed_mps``), the largest ``|k_G|`` per axis (``kG_max_abs_<axis>``, kg m^2/s) and,
+    for the CWS plans, the tightness of the CAM bound of Eq. (4.19) / (4.35): the median over
+    the knots of ``s`` over the median of the actual ``|k_G|_1`` (``cam_bound_over_actual``)."""
+    kG = np.abs(plan.centroidal_angular_momentum())
+    out = {"walk_speed_mps": walking_speed(plan, schedule),
+           **{f"kG_max_abs_{a}": float(kG[:, i].max()) for i, a in enumerate("xyz")}}
+    if "cam_bound" in plan.slack:
+        out["cam_bound_median"] = float(np.median(plan.slack["cam_bound"]))
+        out["cam_l1_median"] = float(np.median(ev.cam_l1))
+        out["cam_bound_over_actual"] = out["cam_bound_median"] / max(out["cam_l1_median"], 1e-12)
+    return out
+
+
+def cam_sweep(cfg: WalkingConfig, schedule: ContactSchedule, robot: HumanoidParameters,
+              Q: np.ndarray | None) -> pd.DataFrame:
+    """The flat CWS plan (polytope region) for every CoM box half size x CAM weight of
+    ``cfg.cam_sweep`` (:class:`CamSweepConfig`): one row per setting with the normalized CAM,
+    the margin, ``k_G`` per axis, V and the bound's tightness (:func:`cam_metrics`)."""
+    rows = []
+    base = cfg.planner
+    grid = [(h, w) for h in cfg.cam_sweep.half_sizes_xy for w in cfg.cam_sweep.cam_weights]
+    for h, w in progress(grid, "walking/cam_sweep"):
+        size = [h, h, base.polytope_half_size[2]]
+        sub = replace(cfg, planner=replace(base, polytope_half_size=size, cam_weight=w))
+        plan = plan_case("flat", "cws_polytope", schedule, sub, robot)
+        ev = evaluate_plan(plan, schedule, robot.com_height, Q)
+        rows.append({"half_size_xy_m": h, "cam_weight": w,
+                     "max_normalized_cam": float(np.max(ev.normalized_cam)),
+                     "min_margin": float(np.min(ev.margin)),
+                     "median_margin": float(np.median(ev.margin)),
+                     **cam_metrics(plan, ev, schedule)})
+    return pd.DataFrame(rows)
 
 
 def _against_zmp(ground: str, plans: dict[str, Plan], margins: dict[str, np.ndarray],
@@ -405,6 +461,9 @@ def run(cfg: WalkingConfig, writer: ResultWriter) -> dict:
         _against_zmp(ground, plans, margins, rows, metrics)
         if ground in cfg.planner.eq49_grounds:
             metrics.update(eq49_metrics(ground, schedule, cfg, robot, Q))
+        if ground == "flat" and cfg.cam_sweep.half_sizes_xy and cfg.cam_sweep.cam_weights:
+            with stage("flat/cam_sweep"):
+                writer.table("cam_sweep", cam_sweep(cfg, schedule, robot, Q))
         if ground == "flat":
             metrics["flat.cws_vs_zmp_rms_com_m"] = max(
                 metrics["flat.cws_polytope.rms_com_to_zmp_m"],

@@ -184,6 +184,7 @@ def evaluate(cfg: WallsConfig, robot: WholeBody, scene: WallsScene, traj: Trajec
         "min_margin_n": float(margin.min()),
         "min_margin_over_mg": float(margin.min() / mg),
         "knots_below_1n": int((margin < 1.0).sum()),
+        "final_margin_n": float(margin[-1]),  # Sec. 5.5: the last knot's wrench vs the CWS
         "min_certified_eps_n": float(np.nanmin(traj.eps)),
         "certified_le_exact": bool(np.all(traj.eps <= margin + 1e-6 * mg)),
         "certificate_excess_n": float(np.max(traj.eps - margin)),

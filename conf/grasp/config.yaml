@@ -31,6 +31,7 @@ optimization:
   binary_search_steps: 12         # Algorithm 2 on the diamond (Fig. 5-18 to 5-20)
   sphere_start: fc                # sphere_lin from a non-degenerate force-closure grasp
   extra_sphere_cases: true        # + sphere_lin_degenerate (synthesized start), sphere_lin_feasibility
+  thesis_step2_case: true         # + sphere_lin_thesis: the thesis' step 2 as written, cold-started
   # Algorithm 2 on the diamond: joint (l2 = s l2_ref + m^T diag(d) m and contacts in one BMI),
   # each BMI warm-started at the incumbent, levels at most 1.3 x the incumbent's eps (the
   # upper end re-opened after each accepted level). From w = 0 and levels 2 x above, the joint

@@ -33,6 +33,8 @@ planner:
   Q_w: null                 # identity, chapter 4
   solver: CLARABEL
 
+# cam_sweep (the CoM box x CAM weight re-plans of the CAM explanation): set per profile
+
 hydra:
   run:
     dir: outputs/walking/${now:%Y-%m-%d_%H-%M-%S}

@@ -23,7 +23,7 @@ from cwslib.planning.schedule import ContactSchedule
 from cwslib.solvers import solver_options
 from cwslib.wrench_set import contact_wrench_set
 
-__all__ = ["PlanEvaluation", "evaluate_plan", "friction_violation", "cws_margins"]
+__all__ = ["PlanEvaluation", "evaluate_plan", "friction_violation", "cws_margins", "walking_speed"]
 
 
 @dataclass
@@ -96,24 +96,30 @@ def friction_violation(schedule: ContactSchedule, wrench: NDArray,
     return viol, np.split(F, np.cumsum(counts)[:-1])
 
 
-def evaluate_plan(plan: Plan, schedule: ContactSchedule, com_height: float,
-                  Q_w: ArrayLike | None = None) -> PlanEvaluation:
-    """Score ``plan`` with the same tools for every planner.
-
-    ``com_height`` is the normalizing height H, M the plan's mass and V the walking speed:
-    the CoM's horizontal travel divided by the time from the first lift-off to the last
-    touchdown (the standing phases at both ends excluded).
-    """
-    wrench = plan.wrench()
-    margin = cws_margins(schedule, wrench, plan.pw, Q_w)
-    viol, forces = friction_violation(schedule, wrench)
-    kG = plan.centroidal_angular_momentum()
+def walking_speed(plan: Plan, schedule: ContactSchedule) -> float:
+    """The walking speed V of the CAM normalization (Fig. 4-3, 4-8): the CoM's horizontal
+    travel divided by the time from the first lift-off to the last touchdown (the standing
+    phases at both ends excluded; the whole plan when there is no single support)."""
     single = np.flatnonzero(np.array(schedule.phase) == "single")
     if len(single):
         duration = plan.t[single[-1]] - plan.t[single[0]] + schedule.dt[0]
     else:
         duration = plan.t[-1] - plan.t[0]
-    speed = max(np.linalg.norm(plan.r[-1, :2] - plan.r[0, :2]) / duration, 1e-9)
+    return max(float(np.linalg.norm(plan.r[-1, :2] - plan.r[0, :2]) / duration), 1e-9)
+
+
+def evaluate_plan(plan: Plan, schedule: ContactSchedule, com_height: float,
+                  Q_w: ArrayLike | None = None) -> PlanEvaluation:
+    """Score ``plan`` with the same tools for every planner.
+
+    ``com_height`` is the normalizing height H, M the plan's mass and V the walking speed
+    (:func:`walking_speed`).
+    """
+    wrench = plan.wrench()
+    margin = cws_margins(schedule, wrench, plan.pw, Q_w)
+    viol, forces = friction_violation(schedule, wrench)
+    kG = plan.centroidal_angular_momentum()
+    speed = walking_speed(plan, schedule)
     ncam = np.linalg.norm(kG, axis=1) / (plan.mass * speed * com_height)
     return PlanEvaluation(margin, viol, ncam, np.abs(kG).sum(axis=1), forces)
 

@@ -58,6 +58,7 @@ __all__ = [
     "plot_fig4_14",
     "plot_fig4_15",
     "plot_fig4_16",
+    "plot_cam_sweep",
     "plot_all",
     "zmp_height_overshoot",
     "HUMAN_CAM",
@@ -220,6 +221,19 @@ def _human_band(ax: plt.Axes, top: float) -> None:
     ax.set_ylim(-1.25 * HUMAN_CAM, 1.05 * max(top, HUMAN_CAM))
 
 
+def _speed_text(tables: Path, ground: str) -> str:
+    """`` = 0.198 m/s`` (the V of the CWS plans' normalization, ``cases.csv``), or ``""``
+    when the table predates that column."""
+    path = tables / "cases.csv"
+    if not path.exists():
+        return ""
+    cases = pd.read_csv(path)
+    if "walk_speed_mps" not in cases:
+        return ""
+    v = cases[(cases["ground"] == ground) & cases["planner"].isin(_CWS)]["walk_speed_mps"]
+    return f" = {v.mean():.3f} m/s" if len(v) else ""
+
+
 def plot_fig4_8(tables: Path, figures: Path) -> Path:
     """Fig. 4-8: flat-ground normalized centroidal angular momentum (CWS plans), with the
     human band (:data:`HUMAN_CAM`)."""
@@ -230,7 +244,8 @@ def plot_fig4_8(tables: Path, figures: Path) -> Path:
     _lines_over_time(ax, plans, "normalized_cam")
     ax.set(xlabel="t (s)", ylabel=_CAM_LABEL,
            title="Fig. 4-8: normalized centroidal angular momentum, flat ground\n"
-                 "(M robot mass, V mean walking speed, H CoM height)")
+                 f"(M robot mass, V mean walking speed{_speed_text(tables, 'flat')}, "
+                 "H CoM height)")
     _legend_below(fig, ax, ncol=2)
     return _save(fig, figures, "fig4_8_flat_cam")
 
@@ -404,6 +419,35 @@ def plot_fig4_16(tables: Path, figures: Path) -> Path:
     return _save(fig, figures, "fig4_16_terrain_cam")
 
 
+# ----------------------------------------------------------------------------- CAM sweep
+def plot_cam_sweep(tables: Path, figures: Path) -> Path:
+    """The CAM explanation (``cam_sweep.csv``): flat ground, polytope CoM region; per CoM box
+    half size (x = y) and CAM weight ``c_s``, the largest normalized CAM (left, with the human
+    band), the smallest CWS margin (middle) and the CAM bound over the actual ``|k_G|_1``
+    (medians over the knots, right)."""
+    df = _csv(tables, "cam_sweep")
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.4), layout="constrained")
+    cols = (("max_normalized_cam", "largest " + _CAM_LABEL),
+            ("min_margin", "smallest " + _MARGIN_LABEL),
+            ("cam_bound_over_actual", r"CAM bound $s$ / actual $|k_G|_1$ (medians)"))
+    weights = sorted(df["cam_weight"].unique())
+    for ax, (col, label) in zip(axes, cols, strict=True):
+        for i, w in enumerate(weights):
+            d = df[df["cam_weight"] == w].sort_values("half_size_xy_m")
+            ax.plot(d["half_size_xy_m"], d[col], "o-", color=plt.cm.viridis(i / max(
+                len(weights) - 1, 1)), label=f"CAM weight $c_s$ = {w:g}")
+        ax.set(xlabel="CoM box half size in x and y (m)", ylabel=label)
+        ax.grid(alpha=0.3)
+    axes[0].axhspan(0, HUMAN_CAM, color="tab:green", alpha=0.18, lw=0, label="human < 0.02")
+    axes[0].set_ylim(bottom=0)
+    axes[2].axhline(1.0, color="0.4", lw=0.8, ls="--")
+    axes[0].legend(fontsize=8)
+    v = df["walk_speed_mps"]
+    fig.suptitle("Flat-ground CWS plan (polytope CoM region) per CoM box and CAM weight: "
+                 f"V = {v.min():.3f}-{v.max():.3f} m/s")
+    return _save(fig, figures, "cam_sweep")
+
+
 # ----------------------------------------------------------------------------- all
 def _need(ground: str, *names: str, planners: tuple[str, ...] = PLANNERS) -> tuple[str, ...]:
     return tuple(f"{ground}_{p}" for p in planners) + tuple(f"{ground}_{n}" for n in names)
@@ -424,6 +468,7 @@ FIGURES: dict[str, tuple[Callable[[Path, Path], Path], tuple[str, ...]]] = {
     "fig4_14": (plot_fig4_14, _need("terrain")),
     "fig4_15": (plot_fig4_15, _need("terrain", "footsteps")),
     "fig4_16": (plot_fig4_16, _need("terrain", "contacts", planners=_CWS)),
+    "cam_sweep": (plot_cam_sweep, ("cam_sweep",)),
 }
 
 

@@ -6,6 +6,7 @@ optimization:
   soc_alternation_iterations: 0   # Fig. 5-17 skipped (tests/test_grasp_optimize.py covers it)
   binary_search_steps: 1
   extra_sphere_cases: false
+  thesis_step2_case: false
   best_grasp_starts: 0
 scaling:
   enabled: false

@@ -11,3 +11,6 @@ flat:
 terrain:
   rows_x: [0.4, 0.8]
   heights: [[0.2, 0.2], [0.2, 0.35]]
+cam_sweep:
+  half_sizes_xy: [0.1, 0.3]
+  cam_weights: [30.0]
