@@ -2,9 +2,10 @@
 
 ``python -m experiments.grasp`` writes ``results/grasp/``: the 2 x 4 synthesis grid
 (sphere, ellipsoid, cylinder band, polyhedron x linearized / second-order cones, Fig. 5-8),
-the 3-contact sphere alternation (Algorithm 1, Fig. 5-14 to 5-16; case ``sphere_lin_thesis`` with the thesis' step 2 as
-written, cold-started, beside this workspace's ``sphere_lin``) and the diamond binary
-search (Algorithm 2, Fig. 5-18 to 5-20), each with the per-iteration contact tables
+the 3-contact sphere alternation (Algorithm 1, Fig. 5-14 to 5-16; case
+``sphere_lin_thesis`` with the thesis' step 2 as written, cold-started, beside this
+workspace's ``sphere_lin``) and the diamond binary search (Algorithm 2, Fig. 5-18 to
+5-20), each with the per-iteration contact tables
 ``<case>_contacts.csv`` (``iteration``, the common per-contact columns of
 :func:`cwslib.contact_sets.contacts_table_rows`, ``sos_eps,exact_eps``; ``num_edges`` empty
 for second-order cones), ``iterations.csv`` (one row per iteration of
@@ -406,13 +407,17 @@ def bmi_only_history(res: OptimizationResult) -> list[IterationRecord]:
 def facet_metrics(diamond: object, res: OptimizationResult) -> dict:
     """Facet changes and epsilon gain of Algorithm 2 without the facet move
     (:func:`bmi_only_history`): ``polyhedron.facets_changed_by_bmi`` (contacts whose facet
-    differs between the start and the last such level) and ``polyhedron.eps_ratio_by_bmi``
-    (its exact epsilon over the start's)."""
+    differs between the start and the last such level), ``polyhedron.eps_ratio_by_bmi``
+    (its exact epsilon over the start's) and ``polyhedron.contact_resultant_by_bmi`` (its
+    :func:`contact_resultant` over the start's)."""
     hist = bmi_only_history(res)
-    f0, f1 = facets_of(diamond, hist[0].contacts), facets_of(diamond, hist[-1].contacts)
+    first, last = hist[0].contacts, hist[-1].contacts
+    f0, f1 = facets_of(diamond, first), facets_of(diamond, last)
     return {"polyhedron.facets_changed_by_bmi": int(sum(a != b for a, b in zip(f0, f1,
                                                                              strict=True))),
-            "polyhedron.eps_ratio_by_bmi": float(hist[-1].eps_exact / hist[0].eps_exact)}
+            "polyhedron.eps_ratio_by_bmi": float(hist[-1].eps_exact / hist[0].eps_exact),
+            "polyhedron.contact_resultant_by_bmi": float(contact_resultant(last)
+                                                         / contact_resultant(first))}
 
 
 def _binary_search_metrics(diamond: object, res: OptimizationResult) -> dict:

@@ -232,6 +232,30 @@ claims:
   hi: 0.2
   unit: M V H
   kind: claim
+- id: walking.flat_cam_bound_tight_polytope
+  pipeline: walking
+  metric: flat.cws_polytope.cam_bound_over_actual
+  claim: 'Minimizing the CAM upper bound keeps the actual CAM small: the bound s of Eq. (4.19) is tight
+    enough to constrain |k_G|_1 (flat ground, polytope CoM region; median s over median |k_G|_1 over the
+    knots; rule: at most 2)'
+  source: Sec. 4.2.4, Eq. (4.14)-(4.19), (4.36)
+  value_source: none
+  thesis: 1.0
+  check: le
+  threshold: 2.0
+  unit: ratio
+  kind: claim
+- id: walking.flat_cam_bound_tight_ellipsoid
+  pipeline: walking
+  metric: flat.cws_ellipsoid.cam_bound_over_actual
+  claim: The same with the ellipsoidal CoM region (the bound of Eq. 4.35)
+  source: Sec. 4.2.4, Eq. (4.33)-(4.35)
+  value_source: none
+  thesis: 1.0
+  check: le
+  threshold: 2.0
+  unit: ratio
+  kind: claim
 - id: walking.terrain_zmp_negative_margin
   pipeline: walking
   metric: terrain.zmp.negative_margin_knots
@@ -399,9 +423,10 @@ claims:
   kind: claim
 - id: grasp.sphere_contacts_spread_evenly
   pipeline: grasp
-  metric: sphere_lin.contact_angle_spread_deg
-  claim: Bilinear alternation spreads the 3 sphere contacts evenly, the known best 3-point grasp (largest
-    deviation of a pairwise angle from 120 deg)
+  metric: sphere_lin_thesis.contact_angle_spread_deg
+  claim: 'Bilinear alternation spreads the 3 sphere contacts evenly, the known best 3-point grasp (largest
+    deviation of a pairwise angle from 120 deg; the thesis''s step 2 as written: eps fixed at eps_k, any
+    feasible grasp, Algorithm 4 cold-started (case sphere_lin_thesis; lands at the next grasp rerun))'
   source: Sec. 5.3.5, Fig. 5-15
   value_source: none (120 deg is the known optimum the thesis cites)
   thesis: 0
@@ -411,9 +436,11 @@ claims:
   kind: claim
 - id: grasp.sphere_eps_near_even_optimum
   pipeline: grasp
-  metric: sphere_lin.eps_final
+  metric: sphere_lin_thesis.eps_final
   claim: 'Bilinear alternation reaches the best 3-contact sphere grasp: final exact eps over the exact
-    eps of the evenly spaced great-circle grasp (same Q_w), from a non-degenerate force-closure start'
+    eps of the evenly spaced great-circle grasp (same Q_w), from a non-degenerate force-closure start
+    (the thesis''s step 2 as written: eps fixed at eps_k, any feasible grasp, Algorithm 4 cold-started
+    (case sphere_lin_thesis; lands at the next grasp rerun))'
   source: Sec. 5.3.5, Fig. 5-15/5-16
   value_source: none (the optimum is computed independently)
   thesis: 1.0
@@ -422,6 +449,46 @@ claims:
   over: sphere_lin.eps_even_optimum
   unit: ratio
   kind: claim
+- id: grasp.ours_sphere_contacts_spread_evenly
+  pipeline: grasp
+  metric: sphere_lin.contact_angle_spread_deg
+  claim: 'Ours (this workspace''s step 2: eps >= eps_k maximized with an objective weight, warm-started
+    at the incumbent, l0 refreshed (case sphere_lin)): the 3 sphere contacts end evenly spread (within
+    5 deg)'
+  source: this workspace (Algorithm 1, step 2 modified)
+  value_source: none (120 deg is the known optimum the thesis cites)
+  thesis: 0
+  check: le
+  threshold: 5
+  unit: deg
+  kind: check
+- id: grasp.ours_sphere_eps_near_even_optimum
+  pipeline: grasp
+  metric: sphere_lin.eps_final
+  claim: 'Ours (this workspace''s step 2: eps >= eps_k maximized with an objective weight, warm-started
+    at the incumbent, l0 refreshed (case sphere_lin)): final exact eps over the evenly spaced grasp''s
+    (>= 0.98)'
+  source: this workspace (Algorithm 1, step 2 modified)
+  value_source: none (the optimum is computed independently)
+  thesis: 1.0
+  check: ge
+  threshold: 0.98
+  over: sphere_lin.eps_even_optimum
+  unit: ratio
+  kind: check
+- id: grasp.alternation_eps_monotone
+  pipeline: grasp
+  metric: sphere_lin.eps_monotone
+  claim: 'Algorithm 1''s eps never decreases (footnote of Sec. 5.3.4: step 2''s solution is feasible for
+    step 1). Here true by construction: an iteration is accepted only if the SOS bound and the exact eps
+    do not decrease (1 = holds)'
+  source: Sec. 5.3.4 (footnote to Algorithm 1)
+  value_source: none (a theorem)
+  thesis: 1
+  check: ge
+  threshold: 1
+  unit: bool
+  kind: check
 - id: grasp.sos_below_exact
   pipeline: grasp
   metric: sphere_lin.sos_excess_rel_max
@@ -497,8 +564,10 @@ claims:
   kind: claim
 - id: grasp.polyhedron_facets_change
   pipeline: grasp
-  metric: polyhedron.facets_changed
-  claim: Binary search on the diamond moves contacts to other facets (contacts whose facet changed)
+  metric: polyhedron.facets_changed_by_bmi
+  claim: 'Binary search on the diamond moves contacts to other facets (contacts whose facet changed; Algorithm
+    2 as the thesis runs it: the levels the BMI accepted before this workspace''s first facet move; lands
+    at the next grasp rerun)'
   source: Sec. 5.3.5, Fig. 5-18/5-19
   value_source: none ('the facets ... are changed')
   thesis: 1
@@ -506,15 +575,16 @@ claims:
   threshold: 1
   unit: contacts
   kind: claim
-  note: made by the facet-move step added to Algorithm 2 here (single-contact moves to adjacent
-    facets, ranked by qhull and certified by SOS, when a level's BMI fails;
-    optimization.binary_search_facet_candidates); the warm-started BMI alone never leaves the
-    current facets (0 crossings with binary_search_facet_candidates=0)
+  note: 'the committed run''s only crossing (iteration 10) is the facet-move step added here; the warm-started
+    BMI alone never leaves the current facets (0 crossings with binary_search_facet_candidates=0): see
+    the ours_ row'
 - id: grasp.polyhedron_contacts_more_even
   pipeline: grasp
-  metric: polyhedron.contact_resultant_final_over_initial
+  metric: polyhedron.contact_resultant_by_bmi
   claim: 'Diamond: optimized contacts are more evenly distributed than the initial ones (length of the
-    mean unit vector from the centre to the contacts, final over initial)'
+    mean unit vector from the centre to the contacts, final over initial; Algorithm 2 as the thesis runs
+    it: the levels the BMI accepted before this workspace''s first facet move; lands at the next grasp
+    rerun)'
   source: Sec. 5.3.5, Fig. 5-19
   value_source: none
   thesis: null
@@ -524,8 +594,10 @@ claims:
   kind: claim
 - id: grasp.polyhedron_eps_grows
   pipeline: grasp
-  metric: polyhedron.eps_ratio
-  claim: Binary search on the diamond improves the grasp (final over initial exact epsilon)
+  metric: polyhedron.eps_ratio_by_bmi
+  claim: 'Binary search on the diamond improves the grasp (final over initial exact eps; Algorithm 2 as
+    the thesis runs it: the levels the BMI accepted before this workspace''s first facet move; lands at
+    the next grasp rerun)'
   source: Sec. 5.3.5, Fig. 5-20
   value_source: none
   thesis: null
@@ -533,18 +605,57 @@ claims:
   threshold: 1.05
   unit: ratio
   kind: claim
+- id: grasp.ours_polyhedron_facets_change
+  pipeline: grasp
+  metric: polyhedron.facets_changed
+  claim: 'Ours (Algorithm 2 with this workspace''s facet move (single-contact moves to adjacent facets,
+    ranked by qhull, certified by SOS, when a level''s BMI fails)): contacts whose facet changed over
+    the whole run'
+  source: this workspace (facet move added to Algorithm 2)
+  value_source: none
+  thesis: 1
+  check: ge
+  threshold: 1
+  unit: contacts
+  kind: check
+- id: grasp.ours_polyhedron_contacts_more_even
+  pipeline: grasp
+  metric: polyhedron.contact_resultant_final_over_initial
+  claim: 'Ours (Algorithm 2 with this workspace''s facet move (single-contact moves to adjacent facets,
+    ranked by qhull, certified by SOS, when a level''s BMI fails)): contacts more evenly spread at the
+    end (resultant ratio <= 1)'
+  source: this workspace (facet move added to Algorithm 2)
+  value_source: none
+  thesis: null
+  check: le
+  threshold: 1.0
+  unit: ratio
+  kind: check
+- id: grasp.ours_polyhedron_eps_grows
+  pipeline: grasp
+  metric: polyhedron.eps_ratio
+  claim: 'Ours (Algorithm 2 with this workspace''s facet move (single-contact moves to adjacent facets,
+    ranked by qhull, certified by SOS, when a level''s BMI fails)): final over initial exact eps (>= 1.05)'
+  source: this workspace (facet move added to Algorithm 2)
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1.05
+  unit: ratio
+  kind: check
 - id: grasp.binary_search_larger_psd
   pipeline: grasp
   metric: polyhedron.max_psd_joint_over_alternation
-  claim: Binary search (Algorithm 2) deals with larger PSD constraints than the bilinear alternation (products
-    of multipliers with contact variables)
+  claim: 'Binary search (Algorithm 2) deals with larger PSD constraints than the bilinear alternation
+    (products of multipliers with contact variables) (a property of the formulation, true by construction:
+    the joint BMI''s lifted blocks hold the multiplier-contact products)'
   source: Sec. 5.3.4
   value_source: none
   thesis: null
   check: ge
   threshold: 1.0001
   unit: ratio
-  kind: claim
+  kind: check
 - id: grasp.scaling_max_psd_constant_in_contacts
   pipeline: grasp
   metric: scaling.contacts_max_psd_size
@@ -662,9 +773,10 @@ claims:
   kind: timing
 - id: grasp_reachability.most_within_5_sdp
   pipeline: grasp_reachability
-  metric: within5_frac
+  metric: thesis_formulation.within5_frac
   claim: When the sequential SDP solves the IK, in most cases it converges within 5 SDP calls (share of
-    reachable targets)
+    reachable targets; the thesis formulation (the thesis code's IK BMI without this workspace's ik.axis_cuts),
+    300 targets; 'within 5' read as at most 5 calls, the strict reading in the check row below)
   source: Sec. 5.3.5 (Kinematics), Fig. 5-13
   value_source: thesis text (81.36 %)
   thesis: 0.8136
@@ -674,9 +786,10 @@ claims:
   kind: claim
 - id: grasp_reachability.within_5_sdp_value
   pipeline: grasp_reachability
-  metric: within5_frac
-  claim: Share of reachable targets solved within 5 SDP calls vs the thesis's 81.36 % (UR5 for the IRB140;
-    box placement unknown)
+  metric: thesis_formulation.within5_frac
+  claim: Share of reachable targets solved within 5 SDP calls (at most 5) vs the thesis's 81.36 % (the
+    thesis formulation (the thesis code's IK BMI without this workspace's ik.axis_cuts), 300 targets;
+    UR5 for the IRB140; box placement unknown)
   source: Sec. 5.3.5, Fig. 5-13
   value_source: thesis text
   thesis: 0.8136
@@ -684,11 +797,48 @@ claims:
   tol: 0.1
   unit: fraction
   kind: claim
+- id: grasp_reachability.within_5_sdp_strict
+  pipeline: grasp_reachability
+  metric: thesis_formulation.within5_strict_frac
+  claim: 'The other reading of ''within 5 SDP calls'': fewer than 5 (thesis formulation, 300 targets;
+    40 % in the committed table, the metric lands at the next rerun)'
+  source: Sec. 5.3.5, Fig. 5-13
+  value_source: thesis text
+  thesis: 0.8136
+  check: abs
+  tol: 0.1
+  unit: fraction
+  kind: check
+- id: grasp_reachability.ours_within_5_sdp
+  pipeline: grasp_reachability
+  metric: within5_frac
+  claim: 'Ours (ik.axis_cuts, 10,000 targets): share of reachable targets solved in at most 5 SDP calls
+    vs the thesis''s 81.36 % (fewer than 5: 52 % in the committed table; the ours_within_5_sdp_strict
+    row at the next rerun)'
+  source: this workspace (axis cuts added to Eq. 5.23-5.26)
+  value_source: thesis text
+  thesis: 0.8136
+  check: abs
+  tol: 0.1
+  unit: fraction
+  kind: check
+- id: grasp_reachability.ours_within_5_sdp_strict
+  pipeline: grasp_reachability
+  metric: within5_strict_frac
+  claim: 'Ours (ik.axis_cuts): the same, fewer than 5 SDP calls'
+  source: this workspace (axis cuts added to Eq. 5.23-5.26)
+  value_source: thesis text
+  thesis: 0.8136
+  check: abs
+  tol: 0.1
+  unit: fraction
+  kind: check
 - id: grasp_reachability.unknown_layer_thin
   pipeline: grasp_reachability
-  metric: unknown_frac
+  metric: thesis_formulation.unknown_frac
   claim: 'The unknown (blue) layer is thin: the sequential SDP either proves reachability or certifies
-    infeasibility for most targets (rule: <= 10 % of the box)'
+    infeasibility for most targets (the thesis formulation (the thesis code''s IK BMI without this workspace''s
+    ik.axis_cuts), 300 targets; rule: <= 10 % of the box)'
   source: Sec. 5.3.5, Fig. 5-12
   value_source: none
   thesis: null
@@ -696,10 +846,22 @@ claims:
   threshold: 0.1
   unit: fraction
   kind: claim
+- id: grasp_reachability.ours_unknown_layer_thin
+  pipeline: grasp_reachability
+  metric: unknown_frac
+  claim: 'Ours (ik.axis_cuts, 10,000 targets): the unknown layer is thin (<= 10 % of the box)'
+  source: this workspace (axis cuts added to Eq. 5.23-5.26)
+  value_source: none
+  thesis: null
+  check: le
+  threshold: 0.1
+  unit: fraction
+  kind: check
 - id: grasp_reachability.certificates_exist
   pipeline: grasp_reachability
-  metric: unreachable_frac
-  claim: The relaxation certifies global infeasibility for some targets
+  metric: thesis_formulation.unreachable_frac
+  claim: The relaxation certifies global infeasibility for some targets (the thesis formulation (the thesis
+    code's IK BMI without this workspace's ik.axis_cuts), 300 targets)
   source: Sec. 5.3.5, Fig. 5-12
   value_source: none
   thesis: null
@@ -707,10 +869,23 @@ claims:
   threshold: 0.0001
   unit: fraction
   kind: claim
+- id: grasp_reachability.ours_certificates_exist
+  pipeline: grasp_reachability
+  metric: unreachable_frac
+  claim: 'Ours (ik.axis_cuts, 10,000 targets): the relaxation certifies some targets'
+  source: this workspace (axis cuts added to Eq. 5.23-5.26)
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 0.0001
+  unit: fraction
+  kind: check
 - id: grasp_reachability.certificates_sound
   pipeline: grasp_reachability
   metric: unreachable_ipopt_reached
-  claim: No target certified unreachable is reached by multi-start nonlinear IK
+  claim: No target certified unreachable is reached by multi-start nonlinear IK (certificates of the formulation
+    with ik.axis_cuts, valid equalities of the same IK; the thesis formulation certifies none of its 300
+    targets)
   source: Sec. 5.3.5, Fig. 5-12; App. A.3
   value_source: none (a theorem)
   thesis: 0
@@ -732,8 +907,20 @@ claims:
   kind: claim
 - id: grasp_reachability.bmi_time
   pipeline: grasp_reachability
+  metric: thesis_formulation.mean_bmi_time_s
+  claim: 'Mean time per IK BMI (the thesis formulation (the thesis code''s IK BMI without this workspace''s
+    ik.axis_cuts), 300 targets; thesis: MOSEK, Intel i7)'
+  source: Sec. 5.3.5
+  value_source: thesis text
+  thesis: 0.25
+  check: le
+  threshold: 0.25
+  unit: s
+  kind: timing
+- id: grasp_reachability.ours_bmi_time
+  pipeline: grasp_reachability
   metric: mean_bmi_time_s
-  claim: 'Mean time per IK BMI (thesis: MOSEK, Intel i7)'
+  claim: 'Ours (ik.axis_cuts, 10,000 targets): mean time per IK BMI (thesis: MOSEK, i7)'
   source: Sec. 5.3.5
   value_source: thesis text
   thesis: 0.25
@@ -791,8 +978,8 @@ claims:
 - id: grasp_arm.fingertips_on_cylinder
   pipeline: grasp_arm
   metric: fk_contact_error_max_m
-  claim: 'Arm grasp: at every accepted iteration pinocchio FK of the recovered joint angles puts the
-    fingertips on the cylinder (converged BMIs are kinematically consistent)'
+  claim: 'Arm grasp: at every accepted iteration pinocchio FK of the recovered joint angles puts the fingertips
+    on the cylinder (converged BMIs are kinematically consistent)'
   source: Sec. 5.2.2, 5.3.5; App. A.3, Lemma 3
   value_source: none
   thesis: 0.0
@@ -800,6 +987,19 @@ claims:
   threshold: 0.001
   unit: m
   kind: claim
+- id: grasp_arm.links_outside_cylinder
+  pipeline: grasp_arm
+  metric: penetration_object_final_m
+  claim: 'Arm grasp: no finger link penetrates the cylinder at the final grasp (coal signed distance of
+    the hand''s collision boxes; the thesis code has collision avoidance commented out; rule: under 1
+    mm)'
+  source: this workspace's geometry check of Sec. 5.3.5, Fig. 5-21/5-22
+  value_source: none
+  thesis: 0.0
+  check: le
+  threshold: 0.001
+  unit: m
+  kind: check
 - id: grasp_arm.time
   pipeline: grasp_arm
   metric: wall_time_s
@@ -988,6 +1188,33 @@ claims:
   over: initial.final_com_acc_mps2
   unit: ratio
   kind: claim
+- id: walls.final_wrench_at_boundary_unoptimized
+  pipeline: walls
+  metric: initial.final_margin_n
+  claim: At the end the unoptimized trajectory's contact wrench is at the boundary of the CWS (exact margin
+    at the last knot below 1 N, the zero of the knots_below_1n row; lands at the next walls rerun, 26.0
+    N in the committed knots table)
+  source: Sec. 5.5, Fig. 5-27
+  value_source: none ('at the boundary')
+  thesis: 0.0
+  check: le
+  threshold: 1.0
+  unit: N
+  kind: claim
+- id: walls.final_wrench_in_middle_optimized
+  pipeline: walls
+  metric: optimized.final_margin_n
+  over: initial.final_margin_n
+  claim: 'At the end the optimized trajectory''s contact wrench is in the middle of the CWS: last-knot
+    margin, optimized over unoptimized (''in the middle'' vs ''at the boundary'' read as at least 2x;
+    lands at the next walls rerun, 74.7 vs 26.0 N in the committed knots tables)'
+  source: Sec. 5.5
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 2.0
+  unit: ratio
+  kind: claim
 - id: walls.certified_below_exact
   pipeline: walls
   metric: optimized.certificate_excess_n
@@ -1040,20 +1267,24 @@ claims:
 - id: lyapunov.superposition_holds
   pipeline: lyapunov
   metric: superposition_residual
-  claim: The Lyapunov condition on the sustained-contact set is the sum of the free-motion and the two
-    impulse conditions (Eq. 6.18-6.21; with Eq. 6.8's sign, Eq. 6.21 has a sign typo)
+  claim: 'The Lyapunov condition on the sustained-contact set is the sum of the free-motion and the two
+    impulse conditions (Eq. 6.18-6.21; with Eq. 6.8''s sign, Eq. 6.21 has a sign typo); true by construction:
+    dV is linear in lambda in the code''s own polynomials, so this checks the implementation, not the
+    thesis'
   source: Sec. 6.2.2, Eq. (6.18)-(6.21)
   value_source: none (an identity)
   thesis: 0.0
   check: le
   threshold: 1.0e-09
   unit: abs
-  kind: claim
+  kind: check
 - id: lyapunov.initial_guess_found
   pipeline: lyapunov
   metric: initial_rho_feasible
-  claim: An initial policy (LQR plus gamma zeta) and Lyapunov function (LQR cost-to-go) with a feasible
-    level rho are found
+  claim: 'An initial policy (LQR plus gamma zeta) and Lyapunov function (LQR cost-to-go) with a feasible
+    level rho are found. Counterexample (tests/test_lyapunov_counterexample.py): on the impact set with
+    p1dot = 0 and p0 = p1 + l < 0, dV0/dp1dot = 2 P12 (p1 + l) < 0 (P12 = 50 here), so Eq. 6.29 gives
+    dV = -2 P12 (p1 + l) / m1 > 0, and V0 is unbounded along these states: no rho is feasible'
   source: Sec. 6.3
   value_source: none
   thesis: 1
@@ -1063,9 +1294,11 @@ claims:
   kind: claim
 - id: lyapunov.trilinear_steps_fail
   pipeline: lyapunov
-  metric: steps_failed
+  metric: thesis_steps.failed_of_3
   claim: 'From the initial guess each of the steps 1-3 of Algorithm 3 fails numerically (the thesis''s
-    negative result: SeDuMi numerical problems, MOSEK infeasible)'
+    negative result: SeDuMi numerical problems, MOSEK infeasible). Not run: with no feasible rho there
+    are no initial multipliers, so steps 1-2 were never formed (steps_formed = 1: only step 3, infeasible);
+    the row needs the three steps formed from a guess with a feasible level'
   source: Sec. 6.3
   value_source: thesis text (3 steps)
   thesis: 3
@@ -1073,13 +1306,14 @@ claims:
   threshold: 3
   unit: steps
   kind: claim
-  note: a 'no' here (a step succeeds) is a finding
+  note: not run until a pipeline forms all three steps (metric thesis_steps.failed_of_3, not computed
+    yet); steps_failed = 1 counts the one formed step. A 'no' would mean a formed step succeeded
 - id: lyapunov.certified
   pipeline: lyapunov
   metric: final.certified
-  claim: 'Ours (issue 14): a controller u = K y + b with a Lyapunov certificate that survives every
-    independent check (falsification, containment, event-driven and pybullet runs; strict decrease;
-    the certified region holds a sublevel set above rho)'
+  claim: 'Ours (issue 14): a controller u = K y + b with a Lyapunov certificate that survives every independent
+    check (falsification, containment, event-driven and pybullet runs; strict decrease; the certified
+    region holds a sublevel set above rho)'
   source: issue 14 (success criterion); Sec. 6.2.2-6.2.3
   value_source: none (the thesis has no certificate)
   thesis: null
@@ -1103,8 +1337,8 @@ claims:
 - id: lyapunov.falsification_clean
   pipeline: lyapunov
   metric: falsification.counterexamples
-  claim: 'Ours: sampled falsification of the final certificate finds no state with dV > 1e-8 (V >=
-    rho, every mode, impacts over the impulse range)'
+  claim: 'Ours: sampled falsification of the final certificate finds no state with dV > 1e-8 (V >= rho,
+    every mode, impacts over the impulse range)'
   source: issue 14 (independent checks)
   value_source: none
   thesis: null
@@ -1128,8 +1362,8 @@ claims:
   pipeline: lyapunov
   metric: certificate.level_in_region
   over: final.rho
-  claim: 'Ours: the certified ball contains a sublevel set {V <= c} with c > rho (otherwise runs can
-    leave the region where dV <= 0 was proven, and the certificate proves nothing)'
+  claim: 'Ours: the certified ball contains a sublevel set {V <= c} with c > rho (otherwise runs can leave
+    the region where dV <= 0 was proven, and the certificate proves nothing)'
   source: this workspace (region variants of issue 14)
   value_source: none
   thesis: null
@@ -1137,11 +1371,22 @@ claims:
   threshold: 1.0
   unit: ratio
   kind: check
+- id: lyapunov.containment_eq6_12
+  pipeline: lyapunov
+  metric: containment.eig_margin
+  claim: 'Ours: the final certificate satisfies Eq. 6.12 (V <= rho implies x^T G_O x <= 1): smallest eigenvalue
+    of the containment''s S-procedure matrix, >= 0'
+  source: Sec. 6.2.1, Eq. (6.12)
+  value_source: none
+  thesis: 0.0
+  check: ge
+  threshold: 0.0
+  unit: eigenvalue
+  kind: check
 - id: lyapunov.sim_converged
   pipeline: lyapunov
   metric: sim.converged_frac
-  claim: 'Ours: every event-driven run (>= 200) enters {V <= rho}, stays, and ends in the outer
-    ellipsoid'
+  claim: 'Ours: every event-driven run (>= 200) enters {V <= rho}, stays, and ends in the outer ellipsoid'
   source: issue 14 (independent checks)
   value_source: none
   thesis: null
@@ -1152,8 +1397,8 @@ claims:
 - id: lyapunov.sim_complete
   pipeline: lyapunov
   metric: sim.incomplete_runs
-  claim: 'Ours: every event-driven run reaches the end time (no run stopped by the event limit; a
-    stalled run is a simulator failure, not a verdict on the certificate)'
+  claim: 'Ours: every event-driven run reaches the end time (no run stopped by the event limit; a stalled
+    run is a simulator failure, not a verdict on the certificate)'
   source: this workspace (13 of 200 runs stalled at the friction limit before the fix)
   value_source: none
   thesis: null
