@@ -19,17 +19,28 @@ def _cert(tables: Path) -> dict:
 
 
 def plot_V(tables: Path, figures: Path) -> Path:
-    """V along the simulated runs, with rho."""
+    """V along the simulated runs, with rho, on a linear axis (V has a linear term and can be
+    negative); the title says where the runs start relative to rho."""
     traj, rho = read_table(tables, "trajectories"), _cert(tables)["rho"]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    start = traj.sort_values("t").groupby(["simulator", "run"]).V.first()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.4), sharey=True)
     for ax, sim in zip(axes, ("events", "pybullet"), strict=True):
         d = traj[traj.simulator == sim]
         for _, run in d.groupby("run"):
             ax.plot(run.t, run.V, lw=0.5, alpha=0.5)
-        ax.axhline(rho, color="k", ls="--", label=r"$\rho$")
-        ax.set(title=f"{sim} ({d.run.nunique()} runs)", xlabel="t (s)", yscale="log")
+        ax.axhline(rho, color="k", ls="--", label=rf"$\rho$ = {rho:.3g}")
+        ax.axhline(0.0, color="0.6", lw=0.6)
+        ax.set(title=f"{sim} ({d.run.nunique()} runs)", xlabel="t (s)")
+    lo = min(float(traj.V.min()), 0.0)
+    axes[0].set_ylim(lo - 0.05 * (rho - lo), rho + 0.1 * (rho - lo))
     axes[0].set_ylabel("V(x(t))")
-    axes[0].legend()
+    axes[0].legend(loc="upper right")
+    where = ("every run starts inside" if bool((start <= rho).all())
+             else f"{int((start > rho).sum())} of {len(start)} runs start outside")
+    fig.suptitle(f"V along the runs: {where} " + r"$\{V \leq \rho\}$"
+                 f" (start V in [{start.min():.3g}, {start.max():.3g}]), so they test that the "
+                 "set is kept,\nnot that it attracts from V > rho; min V = "
+                 f"{traj.V.min():.3g}", fontsize=9)
     fig.tight_layout()
     return save_figure(fig, figures, "V_runs")
 
@@ -52,41 +63,97 @@ def plot_positions(tables: Path, figures: Path) -> Path:
     return save_figure(fig, figures, "positions")
 
 
-def _ellipse(ax, G: np.ndarray, i: int, j: int, **kw) -> None:  # noqa: ANN001 - Axes
-    """The projection of ``{x^T G x <= 1}`` on coordinates (i, j): the ellipse of the
-    2 x 2 block of ``G^{-1}`` (pseudo-inverse for a singular ``G``)."""
-    C = np.linalg.pinv(G)[np.ix_([i, j], [i, j])]
-    w, U = np.linalg.eigh(C)
+def _slice_ellipse(G: np.ndarray, centre: np.ndarray, i: int, j: int) -> np.ndarray | None:
+    """The section of ``{x^T G x <= 1}`` by the plane through ``centre`` spanned by
+    coordinates ``i, j`` (2 x 200 points), None when the plane misses it. A projection would
+    be the ellipse of ``G^{-1}``: with a near-singular ``G`` it spans kilometres."""
+    B = G[np.ix_([i, j], [i, j])]
+    g = (G @ centre)[[i, j]]
+    c = -np.linalg.solve(B, g)
+    r2 = 1.0 - centre @ G @ centre + g @ np.linalg.solve(B, g)
+    if r2 <= 0:
+        return None
+    w, U = np.linalg.eigh(B)
     t = np.linspace(0, 2 * np.pi, 200)
-    pts = U @ (np.sqrt(np.maximum(w, 0))[:, None] * np.vstack([np.cos(t), np.sin(t)]))
-    ax.plot(pts[0], pts[1], **kw)
+    pts = U @ (np.sqrt(r2 / w)[:, None] * np.vstack([np.cos(t), np.sin(t)]))
+    return pts + (centre[[i, j]] + c)[:, None]
+
+
+_UNIT = {"p0": "m", "p1": "m", "p2": "m", "pd0": "m/s", "zeta1": "N", "zeta2": "N"}
 
 
 def plot_ellipsoid(tables: Path, figures: Path) -> Path:
-    """The outer ellipsoid projected on (p0, pd0) and (p1, p2) with the final states."""
+    """Sections of the outer ellipsoid ``{x^T G_O x <= 1}`` (Eq. 6.12) through the mean final
+    state, on (p0, pd0), (p1, p2) and (zeta1, zeta2), with the final states (event-driven
+    runs)."""
     cert, finals = _cert(tables), read_table(tables, "finals")
     G = np.asarray(cert["G_O"])
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.5))
-    for ax, (i, j, a, b) in zip(axes, ((0, 5, "p0", "pd0"), (1, 2, "p1", "p2")), strict=True):
-        _ellipse(ax, G, i, j, color="C0", label=r"$x^T G_O x \leq 1$")
-        ax.scatter(finals[a], finals[b], s=6, color="C3", label="final states (events)")
-        ax.set(xlabel=a, ylabel=b)
-    axes[0].legend(fontsize=8)
-    fig.suptitle(f"variant {cert['variant']}, trace G_O = {np.trace(G):.4g}")
-    fig.tight_layout()
+    cols = list(finals.columns)
+    mean = finals.mean().to_numpy()
+    pairs = (("p0", "pd0"), ("p1", "p2"), ("zeta1", "zeta2"))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.4))
+    for ax, (a, b) in zip(axes, pairs, strict=True):
+        i, j = cols.index(a), cols.index(b)
+        pts = _slice_ellipse(G, mean, i, j)
+        if pts is not None:
+            ax.plot(pts[0], pts[1], color="C0",
+                    label=r"$x^T G_O x \leq 1$, section through the mean final state")
+        ax.scatter(finals[a], finals[b], s=6, color="C3", label="final states (event runs)")
+        ax.set(xlabel=f"{a} ({_UNIT[a]})", ylabel=f"{b} ({_UNIT[b]})")
+        ax.ticklabel_format(useOffset=False)
+        zoom = ax.inset_axes([0.63, 0.63, 0.35, 0.35])
+        zoom.scatter(finals[a], finals[b], s=3, color="C3")
+        zoom.set_title("final states, zoomed", fontsize=6)
+        zoom.tick_params(labelsize=5)
+    h, lab = axes[0].get_legend_handles_labels()
+    fig.legend(h, lab, loc="lower center", ncol=2, fontsize=8)
+    w = np.linalg.eigvalsh(G)
+    fig.suptitle(f"variant {cert['variant']}: trace G_O = {np.trace(G):.4g}, eigenvalues "
+                 f"{w[0]:.2g} to {w[-1]:.3g}; a projection would reach {1 / np.sqrt(w[0]):.2g}"
+                 " (mixed units) along the weakest eigenvector, so sections are drawn",
+                 fontsize=9)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     return save_figure(fig, figures, "ellipsoid")
 
 
+def _status(variants, name: str) -> str:  # noqa: ANN001 - DataFrame or None
+    """``certified`` or why not, from ``variants.csv`` (falsification, sealed region)."""
+    if variants is None or name not in set(variants.variant):
+        return "checks not recorded"
+    r = variants[variants.variant == name].iloc[0]
+    if bool(r.get("passes_quick_checks", False) is True):
+        return "passes the checks"
+    why = []
+    if r.get("falsify_counterexamples", 0) > 0:
+        why.append(f"{int(r['falsify_counterexamples'])} counterexamples")
+    if r.get("region_covers_level") is False or r.get("region_covers_level") == "False":
+        why.append("region not sealed")
+    return "not certified" + (f": {', '.join(why)}" if why else "")
+
+
 def plot_trace(tables: Path, figures: Path) -> Path:
-    """trace G_O per alternation iteration per variant (successful SDPs)."""
+    """trace G_O per alternation iteration per variant (successful SDPs), dashed for
+    variants that are not certified; variants with only the initial guess are listed in the
+    title, not drawn (their single point hides under the others')."""
     alt = read_table(tables, "alternation")
+    path = Path(tables) / "variants.csv"
+    variants = read_table(tables, "variants") if path.exists() else None
     ok = alt[(alt.status == "optimal") & np.isfinite(alt.trace_G)]
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = plt.subplots(figsize=(8, 4.6))
+    single = []
     for name, d in ok.groupby("variant"):
         best = d.groupby("iteration").trace_G.max()
-        ax.plot(best.index, best.values, marker="o", label=name)
-    ax.set(xlabel="iteration (0 = initial guess)", ylabel="trace G_O", yscale="log")
+        if len(best) < 2:
+            single.append(name)
+            continue
+        status = _status(variants, name)
+        ax.plot(best.index, best.values, marker="o", ls="-" if status.startswith("passes")
+                else "--", label=f"{name} ({status})")
+    ax.set(xlabel="iteration (0 = initial guess)", ylabel="trace G_O")
     ax.legend(fontsize=7)
+    note = f"; initial guess only: {', '.join(single)}" if single else ""
+    ax.set_title("trace G_O per iteration (dashed: not certified, the growth is not a "
+                 f"certified enlargement){note}", fontsize=8)
     fig.tight_layout()
     return save_figure(fig, figures, "trace_G")
 
