@@ -211,7 +211,13 @@ claims:
   metric: flat.cws_polytope.max_normalized_cam
   claim: 'Flat ground: normalized CAM |k_G|/(M V H) of the same magnitude as (or smaller than) human walking;
     human < 0.02 (Popovic, Hofmann, Herr, ICRA 2004, same normalization as Herr & Popovic 2008); rule:
-    at most 2x the human value (our metric is the Euclidean norm, >= every axis)'
+    at most 2x the human value (our metric is the Euclidean norm, >= every axis); ours: V = 0.198 m/s
+    (CoM travel over the walking time, about 1/6 of the human speeds behind the normalization), max |k_G|
+    per axis 0.90 / 0.98 / 0.83 kg m^2/s (x / y / z, polytope region). tables/cam_sweep.csv: over CoM
+    box half sizes 0.05-0.3 m and CAM weights 3-300 the lowest value is 0.073 (0.2 m, 30); a 0.05 m box
+    raises it to 0.6-1.7 and weight 300 pushes the margin to its 5 N floor. The field notes record no
+    CoM box or CAM weight of the thesis code (only the margin weight 100), so which setting Fig. 4-8 used
+    cannot be told'
   source: 'Sec. 4.3.1, Fig. 4-8 (human: Fig. 4-3, Herr & Popovic 2008)'
   value_source: Popovic et al. 2004 (< 0.02); the thesis gives no number
   thesis: 0.02
@@ -223,7 +229,8 @@ claims:
   pipeline: walking
   metric: terrain.cws_polytope.max_normalized_cam
   claim: 'Terrain: normalized CAM larger than human flat-ground walking but in the same scale; rule: within
-    10x the human value 0.02'
+    10x the human value 0.02; ours: V = 0.135 m/s, max |k_G| per axis 10.4 / 4.0 / 3.2 kg m^2/s (x / y
+    / z, polytope region)'
   source: Sec. 4.3.2, Fig. 4-16
   value_source: Popovic et al. 2004 (< 0.02); the thesis gives no number
   thesis: 0.02
@@ -237,7 +244,8 @@ claims:
   metric: flat.cws_polytope.cam_bound_over_actual
   claim: 'Minimizing the CAM upper bound keeps the actual CAM small: the bound s of Eq. (4.19) is tight
     enough to constrain |k_G|_1 (flat ground, polytope CoM region; median s over median |k_G|_1 over the
-    knots; rule: at most 2)'
+    knots; rule: at most 2); tables/cam_sweep.csv: 1.6-2.9 with a 0.05 m box, 6.8 with the configured
+    0.3 m box (the region-size x velocity term of Eq. 4.19 dominates)'
   source: Sec. 4.2.4, Eq. (4.14)-(4.19), (4.36)
   value_source: none
   thesis: 1.0

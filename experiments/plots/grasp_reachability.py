@@ -90,20 +90,45 @@ def plot_fig5_12(tables: Path, figures: Path) -> Path:
     return save_figure(fig, Path(figures), "fig5_12_reachability")
 
 
+#: SDP calls drawn one bar each; larger counts go into one overflow bar (nothing clipped)
+_CALLS_SHOWN = 20
+
+
+def _calls_histogram(ax, calls: np.ndarray, label: str, color: str) -> None:  # noqa: ANN001
+    """Unit bars for 1 .. :data:`_CALLS_SHOWN` SDP calls and one overflow bar, as shares of
+    the reachable targets, with both readings of "within 5" in the legend."""
+    n = _CALLS_SHOWN
+    counts = np.array([np.sum(calls == k) for k in range(1, n + 1)] + [np.sum(calls > n)])
+    ax.bar(np.arange(1, n + 2), counts / len(calls), width=0.8, color=color, edgecolor="k",
+           lw=0.3, label=(f"{label}: {len(calls)} reachable, at most 5 calls "
+                          f"{100 * np.mean(calls <= 5):.1f} %, fewer than 5 "
+                          f"{100 * np.mean(calls < 5):.1f} %, max {calls.max()}"))
+
+
 def plot_fig5_13(tables: Path, figures: Path) -> Path:
-    """Fig. 5-13: histogram of the SDP calls of the reachable targets."""
+    """Fig. 5-13: histogram of the SDP calls of the reachable targets: this workspace's
+    formulation (``targets.csv``) and, when present, the thesis formulation
+    (``thesis_formulation.csv``); the last bar holds every count above 20."""
     df = pd.read_csv(Path(tables) / "targets.csv")
-    calls = df.loc[df["status"] == "reachable", "sdp_calls"].to_numpy()
-    fig, ax = plt.subplots(figsize=(6, 4))
-    if len(calls):
-        bins = np.arange(0.5, max(calls.max(), 5) + 1.5)
-        ax.hist(calls, bins=bins, color="tab:green", edgecolor="k", lw=0.3)
-        share = float(np.mean(calls <= 5))
+    cases = [("with ik.axis_cuts", df, "tab:green")]
+    thesis = Path(tables) / "thesis_formulation.csv"
+    if thesis.exists():
+        cases.append(("thesis formulation", pd.read_csv(thesis), "tab:purple"))
+    fig, axes = plt.subplots(len(cases), 1, figsize=(9, 3.2 * len(cases)), sharex=True,
+                             squeeze=False)
+    for ax, (label, d, color) in zip(axes[:, 0], cases, strict=True):
+        calls = d.loc[d["status"] == "reachable", "sdp_calls"].to_numpy()
+        if len(calls):
+            _calls_histogram(ax, calls, label, color)
         ax.axvline(5.5, color="k", ls="--", lw=0.8)
-        ax.set_title(f"Fig. 5-13: {100 * share:.1f} % within 5 SDP calls "
-                     f"({len(calls)} reachable targets, max {calls.max()})")
-        ax.set_xlim(0.5, max(min(calls.max(), np.percentile(calls, 99.5)), 10) + 1.5)
-    ax.set(xlabel="SDP calls", ylabel="targets")
+        ax.set_ylabel("share of reachable targets")
+        ax.legend(fontsize=8, loc="upper right")
+    ax = axes[-1, 0]
+    ticks = list(range(1, _CALLS_SHOWN + 1, 2)) + [_CALLS_SHOWN + 1]
+    ax.set_xticks(ticks, [str(t) for t in ticks[:-1]] + [f"> {_CALLS_SHOWN}"])
+    ax.set_xlabel("SDP calls (dashed: 5)")
+    fig.suptitle("Fig. 5-13: SDP calls of the targets the sequential SDP solved "
+                 "(thesis: 81.36 % within 5)")
     fig.tight_layout()
     return save_figure(fig, Path(figures), "fig5_13_sdp_calls")
 

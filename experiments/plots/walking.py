@@ -443,8 +443,10 @@ def plot_cam_sweep(tables: Path, figures: Path) -> Path:
     axes[2].axhline(1.0, color="0.4", lw=0.8, ls="--")
     axes[0].legend(fontsize=8)
     v = df["walk_speed_mps"]
-    fig.suptitle("Flat-ground CWS plan (polytope CoM region) per CoM box and CAM weight: "
-                 f"V = {v.min():.3f}-{v.max():.3f} m/s")
+    speed = (f"{v.min():.3f}" if np.isclose(v.min(), v.max()) else
+             f"{v.min():.3f}-{v.max():.3f}")
+    fig.suptitle("Flat-ground CWS plan (polytope CoM region) per CoM box and CAM weight "
+                 f"(V = {speed} m/s; the margin's 5 N floor is planner.min_margin)")
     return _save(fig, figures, "cam_sweep")
 
 
