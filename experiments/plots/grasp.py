@@ -93,18 +93,32 @@ def _mm_axes(ax) -> None:  # noqa: ANN001 - Axes3D
         axis.labelpad = -4
 
 
+def _shaded(tri: np.ndarray, colours: list[str]) -> np.ndarray:
+    """Face colours lit from the upper left (Lambert, plus ambient), so a sphere reads as a
+    sphere and not as a disk."""
+    from matplotlib.colors import to_rgb
+
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-15)
+    n *= np.sign(np.sum(n * (tri.mean(axis=1) - tri.reshape(-1, 3).mean(0)), axis=1))[:, None]
+    light = np.array([-0.4, -0.5, 0.77])
+    k = 0.45 + 0.55 * np.clip(n @ (light / np.linalg.norm(light)), 0.0, 1.0)
+    return np.array([np.array(to_rgb(c)) * kk for c, kk in zip(colours, k, strict=True)])
+
+
 def draw_grasp(ax, tri: np.ndarray, contacts: pd.DataFrame, title: str = "",
                highlight: list[int] | None = None,
-               before: pd.DataFrame | None = None) -> None:  # noqa: ANN001 - Axes3D
-    """Object surface, contacts (red) and friction cones on a 3-D axis with mm ticks;
-    ``before``: earlier contacts (same ``contact`` ids) drawn hollow, with an arrow to where
-    each moved."""
+               before: pd.DataFrame | None = None,
+               limits: np.ndarray | None = None) -> None:  # noqa: ANN001 - Axes3D
+    """Object surface (shaded), contacts (red) and friction cones on a 3-D axis with mm
+    ticks; ``before``: earlier contacts (same ``contact`` ids) drawn hollow, with an arrow
+    to where each moved; ``limits``: points whose box sets the axes (shared by panels)."""
     size = float(np.max(tri.reshape(-1, 3).max(0) - tri.reshape(-1, 3).min(0)))
     faces = [t for t in tri]
     colours = ["tab:orange" if highlight and k in highlight else "lightsteelblue"
                for k in range(len(faces))]
-    ax.add_collection3d(Poly3DCollection(faces, facecolors=colours, edgecolors="none",
-                                         alpha=0.35))
+    ax.add_collection3d(Poly3DCollection(faces, facecolors=_shaded(tri, colours),
+                                         edgecolors="none", alpha=0.45))
     P = contacts[["px", "py", "pz"]].to_numpy(float)
     segs = [cone_segments(r, 0.45 * size) for _, r in contacts.iterrows()]
     if segs:
@@ -119,7 +133,7 @@ def draw_grasp(ax, tri: np.ndarray, contacts: pd.DataFrame, title: str = "",
             ax.quiver(*B[moved].T, *(P - B)[moved].T, color="k", lw=1.6,
                       arrow_length_ratio=0.3)
     ends = np.concatenate([tri.reshape(-1, 3)] + [s.reshape(-1, 3) for s in segs])
-    equal_axes_3d(ax, ends)
+    equal_axes_3d(ax, ends if limits is None else limits)
     ax.set_title(title, fontsize=9)
     _mm_axes(ax)
 
@@ -252,13 +266,18 @@ def plot_alternation(tables: Path, figures: Path, case: str, obj: str, name: str
     tri = _mesh(tables, obj)
     first, last = _iteration(df, "first"), _iteration(df, "last")
     view = _view_of(last) if obj == "sphere" else _view_outward(last)
+    if obj == "sphere":  # from above a sphere is a disk: at most 35 deg of elevation
+        view = (float(np.clip(view[0], -35.0, 35.0)), view[1])
+    size = float(np.max(np.ptp(tri.reshape(-1, 3), axis=0)))
+    limits = np.concatenate([tri.reshape(-1, 3)] + [cone_segments(r, 0.45 * size).reshape(
+        -1, 3) for d in (first, last) for _, r in d.iterrows()])  # one box for both panels
     fig = plt.figure(figsize=(10, 5.2))
     for k, d in enumerate((first, last)):
         ax = fig.add_subplot(1, 2, k + 1, projection="3d")
         hl = _facet_triangles(tri, d) if obj == "polyhedron" else None
         draw_grasp(ax, tri, d, f"{titles[k]}\nexact $\\epsilon$ = {d['exact_eps'].iloc[0]:.4g}, "
                    f"SOS bound = {d['sos_eps'].iloc[0]:.4g}", highlight=hl,
-                   before=first if k == 1 else None)
+                   before=first if k == 1 else None, limits=limits)
         ax.view_init(*view)
     change = contact_changes(first, last, tri if obj == "polyhedron" else None)
     note = (f"Initial (iteration {int(first['iteration'].iloc[0])}) to optimized (iteration "
@@ -299,12 +318,21 @@ def _q_w_label(Q_w: np.ndarray) -> str:
 
 
 def _binary_search_title(d: pd.DataFrame) -> str:
+    """What each accepted step was: a converged BMI (Algorithm 2) or this workspace's facet
+    move, and the epsilon before the first facet move (Algorithm 2 alone)."""
     t = d[d["iteration"] > 0]
     acc = t["accepted"].astype(bool)
-    steps = ", ".join(str(int(i)) for i in t["iteration"][acc]) or "none"
+    status = t["bmi_status"].fillna("").astype(str)
+    bmi, move = acc & (status == "converged"), acc & (status == "facet_move")
+    moves = ", ".join(str(int(i)) for i in t["iteration"][move])
+    first = int(t["iteration"][move].min()) if move.any() else None
+    alone = d[d["iteration"] < first]["exact_eps"].iloc[-1] if first else d["exact_eps"].iloc[-1]
     return (f"Fig. 5-20: diamond grasp, $\\epsilon$ per binary-search step: {acc.sum()} of "
-            f"{len(t)} trial levels accepted (step {steps}); incumbent $\\epsilon$ "
-            f"{d['exact_eps'].iloc[0]:.4g} → {d['exact_eps'].iloc[-1]:.4g}")
+            f"{len(t)} levels accepted, {bmi.sum()} by a converged BMI"
+            + (f", {move.sum()} by the facet move added here (step {moves})" if moves else "")
+            + f"\nincumbent $\\epsilon$ {d['exact_eps'].iloc[0]:.4g} → "
+            f"{d['exact_eps'].iloc[-1]:.4g}"
+            + (f" (Algorithm 2 alone, before the facet move: {alone:.4g})" if moves else ""))
 
 
 def plot_epsilon_history(tables: Path, figures: Path, case: str, name: str,
@@ -320,12 +348,20 @@ def plot_epsilon_history(tables: Path, figures: Path, case: str, name: str,
     if (d["exact_eps_upper"] - d["exact_eps"]).abs().max() > 1e-12:
         ax.fill_between(d["iteration"], d["exact_eps"], d["exact_eps_upper"], alpha=0.2,
                         label="exact bracket (second-order cones)")
-    ax.plot(d["iteration"], d["sos_eps"], "s--", label="SOS lower bound, Eq. (5.41)-(5.42)")
+    soc = (d["exact_eps_upper"] - d["exact_eps"]).abs().max() > 1e-12
+    ax.plot(d["iteration"], d["sos_eps"], "s--",
+            label=f"SOS lower bound, Eq. ({'5.42' if soc else '5.41'})")
     if case == "polyhedron":
         t = d[d["iteration"] > 0]
         acc = t["accepted"].astype(bool)
-        ax.scatter(t["iteration"][acc], t["trial_eps"][acc], marker="^", color="tab:green",
+        status = t["bmi_status"].fillna("").astype(str)
+        bmi, move = acc & (status != "facet_move"), acc & (status == "facet_move")
+        ax.scatter(t["iteration"][bmi], t["trial_eps"][bmi], marker="^", color="tab:green",
                    label="trial level (BMI converged: accepted)")
+        if move.any():
+            ax.scatter(t["iteration"][move], t["exact_eps"][move], marker="D", s=60,
+                       facecolors="none", edgecolors="tab:orange", lw=1.5,
+                       label="facet move (added here, not Algorithm 2)")
         ax.scatter(t["iteration"][~acc], t["trial_eps"][~acc], marker="v",
                    facecolors="none", edgecolors="tab:red",
                    label="trial level (BMI not converged: rejected)")
