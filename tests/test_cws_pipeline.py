@@ -100,8 +100,11 @@ def test_compare_writes_summary(quick_run: Path, tmp_path: Path):
     from experiments.compare import main
 
     results = quick_run.parent
+    with pytest.raises(SystemExit):  # a quick-profile result never makes a summary by default
+        main(["--results", str(results), "--reference",
+              str(ROOT / "conf/reference/thesis.yaml"), "--quiet"])
     main(["--results", str(results), "--reference", str(ROOT / "conf/reference/thesis.yaml"),
-          "--quiet"])
+          "--quiet", "--allow-partial"])
     table = pd.read_csv(results / "summary.csv")
     cws_rows = table[table["id"].str.startswith("cws.") & (table["kind"] == "claim")]
     assert len(cws_rows) >= 5
