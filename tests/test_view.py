@@ -16,53 +16,11 @@ import pytest
 pin = pytest.importorskip("pinocchio")
 pytest.importorskip("meshcat")
 
+from view_recording import URL, RecordingViewer  # noqa: E402
+
 from experiments import view  # noqa: E402
 from experiments.plots.render import configurations  # noqa: E402
 from experiments.posture import joint_rows  # noqa: E402
-
-URL = "http://127.0.0.1:7000/static/"
-
-
-class RecordingViewer:
-    """Records what a ``meshcat.Visualizer`` would be sent, by absolute path."""
-
-    def __init__(self, log: dict | None = None, path: tuple[str, ...] = ()) -> None:
-        self.log = log if log is not None else {"objects": {}, "transforms": {},
-                                                "properties": {}, "sent": []}
-        self.path = path
-
-    def __getitem__(self, key: str) -> RecordingViewer:
-        parts = tuple(p for p in key.split("/") if p)
-        return RecordingViewer(self.log, parts if key.startswith("/") else self.path + parts)
-
-    @property
-    def key(self) -> str:
-        return "/".join(self.path)
-
-    @property
-    def window(self) -> RecordingViewer:
-        return self
-
-    def send(self, command) -> None:  # noqa: ANN001 - DAE meshes go straight to the window
-        self.log["sent"].append(command)
-
-    def set_object(self, obj, material=None) -> None:  # noqa: ANN001
-        self.log["objects"][self.key] = (obj, material)
-
-    def set_transform(self, T=None) -> None:  # noqa: ANN001
-        self.log["transforms"][self.key] = np.eye(4) if T is None else np.asarray(T, float)
-
-    def set_property(self, name: str, value) -> None:  # noqa: ANN001
-        self.log["properties"][(self.key, name)] = value
-
-    def delete(self) -> None:
-        pass
-
-    def get_image(self) -> None:
-        return None
-
-    def url(self) -> str:
-        return URL
 
 
 def _configuration(model, dx: float) -> np.ndarray:  # noqa: ANN001
