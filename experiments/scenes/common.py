@@ -35,6 +35,7 @@ __all__ = [
     "arrow",
     "arrow_transform",
     "box",
+    "camera",
     "cone",
     "hull",
     "polyline",
@@ -157,6 +158,14 @@ def hull(viewer, path: str, V: np.ndarray, color: int,  # noqa: ANN001
         return False
     viewer[path].set_object(g.TriangularMeshGeometry(V, tri), _material(color, opacity))
     return True
+
+
+def camera(viewer, target: Sequence[float], distance: float) -> None:  # noqa: ANN001
+    """Aim meshcat's default camera at ``target`` from ``distance`` (m), looking down from
+    the front-right (the camera rig node carries the target, the camera its offset)."""
+    viewer["/Cameras/default"].set_transform(translation(target))
+    viewer["/Cameras/default/rotated/<object>"].set_property(
+        "position", [0.8 * distance, 0.45 * distance, 0.4 * distance])  # y up in this frame
 
 
 def polyline(viewer, path: str, P: np.ndarray, color: int) -> None:  # noqa: ANN001

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from experiments.scenes.common import COLORS, ContactPool, Mark, Timeline, read
+from experiments.scenes.common import COLORS, ContactPool, Mark, Timeline, camera, read
 
 __all__ = ["CHOICE", "MARKER", "SECONDS_PER_ITERATION", "TITLE", "build", "cases", "choices",
            "detect", "marks", "object_of"]
@@ -44,7 +44,8 @@ def detect(tables: Path) -> bool:
 def cases(tables: Path) -> list[str]:
     """Contact tables whose object has a mesh, sorted."""
     objects = _objects(tables)
-    names = sorted(p.name[: -len("_contacts.csv")] for p in Path(tables).glob("*_contacts.csv"))
+    names = sorted((p.name[: -len("_contacts.csv")] for p in Path(tables).glob("*_contacts.csv")),
+                   key=lambda n: (n.startswith("force_closure_"), n))
     return [n for n in names if object_of(n, objects) is not None]
 
 
@@ -73,6 +74,7 @@ def build(viewer, tables: Path, case: str, show: str | None,  # noqa: ANN001
         g.TriangularMeshGeometry(V, np.arange(len(V)).reshape(-1, 3)),
         g.MeshLambertMaterial(color=COLORS["object"], opacity=0.6, transparent=True))
     size = float(np.max(V.max(axis=0) - V.min(axis=0))) or 1.0
+    camera(viewer, V.mean(axis=0), 4.0 * size)
     contacts = read(tables, f"{case}_contacts")
     its = sorted(int(i) for i in contacts["iteration"].unique())
     pool = ContactPool(viewer, f"grasp/{case}", int(contacts.groupby("iteration").size().max()),

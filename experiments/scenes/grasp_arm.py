@@ -25,6 +25,7 @@ from experiments.scenes.common import (
     Mark,
     RobotNode,
     Timeline,
+    camera,
     read,
     robot_models,
     translation,
@@ -119,6 +120,7 @@ def build(viewer, tables: Path, case: str, show: str | None,  # noqa: ANN001
     qs = configurations(models[0], read(tables, "joints"))
     contacts = read(tables, "contacts")
     _cylinder(viewer, robot)
+    camera(viewer, [0.0, 0.0, 0.0], 0.7)
     node = RobotNode(viewer, "grasp_arm/robot", models)
     its = list(qs)
     node.display(qs[its[-1]])

@@ -15,7 +15,15 @@ from pathlib import Path
 
 import numpy as np
 
-from experiments.scenes.common import COLORS, RobotNode, Timeline, read, robot_models, sphere
+from experiments.scenes.common import (
+    COLORS,
+    RobotNode,
+    Timeline,
+    camera,
+    read,
+    robot_models,
+    sphere,
+)
 
 __all__ = ["CHOICE", "MARKER", "STATUS_COLORS", "TITLE", "build", "cases", "choices", "detect"]
 
@@ -74,6 +82,7 @@ def build(viewer, tables: Path, case: str, show: str | None,  # noqa: ANN001
     viewer["grasp_reachability/targets"].set_object(
         g.PointsGeometry(P.T, color=colors.T), g.PointsMaterial(size=0.012))
     models = _models(robot)
+    camera(viewer, robot.get("box_centre", [0.5, 0.0, 0.3]), 2.2)
     row = targets[targets["target"].astype(int) == int(case)].iloc[0]
     q = pin.neutral(models[0])
     q[:6] = row[[f"q_{k}" for k in range(6)]].to_numpy(float)

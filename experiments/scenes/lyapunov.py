@@ -5,7 +5,7 @@ V, mode``: the state ``x = (p0, p1, p2, zeta1, zeta2, pd0, pd1, pd2)`` of every 
 and ``certificate.json`` (the model: block half-width ``l``). The block (a box of half-width
 ``l`` centred at ``p0``) and the two pushers (fingertips at ``p1`` left and ``p2`` right) move
 along the run ``--case <simulator>:<run>`` in real time; the sensed contact forces ``zeta1``
-(pushing +x) and ``zeta2`` (pushing -x) are arrows at the pushers' tips, 0.05 m per N.
+(pushing +x) and ``zeta2`` (pushing -x) are arrows at the pushers' tips, 5 mm per N.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from experiments.scenes.common import (
     arrow,
     arrow_transform,
     box,
+    camera,
     read,
     translation,
 )
@@ -30,7 +31,7 @@ __all__ = ["CHOICE", "FORCE_SCALE", "MARKER", "TITLE", "build", "cases", "choice
 TITLE = "the block and the two pushers along a simulated run (Ch. 6)"
 MARKER = "trajectories.csv.gz"
 CHOICE = "run"
-FORCE_SCALE = 0.05  # m per N
+FORCE_SCALE = 0.005  # m per N
 _PUSHER = 0.03  # m, drawn pusher length
 
 
@@ -74,6 +75,7 @@ def build(viewer, tables: Path, case: str, show: str | None,  # noqa: ANN001
     half = float(json.loads(cert.read_text())["model"]["l"]) if cert.exists() else 0.05
     X = d[[f"x{k}" for k in range(8)]].to_numpy(float)
     root = "lyapunov"
+    camera(viewer, [0.0, 0.0, 0.0], 0.5)
     box(viewer, f"{root}/table", [-0.4, -0.15, -0.01], [0.4, 0.15, 0.0], COLORS["floor"])
     box(viewer, f"{root}/block", [-half, -half, -half], [half, half, half], COLORS["object"])
     for k in (1, 2):
