@@ -23,6 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
 
 from experiments.plots.common import draw_available, redraw_main, save_figure  # noqa: E402
 
@@ -53,59 +54,87 @@ def plot_fig5_27(tables: Path, figures: Path) -> Path:
     right = ax.secondary_yaxis("right", functions=(lambda y: y / mg, lambda f: f * mg))
     right.set_ylabel("margin / (m g)")
     ax.xaxis.get_major_locator().set_params(integer=True)
-    ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
+    fig.legend(*ax.get_legend_handles_labels(), fontsize=7, loc="lower center", ncol=3)
+    fig.tight_layout(rect=(0, 0.13, 1, 1))
     return save_figure(fig, Path(figures), "fig5_27_margin")
 
 
-def _draw_box(ax, lo: np.ndarray, hi: np.ndarray, color: str, alpha: float) -> None:  # noqa: ANN001
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+def _knot_view(tables: Path, phase: str) -> tuple[np.ndarray, pd.DataFrame, pd.DataFrame, float]:
+    """Configurations, contacts, forces and m g of one phase."""
+    from experiments.scenes.walls import configs
 
-    c = np.array([[a, b, d] for a in (0, 1) for b in (0, 1) for d in (0, 1)])
-    V = lo + c * (hi - lo)
-    faces = [[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4], [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]]
-    ax.add_collection3d(Poly3DCollection([V[f] for f in faces], facecolor=color, alpha=alpha,
-                                         edgecolor="none"))
+    return (configs(_read(tables, f"joints_{phase}")), _read(tables, f"contacts_{phase}"),
+            _read(tables, f"forces_{phase}"),
+            float(_read(tables, f"knots_{phase}")["w_fz"].iloc[0]))
+
+
+def _renders(tables: Path, knots: np.ndarray, camera) -> dict:  # noqa: ANN001 - Camera
+    """``(phase, knot) -> image`` of TALOS from its meshes between the walls."""
+    from experiments.plots.mesh_panels import box_terrain
+    from experiments.plots.render import robot_scene, robot_urdf
+
+    scene = _read(tables, "scene")
+    floor = scene[~scene.body.astype(str).str.endswith("wall")]
+    ground = (float(floor.xmin.min()), float(floor.xmax.max()), float(floor.ymin.min()),
+              float(floor.ymax.max()))
+    out = {}
+    with robot_scene(robot_urdf("talos"), box_terrain(scene), ground) as rs:
+        for phase in PHASES:
+            Q = _knot_view(tables, phase)[0]
+            for k in knots:
+                rs.set_configuration(Q[k])
+                out[(phase, int(k))] = rs.render(camera)
+    return out
 
 
 def plot_fig5_28(tables: Path, figures: Path, num: int = 4) -> Path:
-    """Fig. 5-28: the robot at ``num`` knots (rows: phases) between the walls (clipped to the
-    robot's neighbourhood), contact points and forces (red arrows, 0.5 m per m g)."""
+    """Fig. 5-28: TALOS from its URDF meshes at ``num`` knots (rows: phases) between the walls,
+    seen from the front (+x, a telephoto camera: one extent in m in every panel), with the
+    contacts, their friction cones and the planned contact forces (0.5 m per m g)."""
+    from experiments.plots.mesh_panels import (
+        FOOT,
+        FORCE,
+        HAND,
+        contact_legend,
+        draw_contacts,
+        line,
+        panel_axes,
+    )
+    from experiments.plots.render import side_camera
+
     scene = _read(tables, "scene")
-    skel0 = _read(tables, "skeleton_initial")
-    knots = np.unique(np.linspace(0, skel0["knot"].max(), num).round().astype(int))
-    walls = scene[scene.body.astype(str).str.endswith("wall")]
-    y_out = float(np.abs(walls[["ymin", "ymax"]].to_numpy()).max())
-    fig = plt.figure(figsize=(3.0 * len(knots), 6.6))
+    n_knots = len(_read(tables, "knots_initial"))
+    knots = np.unique(np.linspace(0, n_knots - 1, num).round().astype(int))
+    lo = np.array(scene[["xmin", "ymin", "zmin"]].min(), float)
+    hi = np.array(scene[["xmax", "ymax", "zmax"]].max(), float)
+    lo[2], hi[2] = -0.05, 1.75
+    camera = side_camera(lo, hi, "x", pixels_per_m=260.0, pad=0.02)
+    images = _renders(tables, knots, camera)
+    fig, axes = plt.subplots(2, len(knots), figsize=(3.2 * len(knots), 8.4), squeeze=False)
     for r, phase in enumerate(PHASES):
-        skel = _read(tables, f"skeleton_{phase}")
-        forces = _read(tables, f"forces_{phase}")
-        mg = float(_read(tables, f"knots_{phase}")["w_fz"].iloc[0])
+        _, contacts, forces, mg = _knot_view(tables, phase)
         for c, k in enumerate(knots):
-            ax = fig.add_subplot(2, len(knots), r * len(knots) + c + 1, projection="3d")
-            s = skel[skel.knot == k].set_index("index")
-            f = forces[forces.knot == k]
-            xc = float(s.x.mean())
-            lo = np.array([xc - 0.6, -y_out, 0.0])
-            hi = np.array([xc + 0.6, y_out, max(1.7, float(s.z.max()) + 0.1)])
-            for _, row in walls.iterrows():
-                blo = np.array([max(row.xmin, lo[0]), row.ymin, row.zmin])
-                bhi = np.array([min(row.xmax, hi[0]), row.ymax, min(row.zmax, hi[2])])
-                _draw_box(ax, blo, bhi, "tan", 0.25)
-            for _, row in s.iterrows():
-                if row.parent in s.index:
-                    p = s.loc[row.parent]
-                    ax.plot([p.x, row.x], [p.y, row.y], [p.z, row.z], color=_STYLE[phase][0],
-                            lw=1.5)
-            ax.scatter(f.px, f.py, f.pz, color="k", s=8)
-            sc = 0.5 / mg
-            ax.quiver(f.px, f.py, f.pz, sc * f.fx, sc * f.fy, sc * f.fz, color="tab:red", lw=1)
-            ax.set(xlim=(lo[0], hi[0]), ylim=(lo[1], hi[1]), zlim=(lo[2], hi[2]))
-            ax.set_box_aspect(hi - lo)
-            ax.view_init(elev=12, azim=-150)
-            ax.set_title(f"{_STYLE[phase][1]}, knot {k}", fontsize=8)
-            ax.tick_params(labelsize=5)
-    fig.tight_layout()
+            ax = axes[r, c]
+            panel_axes(ax, camera, images[(phase, int(k))], "y (m)" if r else "",
+                       "z (m)" if c == 0 else "")
+            ct = contacts[contacts.knot == k].merge(forces[forces.knot == k][
+                ["contact", "fx", "fy", "fz"]], on="contact", how="left").fillna(0.0)
+            hand = ct["pz"].to_numpy(float) > 0.3
+            draw_contacts(ax, camera.plane, ct[["px", "py", "pz"]].to_numpy(float),
+                          ct[["nx", "ny", "nz"]].to_numpy(float), ct["mu"].to_numpy(float),
+                          [HAND if h else FOOT for h in hand], 0.08,
+                          ct[["fx", "fy", "fz"]].to_numpy(float), 0.5 / mg)
+            ax.set_title(f"{_STYLE[phase][1]}, knot {k}", fontsize=9)
+    handles = contact_legend([
+        Patch(fc=(0.82, 0.70, 0.52), label="walls and floor (scene.csv)"),
+        Patch(fc=FOOT, alpha=0.4, label="foot contact + friction cone (mu 2)"),
+        Patch(fc=HAND, alpha=0.4, label="hand contact + friction cone (mu 1)"),
+        line(FORCE, "planned contact force (0.5 m per m g)")])
+    fig.legend(handles=handles, loc="lower center", ncol=5, fontsize=8)
+    fig.suptitle("Fig. 5-28: TALOS between the walls, seen from the front (+x); robot rendered "
+                 "from its URDF meshes (pybullet TinyRenderer) at the knots' configurations",
+                 fontsize=10)
+    fig.tight_layout(rect=(0, 0.04, 1, 0.97))
     return save_figure(fig, Path(figures), "fig5_28_postures")
 
 
@@ -121,6 +150,8 @@ def plot_com_cam(tables: Path, figures: Path) -> Path:
             axes[1, j].plot(k["knot"], k[f"kG_{a}"], "o-", color=color, label=label)
             axes[1, j].set_ylabel(f"k_G {a} (kg m^2/s)")
             axes[1, j].set_xlabel("knot")
+    for ax in axes.flat:
+        ax.xaxis.get_major_locator().set_params(integer=True)
     axes[0, 0].legend(fontsize=7)
     fig.tight_layout()
     return save_figure(fig, Path(figures), "com_cam")
@@ -128,8 +159,8 @@ def plot_com_cam(tables: Path, figures: Path) -> Path:
 
 FIGURES = {
     "fig5_27": (plot_fig5_27, [f"knots_{p}" for p in PHASES]),
-    "fig5_28": (plot_fig5_28, ["scene"] + [f"{t}_{p}" for t in ("skeleton", "forces", "knots")
-                                           for p in PHASES]),
+    "fig5_28": (plot_fig5_28, ["scene"] + [f"{t}_{p}" for t in ("joints", "contacts", "forces",
+                                                                  "knots") for p in PHASES]),
     "com_cam": (plot_com_cam, [f"knots_{p}" for p in PHASES]),
 }
 
