@@ -1,95 +1,129 @@
 """Figures of the arm + hand grasp (Sec. 5.3.5): Fig. 5-21/5-22 (initial and final grasp, two
 views each) and Fig. 5-23 (the epsilon metric per iteration).
 
-The grasps are matplotlib 3-D drawings in the object frame: the cylinder, the robot's links as
-segments (``skeleton.csv``: arm grey, hand black), the fingertip contacts and their linearized
-friction cones (``contacts.csv``). Fig. 5-23 draws the SOS bound and the exact metric (qhull)
+The grasps are rendered in the object frame from the URDF meshes (pybullet TinyRenderer, three
+telephoto views with one extent in metres): the UR5 and the Allegro hand at the iteration's
+joint angles (``joints.csv``, ``robot.json``), the cylinder blended translucent, the fingertip
+contacts with their friction cones and normals (``contacts.csv``); a note gives the links that
+pass through the cylinder (``penetration.csv``: no collision avoidance, as the thesis code).
+Fig. 5-23 draws the SOS bound and the exact metric (qhull)
 of every accepted iteration (``iterations.csv``). Redraw from the tables with
 ``python -m experiments.plots.grasp_arm [results/grasp_arm]``.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import textwrap
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
+from matplotlib.patches import Patch
 
-from cwslib.contacts import Contact
 from experiments.plots.common import (
     draw_available,
-    equal_axes_3d,
+    optional_table,
     plt,
     read_table,
     redraw_main,
     save_figure,
 )
+from experiments.plots.render import Camera, side_camera
 
 __all__ = ["FIGURES", "plot_all", "plot_fig5_21", "plot_fig5_22", "plot_fig5_23"]
 
-VIEWS = ((20.0, -60.0), (70.0, 30.0))  # (elevation, azimuth) of the two views
-RADIUS, HALF_HEIGHT = 0.04, 0.1
-
-
 BOX = 0.16  # half-side of the drawn cube about the object centre (m)
+#: the three telephoto views: camera axis, image axes labels
+VIEWS = (("y", "x (m)", "z (m)", "side view from -y (x-z)"),
+         ("-x", "-y (m)", "z (m)", "view from -x, the arm behind (-y, z)"),
+         ("z", "x (m)", "y (m)", "top view (x-y)"))
 
 
-def _clip(a: np.ndarray, b: np.ndarray, h: float = BOX) -> tuple[np.ndarray, np.ndarray] | None:
-    """The part of segment ``ab`` inside the cube ``|x|_inf <= h`` (Liang-Barsky), or None."""
-    t0, t1, d = 0.0, 1.0, b - a
-    for k in range(3):
-        for p, q in ((-d[k], a[k] + h), (d[k], h - a[k])):
-            if abs(p) < 1e-15:
-                if q < 0:
-                    return None
-                continue
-            t = q / p
-            if p < 0:
-                t0 = max(t0, t)
-            else:
-                t1 = min(t1, t)
-    return (a + t0 * d, a + t1 * d) if t0 < t1 else None
+def _camera(lo: np.ndarray, hi: np.ndarray, axis: str) -> Camera:
+    """A telephoto camera along ``axis`` (:func:`side_camera`'s, or ``-x``: from -x, z up)."""
+    cam = side_camera(lo, hi, axis.lstrip("-"), pixels_per_m=1800.0, pad=0.0)
+    if not axis.startswith("-"):
+        return cam
+    c = np.asarray(cam.target)
+    eye = 2 * c - np.asarray(cam.eye)  # the mirror of the eye about the target
+    return dataclasses.replace(cam, eye=tuple(eye))
 
 
-def _cylinder(ax, r: float, h: float) -> None:  # noqa: ANN001 - Axes3D
-    th, z = np.meshgrid(np.linspace(0, 2 * np.pi, 40), np.linspace(-h, h, 2))
-    ax.plot_surface(r * np.cos(th), r * np.sin(th), z, color="tab:orange", alpha=0.25,
-                    linewidth=0)
+def _render(tables: Path, q: np.ndarray, cameras: dict) -> dict:
+    """``axis -> image`` of the arm and hand from their URDF meshes and the cylinder (blended
+    translucent), or empty without pybullet."""
+    import json
+
+    from experiments.plots.mesh_panels import ArmHandScene
+    from experiments.scenes.grasp_arm import arm_hand_models
+
+    robot = json.loads((Path(tables) / "robot.json").read_text())
+    model = arm_hand_models(robot)[0]
+    scene = ArmHandScene(robot, model)
+    try:
+        scene.set_configuration(q)
+        return {k: scene.render(c) for k, c in cameras.items()}
+    finally:
+        scene.close()
 
 
-def _cones(ax, rows: pd.DataFrame, scale: float = 0.03) -> None:  # noqa: ANN001 - Axes3D
-    for _, c in rows.iterrows():
-        p = c[["px", "py", "pz"]].to_numpy(float)
-        con = Contact(p, c[["nx", "ny", "nz"]].to_numpy(float), float(c["mu"]),
-                      int(c["num_edges"]), tangent=c[["tx", "ty", "tz"]].to_numpy(float))
-        for e in con.edges:
-            q = p - scale * e / np.linalg.norm(e)  # drawn outside the object
-            ax.plot(*np.c_[p, q], color="tab:blue", lw=0.8)
-        ax.scatter(*p, color="tab:red", s=18)
+def _penetration_note(tables: Path, which: str) -> str:
+    """What ``penetration.csv`` says of the posture (the optimization has no collision
+    avoidance, as the thesis code: only the fingertip contacts are constrained)."""
+    pen = optional_table(tables, "penetration")
+    base = ("The grasp optimization has no collision avoidance (as the thesis code: only the "
+            "fingertip contacts are constrained), so finger links may pass through the "
+            "cylinder.")
+    if pen is None:
+        return base
+    tag = "initial" if which == "initial" else "final"
+    sel = pen[(pen["posture"] == tag) & (pen["kind"] == "object")]
+    if sel.empty:
+        return base + " At this posture no link penetrates it (penetration.csv)."
+    deep = sel.sort_values("depth_m", ascending=False)
+    links = ", ".join(f"{r.pair.split(':')[-1]} {100 * r.depth_m:.1f} cm"
+                      for r in deep.itertuples())
+    return base + f" Here they do (penetration.csv, depth): {links}."
 
 
 def _grasp(tables: Path, figures: Path, which: str, name: str, title: str) -> Path:
-    contacts, skel = read_table(tables, "contacts"), read_table(tables, "skeleton")
+    import json
+
+    from experiments.plots.mesh_panels import NORMAL, contact_legend, draw_contacts, line
+    from experiments.scenes.grasp_arm import arm_hand_models, configurations
+
+    contacts = read_table(tables, "contacts")
     it = int(contacts["iteration"].min() if which == "initial" else contacts["iteration"].max())
-    rows, segs = contacts[contacts["iteration"] == it], skel[skel["iteration"] == it]
-    fig = plt.figure(figsize=(10, 5))
-    for k, (elev, azim) in enumerate(VIEWS):
-        ax = fig.add_subplot(1, 2, k + 1, projection="3d")
-        _cylinder(ax, RADIUS, HALF_HEIGHT)
-        for _, s in segs.iterrows():
-            seg = _clip(s[["x0", "y0", "z0"]].to_numpy(float),
-                        s[["x1", "y1", "z1"]].to_numpy(float))
-            if seg is not None:  # the arm beyond the drawn cube is left out
-                ax.plot(*np.c_[seg[0], seg[1]], color="grey" if s["part"] == "arm" else "black",
-                        lw=1.5)
-        _cones(ax, rows)
-        equal_axes_3d(ax, np.array([[BOX] * 3, [-BOX] * 3]))
-        ax.view_init(elev, azim)
-        ax.set(xlabel="x (m)", ylabel="y (m)", zlabel="z (m)")
+    rows = contacts[contacts["iteration"] == it]
+    robot = json.loads((Path(tables) / "robot.json").read_text())
+    q = configurations(arm_hand_models(robot)[0], read_table(tables, "joints"))[it]
+    lo, hi = np.full(3, -BOX), np.full(3, BOX)
+    cameras = {axis: _camera(lo, hi, axis) for axis, *_ in VIEWS}
+    images = _render(tables, q, cameras)
+    fig, axes = plt.subplots(1, 3, figsize=(14, 5.6))
+    P = rows[["px", "py", "pz"]].to_numpy(float)
+    N = -rows[["nx", "ny", "nz"]].to_numpy(float)  # cones drawn outside the object
+    for ax, (axis, xl, yl, panel) in zip(axes, VIEWS, strict=True):
+        cam = cameras[axis]
+        ext = cam.extent()
+        ax.imshow(images[axis], extent=ext, interpolation="bilinear")
+        ax.set(xlim=ext[:2], ylim=ext[2:], xlabel=xl, ylabel=yl, title=panel)
+        ax.set_aspect("equal")
+        draw_contacts(ax, cam.plane, P, N, rows["mu"].to_numpy(float), ["tab:green"] * len(P),
+                      0.02, normal_length=0.03)
+    handles = contact_legend([
+        Patch(fc=(1.0, 0.62, 0.25), alpha=0.6, label="cylinder (drawn translucent)"),
+        Patch(fc="tab:green", alpha=0.4, label="fingertip contact + friction cone (mu 2)"),
+        line(NORMAL, "contact normal (outward, 3 cm)")])
+    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=8)
     eps = float(rows["exact_eps"].iloc[0])
     zbar = float(np.mean(np.abs(rows["pz"])))
-    fig.suptitle(f"{title} (iteration {it}): eps = {eps:.4f}, mean |z| = {zbar:.3f} m")
-    fig.tight_layout()
+    fig.suptitle(f"{title} (iteration {it}): eps = {eps:.4f}, mean |z| = {zbar:.3f} m; UR5 + "
+                 "Allegro rendered from their URDF meshes (TinyRenderer), object frame")
+    note = _penetration_note(tables, which)
+    fig.text(0.5, 0.065, textwrap.fill(note, 170), ha="center", va="bottom", fontsize=8,
+             color="0.25")
+    fig.tight_layout(rect=(0, 0.15, 1, 0.95))
     return save_figure(fig, figures, name)
 
 
@@ -122,8 +156,8 @@ def plot_fig5_23(tables: Path, figures: Path) -> Path:
 
 
 FIGURES = {
-    "fig5_21": (plot_fig5_21, ("contacts", "skeleton")),
-    "fig5_22": (plot_fig5_22, ("contacts", "skeleton")),
+    "fig5_21": (plot_fig5_21, ("contacts", "joints")),
+    "fig5_22": (plot_fig5_22, ("contacts", "joints")),
     "fig5_23": (plot_fig5_23, ("iterations",)),
 }
 
