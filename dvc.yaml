@@ -311,6 +311,12 @@ stages:
       - experiments/plots/__init__.py
       - experiments/plots/grasp_arm.py
       - experiments/plots/common.py
+      - experiments/plots/mesh_panels.py
+      - experiments/plots/posture_scene.py
+      - experiments/plots/render.py
+      - experiments/scenes/__init__.py
+      - experiments/scenes/common.py
+      - experiments/scenes/grasp_arm.py
     params:
       - conf/grasp_arm/config.yaml:
       - conf/grasp_arm/profile/full.yaml:
@@ -357,6 +363,12 @@ stages:
       - experiments/plots/__init__.py
       - experiments/plots/walls.py
       - experiments/plots/common.py
+      - experiments/plots/mesh_panels.py
+      - experiments/plots/posture_scene.py
+      - experiments/plots/render.py
+      - experiments/scenes/__init__.py
+      - experiments/scenes/common.py
+      - experiments/scenes/walls.py
     params:
       - conf/walls/config.yaml:
       - conf/walls/profile/full.yaml:
