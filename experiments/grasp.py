@@ -9,7 +9,7 @@ workspace's ``sphere_lin``) and the diamond binary search (Algorithm 2, Fig. 5-1
 ``<case>_contacts.csv`` (``iteration``, the common per-contact columns of
 :func:`cwslib.contact_sets.contacts_table_rows`, ``sos_eps,exact_eps``; ``num_edges`` empty
 for second-order cones), ``iterations.csv`` (one row per iteration of
-each optimization), ``meshes.csv`` (the objects' surfaces, for drawing) and the
+each optimization), ``meshes.csv.gz`` (the objects' surfaces, for drawing) and the
 scalability points of the Hydra multirun sweeps of :mod:`experiments.grasp_scaling`
 collected into ``scaling.csv`` (Fig. 5-9 to 5-11). Figures: :mod:`experiments.plots.grasp`.
 """
@@ -204,7 +204,7 @@ def iteration_rows(case: str, res: OptimizationResult) -> list[dict]:
 
 
 def mesh_rows(name: str, geometry: object) -> list[dict]:
-    """Triangles of an object's surface (``meshes.csv``)."""
+    """Triangles of an object's surface (``meshes.csv.gz``)."""
     V, T = surface_mesh(geometry)
     return [{"object": name, "triangle": k, **{f"{a}{j}": V[t[j]][i] for j in range(3)
                                                for i, a in enumerate("xyz")}}
@@ -384,7 +384,7 @@ def synthesis_grid(cfg: SynthesisConfig, writer: ResultWriter,
                 found[f"{name}_{cone}"] = res.contacts
                 writer.table(f"force_closure_{name}_{cone}_contacts",
                              pd.DataFrame(grasp_rows(res.contacts, 0, np.nan, eps)))
-    writer.table("meshes", pd.DataFrame(meshes))
+    writer.table("meshes", pd.DataFrame(meshes), compress=True)  # 0.76 MB as plain CSV
     metrics["force_closure.found_count"] = sum(
         bool(v) for k, v in metrics.items() if k.endswith(".found"))
     return found

@@ -5,7 +5,7 @@
 
 Tables read (written by :mod:`experiments.grasp`):
 
-* ``meshes.csv``: ``object,triangle,x0,y0,z0,x1,..,z2``, the objects' surfaces;
+* ``meshes.csv.gz``: ``object,triangle,x0,y0,z0,x1,..,z2``, the objects' surfaces;
 * ``force_closure_<object>_<lin|soc>_contacts.csv``, ``sphere_lin_contacts.csv``,
   ``sphere_soc_contacts.csv``, ``polyhedron_contacts.csv``: ``iteration,contact,px,py,pz,
   nx,ny,nz,tx,ty,tz,mu,num_edges,sos_eps,exact_eps`` (``n`` the inward normal, ``t`` the
