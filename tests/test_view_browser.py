@@ -56,9 +56,12 @@ def empty(tmp_path_factory) -> np.ndarray:
     return screenshot(page, folder / "empty.png", TIMES_MS[0])
 
 
+# The meshes decode in real time, not virtual time: on a loaded machine fewer of them are drawn
+# by the screenshot (posture measured 0.028 of the pixels at load 5, 0.03+ idle), so the
+# thresholds say "a robot is there", well above an empty scene's 0.
 @pytest.mark.parametrize("argv, drawn", [
     (["walls", "--case", "optimized"], 0.08),
-    (["posture", "--case", "humanoid"], 0.03),
+    (["posture", "--case", "humanoid"], 0.015),
 ])
 def test_static_page_draws_and_animates(argv, drawn, empty, tmp_path, capsys):
     page = tmp_path / f"{argv[0]}.html"

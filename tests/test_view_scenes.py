@@ -146,7 +146,7 @@ def test_grasp_object_and_contacts_per_iteration():
     assert not case.startswith("force_closure_")
     log, keys, timeline = _build("grasp", case)
     obj, _ = log["objects"][f"grasp/{case}/object"]
-    meshes = pd.read_csv(tables / "meshes.csv")
+    meshes = pd.read_csv(tables / "meshes.csv.gz")
     assert len(obj.vertices) == 3 * int((meshes["object"] == grasp.object_of(case, list(
         meshes["object"].unique()))).sum())
     contacts = pd.read_csv(tables / f"{case}_contacts.csv")

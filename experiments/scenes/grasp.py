@@ -1,6 +1,6 @@
 """The grasp-synthesis runs in meshcat (Sec. 5.3, Fig. 5-13 to 5-19).
 
-Tables (``results/grasp/tables``): ``meshes.csv`` (``object, triangle, x0..z2``: the object
+Tables (``results/grasp/tables``): ``meshes.csv.gz`` (``object, triangle, x0..z2``: the object
 surfaces) and ``<case>_contacts.csv`` (``iteration, contact, p, n, mu, ...``: the contacts of
 every accepted iteration of one run; the case names its object). The object (translucent) and
 the contacts with their friction cones (drawn outside the object) step through the iterations,
@@ -20,7 +20,7 @@ __all__ = ["CHOICE", "MARKER", "SECONDS_PER_ITERATION", "TITLE", "build", "cases
            "detect", "marks", "object_of"]
 
 TITLE = "objects with their contacts and friction cones per iteration (Fig. 5-13..5-19)"
-MARKER = "meshes.csv + <case>_contacts.csv"
+MARKER = "meshes.csv.gz + <case>_contacts.csv"
 CHOICE = "iteration"
 SECONDS_PER_ITERATION = 0.5
 
