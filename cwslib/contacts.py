@@ -128,8 +128,12 @@ class Contact:
         )
 
     def key(self) -> tuple:
-        """A hashable key identifying the contact's wrench set (for caches)."""
-        return (
+        """A hashable key identifying the contact's wrench set (for caches); computed once
+        (the contact is frozen)."""
+        cached = self.__dict__.get("_key")
+        if cached is not None:
+            return cached
+        key = (
             tuple(np.round(self.position, 12)),
             tuple(np.round(self.normal, 12)),
             tuple(np.round(self.tangent, 12)),
@@ -137,6 +141,8 @@ class Contact:
             self.num_edges,
             self.max_force,
         )
+        object.__setattr__(self, "_key", key)
+        return key
 
     def __repr__(self) -> str:
         return (

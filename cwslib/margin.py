@@ -71,14 +71,16 @@ def disturbance_metric(disturbance_point: ArrayLike, Q_w: ArrayLike | None = Non
 
     Raises ``ValueError`` when ``Q_w`` is not a symmetric positive definite 6x6 matrix.
     """
-    Q = np.eye(6) if Q_w is None else np.asarray(Q_w, dtype=float)
+    T = wrench_transform(np.asarray(disturbance_point, dtype=float).reshape(3))
+    if Q_w is None:  # Q_w = I: S = T T^T (the same floating-point result as below with L = I)
+        return T @ T.T
+    Q = np.asarray(Q_w, dtype=float)
     if Q.shape != (6, 6) or not np.allclose(Q, Q.T, atol=1e-12 * max(1.0, np.abs(Q).max())):
         raise ValueError(f"Q_w must be a symmetric 6x6 matrix, got shape {Q.shape}")
     try:
         L = np.linalg.cholesky(Q)
     except np.linalg.LinAlgError:
         raise ValueError("Q_w must be positive definite") from None
-    T = wrench_transform(np.asarray(disturbance_point, dtype=float).reshape(3))
     M = np.linalg.solve(L, T.T)  # L^{-1} T^T, so S = M^T M
     return M.T @ M
 

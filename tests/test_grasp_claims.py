@@ -23,8 +23,10 @@ from experiments.grasp import (
     THESIS_STEP2,
     _binary_search_metrics,
     bmi_only_history,
+    diamond_alternation_metrics,
     facet_metrics,
     geometries,
+    soc_exact_metrics,
     sphere_fc_start,
 )
 
@@ -109,3 +111,37 @@ def test_literal_step2_cold_started_differs_from_warm_started() -> None:
     assert moved(warm) < 1e-9 and not warm.history[-1].accepted
     assert moved(cold) > 1e-4 and cold.history[-1].accepted
     assert cold.history[-1].eps_exact >= cold.history[0].eps_exact
+
+
+def test_diamond_comparison_reads_algorithm_2_without_the_facet_move() -> None:
+    """``polyhedron.binary_over_alternation``: Algorithm 2's last level before the facet move
+    (eps 0.02, not the 0.06 after it) over the alternation's final eps."""
+    d, binary = _facet_move_run()
+    start = binary.history[0].contacts
+    alt = OptimizationResult(method="alternation", variant="thesis")
+    alt.history = [_record(0, start, 0.01, ""), _record(1, start, 0.016, "converged")]
+    alt.history.append(IterationRecord(iteration=2, contacts=start, eps_sos=0.5, eps_exact=0.5,
+                                       eps_exact_upper=0.5, accepted=False))
+    m = diamond_alternation_metrics(alt, binary)
+    assert m["polyhedron_alternation.eps_final"] == 0.016  # a rejected iteration is not final
+    assert abs(m["polyhedron.binary_over_alternation"] - 0.02 / 0.016) < 1e-12
+    rows = {r["id"]: r for r in load_claims(REFERENCE)}
+    assert verdict(rows["grasp.binary_search_fewer_local_minima"], m)[0] == "yes"
+    alt.history[1].eps_exact = 0.02
+    m = diamond_alternation_metrics(alt, binary)
+    assert verdict(rows["grasp.binary_search_fewer_local_minima"], m)[0] == "no"
+
+
+def test_soc_exact_metrics_closed_form() -> None:
+    rows = [{"iteration": 0, "sos_eps": 0.9, "exact_eps": 0.95, "exact_eps_upper": 1.05,
+             "exact_soc_eps": 1.0},
+            {"iteration": 3, "sos_eps": 2.002, "exact_eps": 1.9, "exact_eps_upper": 2.1,
+             "exact_soc_eps": 2.0}]
+    m = soc_exact_metrics("sphere_soc", rows, 2.5)
+    assert abs(m["sphere_soc.sos_excess_exact_rel_max"] - 0.001) < 1e-12
+    assert abs(m["sphere_soc.sos_gap_exact_rel_max"] - 0.1) < 1e-12
+    assert abs(m["sphere_soc.exact_outside_bracket_rel_max"] - (-0.05)) < 1e-12
+    assert m["sphere_soc.eps_final_exact"] == 2.0 and m["sphere_soc.eps_even_optimum_exact"] == 2.5
+    ids = {r["id"]: r for r in load_claims(REFERENCE)}
+    assert verdict(ids["grasp.soc_sos_below_exact_support"], m)[0] == "no"
+    assert verdict(ids["grasp.soc_exact_inside_bracket"], m)[0] == "confirmed"

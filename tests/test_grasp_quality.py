@@ -34,6 +34,7 @@ from cwslib.grasp import (
     soc_epsilon_bracket,
 )
 from cwslib.grasp import quality as quality_module
+from cwslib.grasp.quality import soc_epsilon_exact, soc_support
 
 Q_THESIS = np.diag([10.0, 10.0, 10.0, 1000.0, 1000.0, 1000.0])
 
@@ -390,3 +391,68 @@ def test_soc_force_closure(rng):
         if is_force_closure([c.linearized(4) for c in g]):
             assert br.force_closure
     assert decided >= 15
+
+
+def _disc_support(contacts, A, samples=4096) -> np.ndarray:
+    """Support function of the disc wrench set of Eq. (5.38) by sampling each disc's
+    boundary (an inscribed 4096-gon): max over sampled forces f of a^T [f; p x f]."""
+    t = np.linspace(0.0, 2 * np.pi, samples, endpoint=False)
+    W = []
+    for c in contacts:
+        n = c.normal
+        t1 = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
+        t1 /= np.linalg.norm(t1)
+        t2 = np.cross(n, t1)
+        F = n + c.mu * (np.cos(t)[:, None] * t1 + np.sin(t)[:, None] * t2)
+        W.append(np.hstack([F, np.cross(c.position, F)]))
+    return (np.atleast_2d(A) @ np.vstack(W).T).max(axis=1)
+
+
+def test_soc_support_matches_sampled_discs(rng):
+    g = random_sphere_grasp(rng, 3, 0.7, num_edges=None)
+    A = rng.normal(size=(50, 6))
+    h, grad = soc_support(g, A)
+    sampled = _disc_support(g, A)
+    assert np.all(sampled <= h + 1e-12)
+    assert np.all(h - sampled <= 1e-6 * np.abs(A).sum(axis=1))
+    # the gradient of a positively homogeneous function: h(a) = grad(a)^T a
+    assert np.allclose(np.einsum("ij,ij->i", grad, A), h, atol=1e-12)
+
+
+@pytest.mark.parametrize("Q", [None, Q_THESIS], ids=["identity", "thesis_Qw"])
+def test_soc_epsilon_exact_between_finely_linearized_cones(rng, Q):
+    radius = 1.0 if Q is None else 0.04
+    grasps = [equator_grasp(num_edges=None, radius=radius)]
+    while len(grasps) < 3:
+        g = random_sphere_grasp(rng, 3, 0.8, num_edges=None, radius=radius)
+        if soc_epsilon_bracket(g, Q, max_edges=8).force_closure:
+            grasps.append(g)
+    Qi = np.linalg.inv(np.eye(6) if Q is None else Q)
+    for g in grasps:
+        ex = soc_epsilon_exact(g, Q)
+        los = [epsilon_metric([c.linearized(n) for c in g], Q, edge_normalization="unit_normal")
+               .epsilon for n in (8, 16, 32)]
+        hi = epsilon_metric([c.linearized(32, circumscribed=True) for c in g], Q,
+                            edge_normalization="unit_normal").epsilon
+        # nested inscribed linearizations increase towards eps from below, the circumscribed
+        # one bounds it from above
+        assert los[0] <= los[1] <= los[2] <= ex.epsilon + 1e-12 <= hi + 1e-9
+        assert ex.epsilon - los[2] <= 0.02 * ex.epsilon
+        # directions near the minimizer (sampled discs, an independent support function):
+        # none has a smaller support ratio
+        a = ex.direction
+        A = a + 0.05 * np.linalg.norm(a) * rng.normal(size=(2000, 6))
+        ratio = _disc_support(g, A, 2048) / np.sqrt(np.einsum("ij,jk,ik->i", A, Qi, A))
+        assert ratio.min() >= ex.epsilon * (1 - 1e-5)
+        # the returned direction attains eps (normalized, a^T Q^-1 a = 1)
+        assert abs(a @ Qi @ a - 1.0) < 1e-9
+        assert abs(soc_support(g, a)[0][0] - ex.epsilon) < 1e-12
+        assert ex.lower <= ex.epsilon and ex.gap_rel >= 0
+
+
+def test_soc_epsilon_exact_agrees_with_the_independent_support_minimum():
+    soc = equator_grasp(num_edges=None, radius=0.04)
+    inner = epsilon_metric([c.linearized(32) for c in soc], Q_THESIS,
+                           edge_normalization="unit_normal")
+    h_min = _soc_support_epsilon(soc, np.linalg.inv(Q_THESIS), inner.limiting_normal)
+    assert abs(soc_epsilon_exact(soc, Q_THESIS).epsilon - h_min) <= 1e-7 * h_min

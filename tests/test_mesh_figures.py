@@ -38,7 +38,10 @@ def test_box_terrain_corners():
 def test_walls_figures_from_committed_tables(tmp_path):
     tables, figures = _copy("walls", tmp_path)
     out = walls.plot_all(tables, figures)
-    assert {p.name for p in out} == {"fig5_27_margin.png", "fig5_28_postures.png", "com_cam.png"}
+    expected = {"fig5_27_margin.png", "fig5_28_postures.png", "com_cam.png"}
+    if (tables / "dynamic_replay.csv").exists():
+        expected.add("dynamic_replay_com.png")
+    assert {p.name for p in out} == expected
     from PIL import Image
 
     img = np.asarray(Image.open(figures / "fig5_28_postures.png").convert("RGB")).astype(int)
@@ -50,6 +53,17 @@ def test_grasp_arm_figures_from_committed_tables(tmp_path):
     tables, figures = _copy("grasp_arm", tmp_path)
     out = grasp_arm.plot_all(tables, figures)
     assert {p.name for p in out} == {"fig5_21.png", "fig5_22.png", "fig5_23.png"}
+    # the committed run keeps the link spheres out (iterations.csv has clearance_m) and
+    # pybullet finds no link deeper than 1 mm (no "object" rows in penetration.csv)
     note = grasp_arm._penetration_note(tables, "final")
-    assert "no collision avoidance" in note and "link_2.0" in note
-    assert "no link penetrates" in grasp_arm._penetration_note(tables, "initial")
+    assert note.startswith("Collision avoidance") and "no link deeper than 1 mm" in note
+    # a run without the cuts whose final grasp puts a link inside: the note names it
+    its = pd.read_csv(tables / "iterations.csv").drop(columns="clearance_m")
+    its.to_csv(tables / "iterations.csv", index=False)
+    pen = pd.read_csv(tables / "penetration.csv")
+    extra = pd.DataFrame([{"posture": "final", "kind": "object",
+                           "pair": "hand:link_2.0_0", "depth_m": 0.0117}])
+    pd.concat([pen, extra]).to_csv(tables / "penetration.csv", index=False)
+    note = grasp_arm._penetration_note(tables, "final")
+    assert "no collision avoidance" in note and "link_2.0_0 11.7 mm" in note
+    assert "no link deeper than 1 mm" in grasp_arm._penetration_note(tables, "initial")

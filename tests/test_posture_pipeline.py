@@ -103,7 +103,7 @@ def test_another_quadruped_runs_from_config_only(run_pipeline, tmp_path: Path):
     assert "humanoid.margin_initial_m" not in m
     assert m["quadruped.margin_optimized_m"] > m["quadruped.margin_initial_m"] > 0
     assert m["quadruped.certified_eps_m"] <= m["quadruped.margin_optimized_m"] + 1e-6
-    assert m["quadruped.push_optimized_n"] > 0  # it stands in pybullet
+    assert m["quadruped.push_optimized_worst_n"] > 0  # it stands in pybullet
     import pandas as pd
 
     cases = pd.read_csv(out / "tables" / "cases.csv")

@@ -1,10 +1,10 @@
 """The static pages of ``python -m experiments.view ... --html`` in a real browser.
 
 Headless Chromium (Debian's ``chromium``, software WebGL) opens the self-contained pages of the
-walls and posture scenes offline and takes screenshots at two animation times (virtual time
-budgets); the robot must be drawn (pixels that differ from an empty meshcat scene's screenshot
-above a threshold) and the two frames must differ (the animation plays). Skipped when no
-chromium binary is found.
+walls, grasp_arm and posture scenes offline and takes screenshots at two animation times
+(virtual time budgets); the robot must be drawn (pixels that differ from an empty meshcat
+scene's screenshot above a threshold) and the two frames must differ (the animation plays).
+Skipped when no chromium binary is found.
 """
 
 from __future__ import annotations
@@ -62,6 +62,7 @@ def empty(tmp_path_factory) -> np.ndarray:
 @pytest.mark.parametrize("argv, drawn", [
     (["walls", "--case", "optimized"], 0.08),
     (["posture", "--case", "humanoid"], 0.015),
+    (["grasp_arm", "--case", "grasp"], 0.015),
 ])
 def test_static_page_draws_and_animates(argv, drawn, empty, tmp_path, capsys):
     page = tmp_path / f"{argv[0]}.html"

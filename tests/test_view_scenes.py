@@ -138,6 +138,59 @@ def test_posture_animation_from_initial_to_shown(tmp_path):
     _fk_check(keys, "quadruped/optimized/robot", model, vmodel, qs["optimized"], end)
 
 
+def _force_rows(posture: str, shift: float) -> list[dict]:
+    feet = ((0.2, 0.15), (0.2, -0.15), (-0.2, 0.15), (-0.2, -0.15))
+    return [{"posture": posture, "contact": i, "label": f"foot{i}", "px": x, "py": y,
+             "pz": 0.01 * i, "fx": shift + i, "fy": -2.0 * i, "fz": 6.0 + i}
+            for i, (x, y) in enumerate(feet)]
+
+
+def test_posture_planned_forces_are_arrows_at_their_points(tmp_path):
+    """Every row of <case>_forces.csv is an arrow from its point along its force, all with the
+    same length per newton (0.3 scene sizes per body weight)."""
+    from test_view import write_tables
+
+    from experiments.scenes import posture
+
+    tables = tmp_path / "tables"
+    write_tables(tables)
+    forces = pd.DataFrame(_force_rows("initial", 0.0) + _force_rows("optimized", 3.0))
+    forces.to_csv(tables / "quadruped_forces.csv", index=False)
+    viewer, timeline = RecordingViewer(), Timeline()
+    line = posture.build(viewer, tables, "quadruped", None, timeline)
+    assert "planned forces" in line
+    log = viewer.log
+    per_newton = []
+    for posture_name, rows in forces.groupby("posture"):
+        for _, r in rows.iterrows():
+            node = f"quadruped/{posture_name}/forces/{int(r['contact'])}"
+            assert {f"{node}/shaft", f"{node}/head"} <= set(log["objects"])
+            T = log["transforms"][node]
+            np.testing.assert_allclose(T[:3, 3], r[["px", "py", "pz"]].to_numpy(float))
+            f = r[["fx", "fy", "fz"]].to_numpy(float)
+            np.testing.assert_allclose(np.cross(T[:3, 1], f), 0.0, atol=1e-9)
+            assert T[:3, 1] @ f > 0
+            per_newton.append(np.linalg.norm(T[:3, 1]) / np.linalg.norm(f))
+    assert np.allclose(per_newton, per_newton[0])
+    model, _, _ = posture.robot_models("solo12")
+    weight = 9.81 * sum(i.mass for i in model.inertias)
+    size = posture._scene_size(posture.load_case(tables, "quadruped"))
+    assert per_newton[0] == pytest.approx(0.3 * size / weight)
+
+
+def test_posture_committed_forces_are_drawn():
+    """The committed quadruped scene draws one arrow per planned force of each posture."""
+    tables = _tables("posture")
+    if not (tables / "quadruped_forces.csv").is_file():
+        pytest.skip("no committed forces table")
+    log, _, _ = _build("posture", "quadruped")
+    forces = pd.read_csv(tables / "quadruped_forces.csv")
+    for _, r in forces.iterrows():
+        node = f"quadruped/{r['posture']}/forces/{int(r['contact'])}"
+        np.testing.assert_allclose(log["transforms"][node][:3, 3],
+                                   r[["px", "py", "pz"]].to_numpy(float))
+
+
 def test_grasp_object_and_contacts_per_iteration():
     from experiments.scenes import grasp
 

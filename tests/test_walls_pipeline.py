@@ -47,8 +47,32 @@ def test_metrics_contract_and_targets(run_dir: Path):
     assert m["optimized.min_certified_eps_n"] >= 0.9 * m["initial.min_certified_eps_n"] - 1e-3
     assert m["optimized.min_margin_n"] > 0
     assert m["optimized.eps_sdp_ge_eps_nlp"]
-    for name in ("fig5_27_margin", "fig5_28_postures", "com_cam"):
+    for name in ("fig5_27_margin", "fig5_28_postures", "com_cam", "dynamic_replay_com"):
         assert (run_dir / "figures" / f"{name}.png").stat().st_size > 0
+
+
+def test_collision_constraints_keep_penetration_under_the_bound(run_dir: Path):
+    """The quick profile with the sphere constraints: no link deeper than 1 cm past a face
+    (the rule of walls.penetration) in the optimized motion, by the clearance table."""
+    m = json.loads((run_dir / "metrics.json").read_text())
+    assert m["collision_pairs"] > 0
+    for p in PHASES:
+        t = pd.read_csv(run_dir / "tables" / f"clearance_{p}.csv")
+        assert list(t.columns) == ["knot", "s", "link", "body", "distance_m"]
+        assert set(t["body"]) <= {"ground", "left_wall", "right_wall"}
+        assert t.groupby(["knot", "s"]).size().nunique() == 1  # every link at every sample
+        assert t.groupby("knot")["s"].nunique().iloc[0] >= 20
+        assert m[f"{p}.max_penetration_m"] == pytest.approx(max(0.0, -t["distance_m"].min()))
+    assert m["optimized.max_penetration_m"] <= 0.01
+
+
+def test_dynamic_replay_metrics(run_dir: Path):
+    m = json.loads((run_dir / "metrics.json").read_text())
+    assert isinstance(m["dynamic_replay.completed"], bool)
+    assert m["dynamic_replay.max_com_error_m"] >= 0
+    assert m["dynamic_replay.completed"] == ("dynamic_replay.time_to_failure_s" not in m)
+    d = pd.read_csv(run_dir / "tables" / "dynamic_replay.csv")
+    assert d["t"].iloc[-1] >= m["dynamic_replay.duration_s"]
 
 
 def test_table_margin_is_cws_margin_of_the_contact_table(run_dir: Path):

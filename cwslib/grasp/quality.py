@@ -34,7 +34,8 @@ Conventions
   qhull failing on a degenerate input): a result with ``force_closure=False`` and
   ``epsilon = 0``; never an exception.
 * Second-order cones (``num_edges=None``): :func:`soc_epsilon_bracket` brackets the metric of
-  Eq. (5.38) between inscribed and circumscribed linearizations.
+  Eq. (5.38) between inscribed and circumscribed linearizations; :func:`soc_epsilon_exact`
+  computes it from the exact support function (:func:`soc_support`) of the set of discs.
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import minimize
 from scipy.spatial import ConvexHull, QhullError
 
 from cwslib.contact_geometry import ContactGeometry
@@ -60,6 +62,9 @@ __all__ = [
     "epsilon_from_wrenches",
     "epsilon_metric",
     "soc_epsilon_bracket",
+    "SOCEpsilon",
+    "soc_support",
+    "soc_epsilon_exact",
 ]
 
 EdgeNormalization = Literal["unit_length", "unit_normal"]
@@ -335,3 +340,175 @@ def soc_epsilon_bracket(
             fc = True if lo.force_closure else (False if not hi.force_closure else None)
             return EpsilonBracket(lo.epsilon, hi.epsilon, n, fc)
         n *= 2
+
+
+def soc_support(
+    contacts: Sequence[Contact],
+    directions: ArrayLike,
+    reference_point: ArrayLike | ContactGeometry | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Exact support function of the second-order-cone wrench set of Eq. (5.38).
+
+    The set is the convex hull of the discs ``{[f; (p_i - r) x f] : c_i^T f = 1,
+    |f - c_i| <= mu_i}`` (unit normal component, ``|f|^2 <= 1 + mu^2``). Along ``a = [a_f;
+    a_t]``, with ``g_i = a_f + a_t x (p_i - r)`` and ``P_i = I - c_i c_i^T``,
+
+        h(a) = max_i  g_i^T c_i + mu_i |P_i g_i|.
+
+    Parameters
+    ----------
+    contacts : sequence of Contact
+        Second-order cones (a linearized contact is treated as its second-order cone).
+    directions : array_like, shape (K, 6) or (6,)
+    reference_point : array_like or ContactGeometry, optional
+
+    Returns
+    -------
+    h : ndarray, shape (K,)
+        ``h(a_k)``.
+    grad : ndarray, shape (K, 6)
+        A (sub)gradient of ``h`` at ``a_k`` (the gradient of the active contact's term).
+    """
+    vals, grads = _soc_terms(contacts, directions, reference_point_of(reference_point))
+    i = np.argmax(vals, axis=1)
+    k = np.arange(len(vals))
+    return vals[k, i], grads[k, i]
+
+
+def _soc_terms(contacts: Sequence[Contact], directions: ArrayLike,
+               r: NDArray) -> tuple[NDArray, NDArray]:
+    """Per-contact terms ``g_i^T c_i + mu_i |P_i g_i|`` of :func:`soc_support`, shape (K, m),
+    and their gradients in ``a``, shape (K, m, 6)."""
+    A = np.atleast_2d(np.asarray(directions, dtype=float))
+    P = np.array([c.position - r for c in contacts])  # (m, 3)
+    C = np.array([c.normal for c in contacts])
+    mu = np.array([c.mu for c in contacts])
+    G = A[:, None, :3] + np.cross(A[:, None, 3:], P[None])  # (K, m, 3)
+    gc = np.einsum("kmj,mj->km", G, C)
+    T = G - gc[..., None] * C[None]
+    tn = np.linalg.norm(T, axis=2)
+    V = C[None] + (mu[None] / np.where(tn > 0, tn, 1.0))[..., None] * T  # d term / d g
+    return gc + mu[None] * tn, np.concatenate([V, np.cross(P[None], V)], axis=2)
+
+
+@dataclass(frozen=True)
+class SOCEpsilon:
+    """The epsilon metric of second-order cones (Eq. 5.38) from the exact support function.
+
+    Attributes
+    ----------
+    epsilon : float
+        ``min h(a) / sqrt(a^T Q_w^-1 a)`` at the best local minimizer found (an upper bound of
+        the metric attained by an explicit direction; equal to it at the global minimum).
+    lower : float
+        The metric of the inscribed ``num_edges``-gon linearization (a proven lower bound).
+    direction : ndarray, shape (6,)
+        The minimizing ``a`` (normalized, ``a^T Q_w^-1 a = 1``).
+    num_edges : int
+        Edges of the inscribed linearization.
+    starts : int
+        Local minimizations run.
+    """
+
+    epsilon: float
+    lower: float
+    direction: NDArray[np.float64] = field(repr=False)
+    num_edges: int
+    starts: int
+
+    @property
+    def gap_rel(self) -> float:
+        """``(epsilon - lower) / epsilon``: the relative width of the proven bracket."""
+        return float((self.epsilon - self.lower) / self.epsilon) if self.epsilon > 0 else 0.0
+
+
+def _local_min(contacts: Sequence[Contact], r: NDArray, S: NDArray,
+               u0: NDArray) -> tuple[float, NDArray]:
+    """Minimize ``h(S u)`` over ``|u| = 1`` from ``u0`` (epigraph form, SLSQP), returning the
+    value and ``u``; ``h`` is evaluated exactly at the returned ``u``."""
+    m = len(contacts)
+
+    def terms(u: NDArray) -> tuple[NDArray, NDArray]:
+        vals, grads = _soc_terms(contacts, S @ u, r)
+        return vals[0], grads[0] @ S
+
+    cons = [
+        {"type": "ineq", "fun": lambda x: x[6] - terms(x[:6])[0],
+         "jac": lambda x: np.hstack([-terms(x[:6])[1], np.ones((m, 1))])},
+        {"type": "eq", "fun": lambda x: np.array([x[:6] @ x[:6] - 1.0]),
+         "jac": lambda x: np.hstack([2.0 * x[:6], [0.0]])[None]},
+    ]
+    u0 = u0 / np.linalg.norm(u0)
+    x0 = np.append(u0, soc_support(contacts, S @ u0, r)[0][0])
+    sol = minimize(lambda x: x[6], x0, jac=lambda x: np.eye(7)[6], constraints=cons,
+                   method="SLSQP", options={"ftol": 1e-14, "maxiter": 500})
+    u = sol.x[:6] / np.linalg.norm(sol.x[:6])
+    return float(soc_support(contacts, S @ u, r)[0][0]), u
+
+
+def soc_epsilon_exact(
+    contacts: Sequence[Contact],
+    Q_w: ArrayLike | None = None,
+    *,
+    reference_point: ArrayLike | ContactGeometry | None = None,
+    num_edges: int = 16,
+    starts: int = 4,
+) -> SOCEpsilon:
+    """The epsilon metric of second-order friction cones (Eq. 5.38) without linearization.
+
+    The ellipsoid ``{w^T Q_w w <= eps^2}`` lies in the wrench set ``W`` iff
+    ``eps sqrt(a^T Q_w^-1 a) <= h(a)`` for every ``a`` (``h`` the support function of ``W``,
+    :func:`soc_support`), so with ``a = Q_w^(1/2) u``
+
+        eps = min over |u| = 1 of  h(Q_w^(1/2) u).
+
+    The minimum over the sphere is not convex: it is searched by SLSQP from the ``starts``
+    facet normals of the inscribed ``num_edges``-gon hull with the smallest exact support
+    ratio. Every value returned is attained by an explicit direction (so ``epsilon`` is
+    never below the metric), and the inscribed hull's metric, ``lower``, is a proven lower
+    bound (its gap shrinks as ``num_edges^-2``).
+
+    Parameters
+    ----------
+    contacts : sequence of Contact
+        Second-order-cone contacts (``num_edges=None``) with force closure.
+    Q_w : array_like, shape (6, 6), optional
+    reference_point : array_like or ContactGeometry, optional
+    num_edges : int
+        Edges of the inscribed linearization (lower bound and start directions).
+    starts : int
+        Local minimizations.
+
+    Returns
+    -------
+    SOCEpsilon
+        ``epsilon = lower = 0`` when the inscribed linearization has no force closure.
+    """
+    contacts = [c if not c.is_linearized else Contact(c.position, c.normal, c.mu, None,
+                                                      c.max_force, c.tangent)
+                for c in contacts]
+    if num_edges < 3 or starts < 1:
+        raise ValueError(f"need num_edges >= 3 and starts >= 1, got {num_edges}, {starts}")
+    r = reference_point_of(reference_point)
+    Q = np.eye(6) if Q_w is None else np.asarray(Q_w, dtype=float)
+    w, U = np.linalg.eigh(Q)
+    S = (U * np.sqrt(w)) @ U.T  # Q_w^(1/2)
+    inner = [c.linearized(num_edges) for c in contacts]
+    W = grasp_wrenches(inner, r, "unit_normal")
+    if _affine_rank(W) < 6:
+        return SOCEpsilon(0.0, 0.0, np.zeros(6), num_edges, 0)
+    hull = ConvexHull(W)
+    N, b = hull.equations[:, :6], hull.equations[:, 6]
+    Sinv = np.linalg.inv(S)
+    den = np.linalg.norm(N @ Sinv, axis=1)  # sqrt(n^T Q^-1 n)
+    lower = float(np.min(-b / den))
+    if lower <= 0:
+        return SOCEpsilon(0.0, 0.0, np.zeros(6), num_edges, 0)
+    U0 = (N @ Sinv) / den[:, None]  # u = Q^(-1/2) n / |.|: directions a = S u along n
+    ratio = soc_support(contacts, U0 @ S, r)[0]
+    best_val, best_u = np.inf, U0[0]
+    for k in np.argsort(ratio)[:starts]:
+        val, u = _local_min(contacts, r, S, U0[k])
+        if val < best_val:
+            best_val, best_u = val, u
+    return SOCEpsilon(best_val, lower, S @ best_u, num_edges, min(starts, len(U0)))

@@ -10,13 +10,16 @@ Starting from a force-closure posture ``q_0`` (the "tip" grasp, Fig. 5-21), repe
    (:func:`cwslib.grasp.certificate_bmi.build_certificate_bmi`) and the kinematics of
    Eq. (5.23)-(5.26) (:class:`cwslib.ik.TreeKinematics`) tying every
    fingertip sphere centre to its contact, ``FK_i(q) = p_i - r_t c_i``; trust regions on the
-   contacts (``rho``, normalized frame) and on the half-angles (``joint_rho``). A BMI, solved
+   contacts (``rho``, normalized frame) and on the half-angles (``joint_rho``); with link
+   spheres, the conservative half-space cuts keeping every link out of the cylinder
+   (:func:`cwslib.grasp_arm.collision.collision_cuts`, linearized at ``q_k``). A BMI, solved
    by Algorithm 4 (:meth:`cwslib.bmi.BMIProblem.solve`).
 
 The posture ``q_{k+1}`` is the joint angles recovered from the BMI; its contacts come from
 pinocchio's forward kinematics (not from the BMI's contact variables), step 1 certifies them,
 and the iteration is accepted only when both the SOS bound and the exact metric are no smaller
-than before; otherwise both trust regions are halved and step 2 retried. Every posture is
+than before (and, with link spheres, every sphere is outside the cylinder by FK); otherwise
+both trust regions are halved and step 2 retried. Every posture is
 re-verified (:func:`cwslib.grasp_arm.verify.check_grasp`).
 """
 
@@ -37,9 +40,9 @@ from cwslib.grasp.quadrics import Cylinder
 from cwslib.grasp.sos_bound import GraspSOSCertificate, grasp_epsilon_sos, whitening
 from cwslib.grasp.steps import certify
 from cwslib.grasp.synthesis import characteristic_length
+from cwslib.grasp_arm.collision import BallSet, LinkKinematics, collision_cuts, push_out
 from cwslib.grasp_arm.model import ArmHand
 from cwslib.grasp_arm.verify import GraspCheck, check_grasp, fingertip_contacts
-from cwslib.ik import TreeKinematics
 from cwslib.settings import at_least, nonnegative, positive, require
 
 __all__ = ["ArmGraspIteration", "ArmGraspResult", "ArmGraspSettings", "arm_grasp_alternation"]
@@ -71,6 +74,17 @@ class ArmGraspSettings:
     solver : str
     time_limit_s : float or None
         No new iteration after this wall time (None: no limit).
+    collision_margin_m : float
+        Clearance the collision cuts ask of every ball (m, :mod:`cwslib.grasp_arm.collision`).
+    collision_activation_m : float
+        Balls closer than this to the cylinder at the iterate get a cut.
+    collision_penalty : float
+        Weight of the cuts' common slack (m) against ``eps`` in the BMI objective (the step
+        stays feasible; a posture with a ball inside the cylinder is rejected); 0: no cuts in
+        the BMI (the default: see :mod:`cwslib.grasp_arm.collision`).
+    push_out_evaluations : int
+        Residual evaluations of the least-squares push-out after the BMI
+        (:func:`cwslib.grasp_arm.collision.push_out`).
     """
 
     max_iterations: int = 50
@@ -87,11 +101,17 @@ class ArmGraspSettings:
     accept_tol: float = 1e-9
     solver: str = "CLARABEL"
     time_limit_s: float | None = None
+    collision_margin_m: float = 1e-3
+    collision_activation_m: float = 0.05
+    collision_penalty: float = 0.0
+    push_out_evaluations: int = 100
 
     def __post_init__(self) -> None:
         require(at_least(self, 1, "max_iterations", "bmi_iterations"),
-                positive(self, "bmi_tol", "alpha", "joint_trust"),
-                nonnegative(self, "restarts", "accept_tol"),
+                positive(self, "bmi_tol", "alpha", "joint_trust", "collision_activation_m",
+                         "push_out_evaluations"),
+                nonnegative(self, "restarts", "accept_tol", "collision_margin_m",
+                            "collision_penalty"),
                 [("trust_radius", self.trust_radius >= self.min_trust_radius > 0,
                   "trust_radius >= min_trust_radius > 0"),
                  ("stall_iterations", self.stall_iterations is None or self.stall_iterations >= 1,
@@ -152,6 +172,7 @@ class _Context:
     s: ArmGraspSettings
     mu: float
     num_edges: int
+    balls: BallSet | None = None
 
 
 def _contact_step(ctx: _Context, best: ArmGraspIteration, cert: GraspSOSCertificate,
@@ -160,9 +181,17 @@ def _contact_step(ctx: _Context, best: ArmGraspIteration, cert: GraspSOSCertific
     prob, cvs, eps_var = build_certificate_bmi(ctx.geometry, best.contacts, ctx.Qh, cert,
                                                eps_floor=best.sos_eps, trust_radius=rho)
     assert eps_var is not None
-    prob.maximize(eps_var, weight=ctx.s.objective_weight)
-    kin = TreeKinematics(prob, ctx.robot, ctx.free, best.q,
+    kin = LinkKinematics(prob, ctx.robot, ctx.free, best.q,
                          joint_trust=ctx.s.joint_trust * rho / ctx.s.trust_radius)
+    if ctx.balls is None or ctx.s.collision_penalty == 0:
+        prob.maximize(eps_var, weight=ctx.s.objective_weight)
+    else:  # links out of the cylinder: conservative cuts, an exact-penalty slack
+        slack = prob.variable("collision_slack", nonneg=True)
+        prob.add_constraints(collision_cuts(kin, ctx.balls, best.q, ctx.geometry,
+                                            ctx.s.collision_margin_m,
+                                            ctx.s.collision_activation_m, slack))
+        prob.maximize(eps_var - ctx.s.collision_penalty * slack,
+                      weight=ctx.s.objective_weight)
     L = characteristic_length(ctx.geometry)
     c0 = np.asarray(ctx.geometry.centre, dtype=float)
     rt = ctx.robot.tip_radius
@@ -182,48 +211,59 @@ def _posture(ctx: _Context, q: NDArray, cert: GraspSOSCertificate, axes: Sequenc
              it: int, accepted: bool) -> ArmGraspIteration:
     contacts = fingertip_contacts(ctx.robot, q, ctx.geometry, ctx.mu, ctx.num_edges)
     axes = [c.normal for c in contacts] if axes is None else axes
-    chk = check_grasp(ctx.robot, q, ctx.geometry, axes, cert.eps, ctx.Q, ctx.mu, ctx.num_edges)
+    chk = check_grasp(ctx.robot, q, ctx.geometry, axes, cert.eps, ctx.Q, ctx.mu, ctx.num_edges,
+                      ctx.balls)
     return ArmGraspIteration(it, q, contacts, cert.eps, chk, accepted)
 
 
 def _iteration(ctx: _Context, best: ArmGraspIteration, cert: GraspSOSCertificate, rho: float,
                it: int, seed: int) -> tuple[ArmGraspIteration, GraspSOSCertificate | None, float]:
     """Attempts at shrinking trust regions until one is accepted (or the radius is too small)."""
-    n_sdp, attempts, note, status = 0, 0, "", ""
+    n_sdp, attempts, status = 0, 0, ""
+    notes: list[str] = []
     while rho >= ctx.s.min_trust_radius:
         attempts += 1
         status, k, q, axes = _contact_step(ctx, best, cert, rho, seed + attempts)
         n_sdp += k
         if q is None:
-            note = f"BMI {status} at rho={rho:g}"
+            notes.append(f"BMI {status} at rho={rho:g}")
             rho *= 0.5
             continue
+        if ctx.balls is not None:  # links out of the cylinder (FK least squares)
+            pushed = push_out(ctx.robot, q, ctx.free, ctx.geometry, ctx.balls,
+                              ctx.s.collision_margin_m, ctx.s.push_out_evaluations)
+            if pushed is not q:
+                q, axes = pushed, None  # the radial normals of the moved contacts
         contacts = fingertip_contacts(ctx.robot, q, ctx.geometry, ctx.mu, ctx.num_edges)
         try:
             new_cert = certify(contacts, ctx.Q, ctx.geometry, ctx.l0, ctx.s.solver)
         except SolverError as exc:
-            note = f"step 1 failed at rho={rho:g}: {exc}"
+            notes.append(f"step 1 failed at rho={rho:g}: {exc}")
             rho *= 0.5
             continue
         n_sdp += new_cert.num_sdp
         rec = _posture(ctx, q, new_cert, axes, it, True)
         tol = 1.0 - ctx.s.accept_tol
-        if new_cert.eps >= best.sos_eps * tol and rec.exact_eps >= best.exact_eps * tol:
-            rec.bmi_status, rec.num_sdp, rec.attempts, rec.note = status, n_sdp, attempts, note
+        clear = rec.check.clearance_m >= 0.0  # every ball outside (FK), when balls are given
+        if (new_cert.eps >= best.sos_eps * tol and rec.exact_eps >= best.exact_eps * tol
+                and clear):
+            rec.bmi_status, rec.num_sdp, rec.attempts = status, n_sdp, attempts
+            rec.note = "; ".join(notes)
             return rec, new_cert, rho
-        note = (f"rejected at rho={rho:g}: sos {new_cert.eps:.6g} exact {rec.exact_eps:.6g} "
-                f"(incumbent {best.sos_eps:.6g}, {best.exact_eps:.6g})")
+        notes.append(f"rejected at rho={rho:g}: sos {new_cert.eps:.6g} exact {rec.exact_eps:.6g} "
+                     f"(incumbent {best.sos_eps:.6g}, {best.exact_eps:.6g}), clearance "
+                     f"{rec.check.clearance_m:.3g} m")
         rho *= 0.5
     out = ArmGraspIteration(it, best.q, best.contacts, best.sos_eps, best.check, False, status,
-                            n_sdp, attempts, note=note or "trust region below minimum")
+                            n_sdp, attempts, note="; ".join(notes) or "trust region below minimum")
     return out, None, rho
 
 
 def arm_grasp_alternation(robot: ArmHand, free: Sequence[str], start: ArrayLike,
                           geometry: Cylinder, Q_w: ArrayLike, mu: float, num_edges: int,
                           settings: ArmGraspSettings | None = None, seed: int = 0,
-                          progress: Callable[[ArmGraspIteration], None] | None = None
-                          ) -> ArmGraspResult:
+                          progress: Callable[[ArmGraspIteration], None] | None = None,
+                          balls: BallSet | None = None) -> ArmGraspResult:
     """Algorithm 1 with the kinematic BMI constraints in the contact step (module docstring).
 
     Parameters
@@ -239,6 +279,9 @@ def arm_grasp_alternation(robot: ArmHand, free: Sequence[str], start: ArrayLike,
         Disturbance metric (thesis code: diag(10, 10, 10, 500, 500, 500)).
     mu, num_edges : float, int
         Friction and edges of the linearized cones.
+    balls : BallSet, optional
+        Link spheres kept out of the cylinder (collision cuts in every contact step, every
+        accepted posture's balls outside by FK); None: contacts only (the thesis code).
 
     Raises
     ------
@@ -253,7 +296,8 @@ def arm_grasp_alternation(robot: ArmHand, free: Sequence[str], start: ArrayLike,
     cert = grasp_epsilon_sos(contacts, Q, reference_point=geometry, l0="auto", solver=s.solver)
     if not np.isfinite(cert.eps) or cert.eps <= 0:
         raise ValueError("the start posture has no positive SOS certificate (force closure?)")
-    ctx = _Context(robot, list(free), geometry, Q, whitening(Q), cert.l0, s, mu, num_edges)
+    ctx = _Context(robot, list(free), geometry, Q, whitening(Q), cert.l0, s, mu, num_edges,
+                   balls)
     out = ArmGraspResult()
     first = _posture(ctx, q, cert, None, 0, True)
     first.num_sdp, first.time_s = cert.num_sdp, time.perf_counter() - t0

@@ -12,7 +12,9 @@ the projection of ``c`` onto the side surface and the contact normal is radial
 * ``exact_eps``: the epsilon metric by qhull with ``Q_w`` (Eq. 5.37-5.39,
   :func:`cwslib.grasp.sos_bound.exact_epsilon`) and ``sos_excess_rel``, the SOS bound's
   relative excess over it (<= 0 when the bound is valid);
-* ``joint_limit_violation``: the largest excursion beyond the joint limits (rad).
+* ``joint_limit_violation``: the largest excursion beyond the joint limits (rad);
+* ``clearance_m``: with link spheres, the smallest clearance of a sphere from the cylinder
+  (pinocchio FK, :func:`cwslib.grasp_arm.collision.cylinder_clearance`; ``inf`` without).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from cwslib.contacts import Contact
 from cwslib.grasp.quadrics import Cylinder
 from cwslib.grasp.sos_bound import exact_epsilon
+from cwslib.grasp_arm.collision import BallSet, ball_centres, cylinder_clearance
 from cwslib.grasp_arm.model import ArmHand
 
 __all__ = ["GraspCheck", "check_grasp", "fingertip_contacts", "radial_normals"]
@@ -61,6 +64,7 @@ class GraspCheck:
     sos_eps: float
     sos_excess_rel: float
     joint_limit_violation: float
+    clearance_m: float = float("inf")
 
     @property
     def ok(self) -> bool:
@@ -69,9 +73,11 @@ class GraspCheck:
 
 
 def check_grasp(robot: ArmHand, q: ArrayLike, geometry: Cylinder, axes: Sequence[ArrayLike],
-                sos_eps: float, Q_w: ArrayLike, mu: float, num_edges: int | None) -> GraspCheck:
+                sos_eps: float, Q_w: ArrayLike, mu: float, num_edges: int | None,
+                balls: BallSet | None = None) -> GraspCheck:
     """Verify the posture ``q`` (see the module docstring); ``axes`` are the cone axes the
-    BMI used (the radial normals for a grasp built from forward kinematics)."""
+    BMI used (the radial normals for a grasp built from forward kinematics); ``balls`` the
+    link spheres whose clearance is checked."""
     centres = robot.fingertip_centres(q)
     R = geometry.rotation
     err = 0.0
@@ -90,5 +96,9 @@ def check_grasp(robot: ArmHand, q: ArrayLike, geometry: Cylinder, axes: Sequence
     contacts = fingertip_contacts(robot, q, geometry, mu, num_edges)
     exact, _ = exact_epsilon(contacts, Q_w, geometry)
     excess = (sos_eps - exact) / max(abs(exact), 1e-12)
+    clear = float("inf")
+    if balls is not None and len(balls):
+        X = ball_centres(robot.model, q, balls)
+        clear = float(np.min(cylinder_clearance(geometry, X, balls.radii)[0]))
     return GraspCheck(float(err), ang, float(exact), float(sos_eps), float(excess),
-                      robot.within_limits(q))
+                      robot.within_limits(q), clear)

@@ -60,6 +60,10 @@ Modules:
 * :mod:`~cwslib.posture.stance` -- initial stances (:func:`solve_stance`);
 * :mod:`~cwslib.posture.optimize` -- :func:`optimize_posture` (warm start, stages, selection);
 * :mod:`~cwslib.posture.result` -- :class:`PostureResult` and the exact margins;
+* :mod:`~cwslib.posture.hold` -- planned contact forces of a posture (the static equilibrium
+  deepest in the cones, :func:`~cwslib.posture.hold.equilibrium_forces`) and the
+  torque-controlled pybullet hold with them as feed-forward
+  (:func:`~cwslib.posture.hold.feedforward_hold`);
 * :mod:`~cwslib.posture.scenarios` -- terrain specs, :func:`build_posture_problem`;
 * :mod:`~cwslib.posture.scene` -- the problem as a pybullet scene (:func:`posture_scene`,
   :func:`contact_report`); loaded on first use, so that ``import cwslib.posture`` does not

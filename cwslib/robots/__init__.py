@@ -12,7 +12,9 @@ Modules:
   nominal posture, limits, :class:`RobotContactSpec` contacts, their range checks);
 * :mod:`cwslib.robots.nominal` -- ``nominal_posture`` of a robot description
   (:class:`RobotSpec`: SRDF posture, joint overrides, base height);
-* :mod:`cwslib.robots.humanoid` -- walking parameters of a humanoid (mass, CoM height, soles).
+* :mod:`cwslib.robots.humanoid` -- walking parameters of a humanoid (mass, CoM height, soles);
+* :mod:`cwslib.robots.link_spheres` -- ``fit_link_spheres``: conservative spheres holding each
+  collision geometry (for link-obstacle distance constraints), ``load_collision_model``.
 """
 
 from __future__ import annotations
@@ -27,8 +29,11 @@ _EXPORTS: dict[str, str] = {
     "CONTACT_ROLES": "cwslib.robots.spec",
     "CasadiKinematics": "cwslib.robots.casadi_model",
     "data_path": "cwslib.robots.models",
+    "fit_link_spheres": "cwslib.robots.link_spheres",
     "frame_points": "cwslib.robots.nominal",
     "has_free_flyer": "cwslib.robots.models",
+    "LinkSpheres": "cwslib.robots.link_spheres",
+    "load_collision_model": "cwslib.robots.link_spheres",
     "load_robot": "cwslib.robots.models",
     "match_joints": "cwslib.robots.nominal",
     "nominal_posture": "cwslib.robots.nominal",
@@ -48,8 +53,11 @@ __all__ = [
     "SUPPORTED_JOINTS",
     "CasadiKinematics",
     "data_path",
+    "fit_link_spheres",
     "frame_points",
     "has_free_flyer",
+    "LinkSpheres",
+    "load_collision_model",
     "load_robot",
     "match_joints",
     "nominal_posture",

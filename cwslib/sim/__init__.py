@@ -23,7 +23,8 @@ failure
 settings
     :class:`PushSettings` and the push directions.
 stability
-    Settle and hold with no push (:func:`check_static_stability`).
+    Settle and hold with no push (:func:`check_static_stability`); the torque-controlled
+    hold :class:`TorqueHold`.
 results
     :class:`DirectionResult`, :class:`StabilityResult`, :class:`PushTestResult`.
 push
@@ -51,7 +52,13 @@ from cwslib.sim.rotations import (
     rotation_matrix,
 )
 from cwslib.sim.settings import PushSettings, push_directions
-from cwslib.sim.stability import check_static_stability, normalize_contacts, settle_and_hold
+from cwslib.sim.stability import (
+    TorqueHold,
+    check_static_stability,
+    normalize_contacts,
+    settle_and_hold,
+    step_held,
+)
 from cwslib.sim.terrain import TerrainBox, TerrainPolyhedron, TerrainShape, add_ground, add_terrain
 
 __all__ = [
@@ -69,6 +76,7 @@ __all__ = [
     "TerrainBox",
     "TerrainPolyhedron",
     "TerrainShape",
+    "TorqueHold",
     "add_free_box",
     "add_ground",
     "add_terrain",
@@ -89,4 +97,5 @@ __all__ = [
     "run_stage",
     "set_surface",
     "settle_and_hold",
+    "step_held",
 ]

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import pybullet as pb
@@ -255,8 +255,12 @@ def run_stage(
     forces: NDArray[np.float64],
     direction: NDArray[np.float64],
     application: str,
+    hold: Any = None,
 ) -> tuple[int, int, str, int] | None:
     """Apply ``forces[k] * direction`` at the CoM during step ``k``.
+
+    ``hold``: an object whose ``apply(robot)`` sets the joint torques before every step
+    (:class:`cwslib.sim.TorqueHold`), or ``None`` (the joints' motors as they are).
 
     Returns ``(failure step, anchor index, mode, onset step)`` or ``None``.
     """
@@ -286,6 +290,8 @@ def run_stage(
                             pb.WORLD_FRAME,
                             physicsClientId=c,
                         )
+        if hold is not None:
+            hold.apply(robot)
         pb.stepSimulation(physicsClientId=c)
         hit = detector.check(k)
         if hit is not None:

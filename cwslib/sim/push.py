@@ -3,9 +3,10 @@
 The thesis (Sec. 5.4) optimizes a static posture for the support-region / CWS margin. This module
 measures the robustness of a posture in a physics engine instead: the robot is loaded into
 pybullet (``DIRECT`` mode) on a terrain made of a ground plane and convex blocks, its joints are
-held by stiff position servos, and a horizontal force applied at the whole-body centre of mass is
-ramped slowly along each of ``N`` directions until one of the designated contacts slips or lifts.
-The smallest failure force over the directions is the measured robustness.
+held by stiff position servos (or by torques: :class:`~cwslib.sim.stability.TorqueHold`), and
+a horizontal force applied at the whole-body centre of mass is ramped slowly along each of
+``N`` directions until one of the designated contacts slips or lifts. The smallest failure
+force over the directions is the measured robustness.
 
 Typical use (Solo-12 standing on flat ground, mu 0.5)::
 
@@ -39,7 +40,7 @@ from cwslib.sim.failure import FailureDetector, SimContact, make_anchors, run_st
 from cwslib.sim.results import DirectionResult, PushTestResult
 from cwslib.sim.robot import SimRobot
 from cwslib.sim.settings import PushSettings
-from cwslib.sim.stability import normalize_contacts, settle_and_hold
+from cwslib.sim.stability import TorqueHold, normalize_contacts, settle_and_hold
 
 __all__ = ["push_test"]
 
@@ -68,6 +69,7 @@ def _refine(
     direction: NDArray[np.float64],
     coarse: tuple[float, float],
     s: PushSettings,
+    hold: TorqueHold | None = None,
 ) -> tuple[_Failure | None, int]:
     """Slow ramps from below the coarse ``(onset, detection)`` forces (at most 4 attempts).
 
@@ -85,7 +87,7 @@ def _refine(
     for attempt in range(n_attempts):
         prof, early = _refine_profile(f_start, fmax, frate, dt, s)
         pb.restoreState(state, physicsClientId=robot.sim.client)
-        hit = run_stage(robot, detector, prof, direction, s.application)
+        hit = run_stage(robot, detector, prof, direction, s.application, hold)
         steps += len(prof) if hit is None else hit[0] + 1
         if hit is None:  # pragma: no cover - the coarse ramp failed below fmax
             return None, steps
@@ -106,6 +108,7 @@ def _push_direction(
     angle: float,
     coarse_profile: NDArray[np.float64],
     s: PushSettings,
+    hold: TorqueHold | None = None,
 ) -> DirectionResult:
     """Push along ``angle`` from the saved ``state``: the coarse ramp, then (``refine``) the
     slow one."""
@@ -113,7 +116,7 @@ def _push_direction(
     t0 = time.perf_counter()
     d = np.array([math.cos(angle), math.sin(angle), 0.0])
     pb.restoreState(state, physicsClientId=robot.sim.client)
-    hit = run_stage(robot, detector, coarse_profile, d, s.application)
+    hit = run_stage(robot, detector, coarse_profile, d, s.application, hold)
     if hit is None:
         steps = len(coarse_profile)
         wall = time.perf_counter() - t0
@@ -125,7 +128,7 @@ def _push_direction(
     f_on, f_det = float(coarse_profile[k_on]), float(coarse_profile[k_fail])
     coarse = f_on
     if s.refine:
-        refined, extra = _refine(robot, detector, state, d, (f_on, f_det), s)
+        refined, extra = _refine(robot, detector, state, d, (f_on, f_det), s, hold)
         steps += extra
         if refined is not None:
             f_on, f_det, i_anchor, mode = refined
@@ -147,6 +150,8 @@ def push_test(
     q: ArrayLike,
     contacts: Sequence[str | SimContact],
     settings: PushSettings | None = None,
+    *,
+    hold: TorqueHold | None = None,
     **overrides: Any,
 ) -> PushTestResult:
     """Push the robot horizontally at its CoM along several directions until a contact fails.
@@ -182,6 +187,10 @@ def push_test(
         Contacts to monitor (link names, or :class:`SimContact` to restrict the terrain body).
     settings
         Directions, ramps and failure criteria (default :class:`PushSettings`).
+    hold
+        How the joints are held: stiff position servos (``None``, a rigid robot), or torques
+        (:class:`~cwslib.sim.stability.TorqueHold`: a feed-forward, e.g. of planned contact
+        forces, plus a joint PD), during the settle, the hold and every push.
     **overrides
         Fields of :class:`PushSettings` replacing those of ``settings``
         (``push_test(robot, q, feet, n_directions=8)``).
@@ -198,7 +207,7 @@ def push_test(
     angs = s.directions()
     record = s.record(sim.time_step, angs.size)
 
-    stability, anchors = settle_and_hold(robot, q, cts, s)
+    stability, anchors = settle_and_hold(robot, q, cts, s, hold)
     if not stability.stable:
         fails = tuple(
             DirectionResult(
@@ -230,7 +239,8 @@ def push_test(
     try:
         coarse_profile = rate * dt * np.arange(1, int(math.ceil(fmax / (rate * dt))) + 1)
         results = tuple(
-            _push_direction(robot, detector, state, float(a), coarse_profile, s) for a in angs
+            _push_direction(robot, detector, state, float(a), coarse_profile, s, hold)
+            for a in angs
         )
     finally:
         pb.removeState(state, physicsClientId=sim.client)

@@ -28,6 +28,7 @@ from cwslib.walls.certificate import (
     KnotWrenchData,
     NormalizedFrame,
 )
+from cwslib.walls.collision import SceneCollisions
 from cwslib.walls.errors import WallsInfeasibleError, diagnose
 from cwslib.walls.multipliers import backed_off_certificate
 from cwslib.walls.nlp import NLPSolution
@@ -110,12 +111,14 @@ def initial_trajectory(
     weights: Weights,
     opts: SolverOptions,
     guess: Mapping[str, NDArray] | None = None,
+    collisions: SceneCollisions | None = None,
 ) -> Trajectory:
     """Phase 1: a feasible motion with the contact sequence (margin >= 0, ``c_eps = 0``).
 
     Forces: per active contact point ``f = s sum_e lambda_e e`` with ``lambda >= 0``
     (``s = m g``), and ``s = max_force`` with ``sum_e lambda_e <= 1`` for bounded contacts;
-    the contact wrench ``w = sum [f; p x f]`` (Eq. 3.5-3.7).
+    the contact wrench ``w = sum [f; p x f]`` (Eq. 3.5-3.7). ``collisions``: keep the links off
+    the walls and the floor (:meth:`Transcription.add_collisions`, screened at the guess).
 
     Raises
     ------
@@ -126,9 +129,15 @@ def initial_trajectory(
     tr = _phase1_transcription(robot, scene, body, opts, weights, False)
     for name, value in (guess or {}).items():
         tr.set_initial(name, value)
+    pairs = 0
+    if collisions is not None:
+        qs = [(guess or {}).get(f"q{i}", robot.q_nominal) for i in range(tr.N)]
+        pairs = tr.add_collisions(collisions, np.array(qs))
     sol = tr.solve(opts.ipopt(), "walls_initial")
     _check_solved(tr, sol, "initial trajectory", 1e-5)
-    return _extract(tr, sol, "initial")
+    traj = _extract(tr, sol, "initial")
+    traj.stats["collision_pairs"] = pairs
+    return traj
 
 
 def reach_check(
@@ -274,11 +283,14 @@ def optimized_trajectory(
     initial: Trajectory,
     certs: list[GramCertificate],
     Q_w: NDArray | None = None,
+    collisions: SceneCollisions | None = None,
 ) -> Trajectory:
     """Phase 3: maximize ``c_eps sum eps[i]`` (Eq. 5.57) with the certificate of Eq. (5.19) at
     every knot as equalities over ``eps``, ``l1`` and the Gram factors (Eq. 5.21), warm-started
     from the phase-1 motion and the phase-2 certificates. The disturbance points are variables
     tied to the first and last CoM: ``T (p_w[i] - r[0]) = t[i] (r[-1] - r[0])``.
+    ``collisions``: keep the links off the walls and the floor
+    (:meth:`Transcription.add_collisions`, screened at the phase-1 knots; beyond the thesis).
 
     Raises
     ------
@@ -327,6 +339,7 @@ def optimized_trajectory(
                               ("cert", "", i))
         tr.nlp.minimize(-weights.margin * z[0] + 1e-6 * ca.sumsqr(z[1:]))
         z_info.append((C, fixed))
+    pairs = tr.add_collisions(collisions, initial.q) if collisions is not None else 0
     tr.add_costs()
     ip = opts.ipopt()
     ip["fixed_variable_treatment"] = "make_parameter"
@@ -344,4 +357,5 @@ def optimized_trajectory(
         if kind == "cert":
             res_max = max(res_max, float(np.abs(sol.g[rows]).max()))
     traj.stats["certificate_residual"] = res_max
+    traj.stats["collision_pairs"] = pairs
     return traj

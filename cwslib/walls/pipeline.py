@@ -14,6 +14,7 @@ from typing import TypeVar
 from numpy.typing import NDArray
 
 from cwslib.walls.certificate import GramCertificate
+from cwslib.walls.collision import SceneCollisions
 from cwslib.walls.phases import (
     initial_trajectory,
     knot_multipliers,
@@ -80,6 +81,7 @@ def plan_walls(
     advance: float = 0.0,
     reach_knots: tuple[int, ...] = (0,),
     progress: Callable[[str], None] | None = None,
+    collisions: SceneCollisions | None = None,
 ) -> WallsPlan:
     """The walls trajectory of Sec. 5.5.2: a static reach check at ``reach_knots``
     (:func:`~cwslib.walls.phases.reach_check`; ``()`` skips it), phase 1 (unoptimized motion
@@ -102,6 +104,9 @@ def plan_walls(
     reach_knots : tuple of int
     progress : callable, optional
         Called with the name of each step of :data:`STEPS` as it starts.
+    collisions : SceneCollisions, optional
+        Keep every link off the walls and the floor in phase 3 (and in phase 1 when its
+        settings say ``initial``); beyond the thesis (:mod:`cwslib.walls.collision`).
 
     Raises
     ------
@@ -122,12 +127,13 @@ def plan_walls(
     if reach_knots:
         timed("reach", lambda: reach_check(robot, scene, body, weights, opts, reach_knots))
     guess = initial_guess(robot, scene.num_knots, advance)
+    col1 = collisions if collisions is not None and collisions.settings.initial else None
     initial = timed("phase1", lambda: initial_trajectory(robot, scene, body, weights, opts,
-                                                         guess))
+                                                         guess, col1))
     certs, best, t_sdp = timed("phase2", lambda: knot_multipliers(robot, scene, initial, opts,
                                                                   Q_w))
     initial.eps = best
     optimized = timed("phase3", lambda: optimized_trajectory(robot, scene, body, weights, opts,
-                                                             initial, certs, Q_w))
+                                                             initial, certs, Q_w, collisions))
     return WallsPlan(initial=initial, optimized=optimized, certificates=certs,
                      sdp_time_s=t_sdp, times=times)

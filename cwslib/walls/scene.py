@@ -76,6 +76,10 @@ class WallsContact:
     swing_clearance : float, optional
         Distance of the points from the surface when in the air (default: the NLP's
         :attr:`cwslib.walls.phases.SolverOptions.swing_clearance`).
+    bodies : str, optional
+        Regular expression of the links (collision geometries' parent frames) that touch the
+        surface with this contact: during a stance their spheres are not held off its surface
+        (:mod:`cwslib.walls.collision`).
     """
 
     frame: str
@@ -88,6 +92,7 @@ class WallsContact:
     approach: tuple[float, float, float] | None = None
     approach_cos: float = 0.0
     swing_clearance: float | None = None
+    bodies: str | None = None
 
     def __post_init__(self) -> None:
         pts = self.points

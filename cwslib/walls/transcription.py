@@ -16,7 +16,9 @@ knot, so that every other constraint is a low-degree polynomial of the variables
 * contacts (Eq. 5.56): points on their surface and inside its region at the first knot of a
   stance, fixed during the stance, soles flat, hands pointing into the wall; swing feet above
   the ground, frames clear of the walls, feet apart, trunk upright;
-* joint limits, knee lower bounds, velocity bounds, ``dt`` and total-time bounds.
+* joint limits, knee lower bounds, velocity bounds, ``dt`` and total-time bounds;
+* optionally (:meth:`Transcription.add_collisions`, beyond the thesis) every link's spheres
+  off the walls and the floor at the knots and between them (:mod:`cwslib.walls.collision`).
 
 The phases add the wrench condition: contact forces in the friction cones (phase 1, margin
 >= 0) or the SOS certificate of Eq. (5.19) (phase 3).
@@ -33,6 +35,7 @@ from numpy.typing import NDArray
 
 from cwslib.geometry import GRAVITY
 from cwslib.settings import at_least, nonnegative, positive, require
+from cwslib.walls.collision import SceneCollisions
 from cwslib.walls.nlp import BlockNLP, NLPSolution
 from cwslib.walls.robot import WallsRobot, WholeBody
 from cwslib.walls.scene import ContactSpec, WallsScene
@@ -374,6 +377,64 @@ class Transcription:
                 R, _ = self.frame(i, f)
                 self.constrain("upright", R[2, 2], np.cos(np.deg2rad(deg)), ca.inf, contact=f,
                                knot=i)
+
+    # ------------------------------------------------------------------ collisions
+    def add_collisions(self, col: SceneCollisions, q_warm: NDArray) -> int:
+        """Every link's spheres off the walls and the floor at the knots and at the samples
+        ``q[i-1] (+) s dv[i]`` between them, the contact exclusions and the fingertip rows of
+        :mod:`cwslib.walls.collision`; pairs screened at the warm start ``q_warm`` (N, nq).
+        Returns the number of sphere-face pairs with rows."""
+        st = col.settings
+        D0 = np.array([col.distances(self.robot, q) for q in q_warm])  # N x S x P
+        ks, js = np.nonzero(D0.min(axis=0) <= st.screen)
+        if len(ks):
+            self._sphere_rows(col, ks, js)
+        for c in self.scene.contacts:
+            T = col.tips.get(c.name)
+            if T is None or not len(T):
+                continue
+            plane = self.scene.plane(c)
+            n, off = ca.DM(plane.normal), float(plane.normal @ plane.point)
+            for i in range(self.N):
+                if c.stance_at(i) is not None:
+                    R, p = self.frame(i, c.frame)
+                    P = ca.mtimes(R, ca.DM(T.T)) + ca.repmat(p, 1, len(T))
+                    self.constrain("tips", ca.mtimes(n.T, P) - off, 0.0, ca.inf,
+                                   contact=c.name, knot=i)
+        return len(ks)
+
+    def _sphere_rows(self, col: SceneCollisions, ks: NDArray, js: NDArray) -> None:
+        """Rows ``n_j . c_k(q) - d_j - r_k - margin >= 0`` of the pairs ``(ks, js)``."""
+        kin, st = self.robot.kinematics, col.settings
+        C = col.centers_expr(self.robot)
+        N = np.array([h.normal for h in col.planes])
+        off = np.array([h.offset for h in col.planes])
+        dist = (ca.sum1(C[:, ks.tolist()] * ca.DM(N[js].T)).T
+                - ca.DM(off[js] + col.radii[ks] + st.margin))
+        F = ca.Function("collision_knot", [kin.q], [dist])
+        qp, dv = ca.SX.sym("q_prev", self.robot.nq), ca.SX.sym("dv", self.robot.nv)
+        integ = self.robot.integrator()
+        Fs = [ca.Function(f"collision_s{k}", [qp, dv], [F(integ(qp, s * dv))])
+              for k, s in enumerate(st.fractions)]
+        names = [h.name for h in col.planes]
+
+        def lower(held: list[ContactSpec]) -> NDArray:
+            lb = np.zeros(len(ks))
+            for c in held:
+                lb[np.isin(ks, col.contact_spheres[c.name]) & (js == names.index(c.surface))] = (
+                    -np.inf)
+            return lb
+
+        for i in range(self.N):
+            self.nlp.constrain_call(F, [self.q[i]], lower(self.scene.active(i)), np.inf,
+                                    ("collision", "", i))
+            if i == 0:
+                continue
+            held = [c for c in self.scene.contacts
+                    if c.stance_at(i) is not None and c.stance_at(i) == c.stance_at(i - 1)]
+            for k, Fk in enumerate(Fs):
+                self.nlp.constrain_call(Fk, [self.q[i - 1], self.dv[i]], lower(held), np.inf,
+                                        ("collision", f"s={st.fractions[k]:.2f}", i))
 
     # ------------------------------------------------------------------ cost
     def add_costs(self) -> None:

@@ -1,0 +1,70 @@
+"""The walls dynamic replay (cwslib.walls.dynamic_replay): pybullet's physics is the oracle.
+
+A static stance (the committed optimized motion's first knot, hands and feet in contact, its
+planned forces) held for a second under torque control stays put; the reference follows the
+motion as Eq. (5.51) defines it between knots."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pinocchio as pin
+import pytest
+from conftest import hydra_config
+
+from cwslib.walls import Trajectory, WallsScene, WholeBody
+from cwslib.walls.dynamic_replay import dynamic_replay, reference_state
+from experiments.config import validate
+from experiments.walls import build_scene
+from experiments.walls_dynamic import knot_forces, trajectory_from_tables
+
+ROOT = Path(__file__).resolve().parents[1]
+TABLES = ROOT / "results" / "walls" / "tables"
+
+
+@pytest.fixture(scope="module")
+def setup():
+    cfg = validate(hydra_config("walls"))
+    robot = WholeBody.from_spec(cfg.robot)
+    scene = build_scene(cfg, robot)
+    traj = trajectory_from_tables(robot, TABLES, "optimized")
+    return cfg, robot, scene, traj
+
+
+def test_reference_is_the_backward_euler_motion(setup):
+    """At a knot time the reference is the knot; inside an interval, q[i] (+) s v[i+1] dt."""
+    _cfg, robot, _scene, traj = setup
+    model = robot.model
+    for i in range(1, traj.num_knots):
+        q, v, a, k = reference_state(model, traj, traj.t[i] - 1e-12)
+        assert k == i
+        assert np.abs(pin.difference(model, q, traj.q[i])).max() < 1e-6
+        assert v == pytest.approx(traj.v[i])
+    t = 0.5 * (traj.t[3] + traj.t[4])
+    q, _, _, _ = reference_state(model, traj, t)
+    ref = pin.integrate(model, traj.q[3], 0.5 * traj.v[4] * traj.dt[4])
+    assert np.abs(pin.difference(model, q, ref)).max() < 1e-9
+
+
+@pytest.mark.slow
+def test_static_stance_holds(setup):
+    """The first knot (static, hands and feet in contact, their planned forces) held 1 s:
+    no fall and the CoM within the 5 cm of walls.dynamic_replay (the motion committed before
+    the collision rows has its fingertips 2-3 cm inside the walls at this knot: pybullet
+    pushes them out at the start; measured 4.5 cm, 7.8 cm contact slip)."""
+    cfg, robot, scene, traj = setup
+    forces = knot_forces(pd.read_csv(TABLES / "forces_optimized.csv"),
+                         traj.num_knots)
+    N = 3
+    still = Trajectory("still", np.repeat(traj.q[:1], N, 0), np.zeros((N, robot.nv)),
+                       None, None, None, np.array([0.0, 0.4, 0.4]), None, None, robot.mass)
+    contacts = tuple(replace(c, stances=((0, N - 1),), regions=(None,)) for c in scene.active(0))
+    static = WallsScene(N, scene.surfaces, contacts, scene.geometry)
+    res = dynamic_replay(robot, static, still, [forces[0]] * N, cfg.robot.urdf,
+                         replace(cfg.dynamic_replay, hold=0.2, effort_limits=False))
+    assert res.completed
+    assert res.max_com_error_m < 0.05
+    assert res.max_contact_slip_m < 0.1
