@@ -356,6 +356,7 @@ stages:
       - experiments/__init__.py
       - experiments/walls.py
       - experiments/walls_tables.py
+      - experiments/walls_dynamic.py
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py

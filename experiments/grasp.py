@@ -41,6 +41,7 @@ from cwslib.grasp.examples import (
 )
 from cwslib.grasp.mesh import surface_mesh
 from cwslib.grasp.quadrics import Cylinder, Ellipsoid, Sphere
+from cwslib.grasp.quality import soc_epsilon_exact
 from cwslib.grasp.records import IterationRecord, OptimizationResult, facets_of, pairwise_angles
 from cwslib.grasp.sos_bound import exact_epsilon, grasp_epsilon_sos, whitening
 from cwslib.grasp.synthesis import synthesize_force_closure
@@ -50,7 +51,8 @@ from experiments.grasp_common import point_path, sweep_grid
 from experiments.io import ResultWriter, progress, stage
 from experiments.trends import fit_trend, loglog_slope, relative_trend
 
-__all__ = ["GraspConfig", "run", "THESIS_STEP2", "bmi_only_history", "facet_metrics"]
+__all__ = ["GraspConfig", "run", "THESIS_STEP2", "bmi_only_history", "facet_metrics",
+           "soc_exact_rows", "soc_exact_metrics", "diamond_alternation_metrics"]
 
 
 @dataclass
@@ -109,6 +111,12 @@ class OptimizationConfig:
     binary_search_facet_candidates: int = 0
     #: Nelder-Mead starts of the independent best-grasp search (``sphere_lin.eps_even_optimum``)
     best_grasp_starts: int = 2
+    #: Algorithm 1 on the diamond from Algorithm 2's start (case ``polyhedron_alternation``,
+    #: the thesis' step 2 as written, :data:`THESIS_STEP2`; Sec. 5.3.4's comparison of the
+    #: two algorithms); 0 = not run
+    diamond_alternation_iterations: int = 0
+    #: its safety stop (``bilinear_alternation(time_limit_s=)``), checked between iterations
+    diamond_alternation_time_limit_s: float = 600.0
 
     def checks(self) -> list[Check]:
         return [*at_least(self, 1, "alternation_iterations"),
@@ -131,7 +139,11 @@ class OptimizationConfig:
                 ("binary_search_facet_candidates",
                  lambda: self.binary_search_facet_candidates >= 0,
                  f"must be >= 0, got {self.binary_search_facet_candidates}"),
-                *at_least(self, 1, "binary_search_steps")]
+                *at_least(self, 1, "binary_search_steps"),
+                ("diamond_alternation_iterations",
+                 lambda: self.diamond_alternation_iterations >= 0,
+                 f"must be >= 0, got {self.diamond_alternation_iterations}"),
+                *positive(self, "diamond_alternation_time_limit_s")]
 
 
 @dataclass
@@ -236,6 +248,53 @@ def _alternation_metrics(prefix: str, res: OptimizationResult, centre: np.ndarra
         f"{prefix}.sos_above_lower_rel_max": float(np.max((sos - exact) / np.abs(exact))),
         **timing_metrics(prefix, res),
     }
+
+
+def soc_exact_rows(res: OptimizationResult, sphere: Sphere) -> list[dict]:
+    """Per accepted iteration of a second-order-cone alternation: the SOS bound, the
+    linearization bracket (``exact_eps``, ``exact_eps_upper``) and the exact metric of
+    Eq. (5.38) from its support function (:func:`cwslib.grasp.quality.soc_epsilon_exact`)."""
+    rows = []
+    for h in res.history:
+        if h.iteration == 0 or h.accepted:
+            ex = soc_epsilon_exact(h.contacts, SPHERE_Q_W, reference_point=sphere)
+            rows.append({"iteration": h.iteration, "sos_eps": h.eps_sos,
+                         "exact_eps": h.eps_exact, "exact_eps_upper": h.eps_exact_upper,
+                         "exact_soc_eps": ex.epsilon})
+    return rows
+
+
+def soc_exact_metrics(prefix: str, rows: list[dict], even_exact: float) -> dict:
+    """The second-order-cone SOS bound against the exact metric (:func:`soc_exact_rows`):
+    ``sos_excess_exact_rel_max`` (largest ``(sos - exact) / exact``), ``sos_gap_exact_rel_max``,
+    ``exact_outside_bracket_rel_max`` (how far the exact value leaves the linearization
+    bracket, relative; <= 0 inside), ``eps_final_exact`` and ``eps_even_optimum_exact``."""
+    df = pd.DataFrame(rows)
+    ex, sos = df["exact_soc_eps"].to_numpy(), df["sos_eps"].to_numpy()
+    out = np.maximum(df["exact_eps"] - ex, ex - df["exact_eps_upper"]).to_numpy() / ex
+    return {f"{prefix}.sos_excess_exact_rel_max": float(np.max((sos - ex) / ex)),
+            f"{prefix}.sos_gap_exact_rel_max": float(np.max((ex - sos) / ex)),
+            f"{prefix}.exact_outside_bracket_rel_max": float(np.max(out)),
+            f"{prefix}.eps_final_exact": float(ex[-1]),
+            f"{prefix}.eps_even_optimum_exact": float(even_exact)}
+
+
+def diamond_alternation_metrics(res: OptimizationResult, binary: OptimizationResult) -> dict:
+    """Algorithm 1 on the diamond (case ``polyhedron_alternation``) against Algorithm 2 from
+    the same start: its exact epsilon and ``polyhedron.binary_over_alternation``, the final
+    exact eps of Algorithm 2 without the facet move (:func:`bmi_only_history`) over the
+    alternation's."""
+    hist = [h for h in res.history if h.iteration == 0 or h.accepted]
+    p = "polyhedron_alternation"
+    return {f"{p}.eps_initial": float(hist[0].eps_exact),
+            f"{p}.eps_final": float(hist[-1].eps_exact),
+            f"{p}.eps_ratio": float(hist[-1].eps_exact / hist[0].eps_exact),
+            f"{p}.sos_final": float(hist[-1].eps_sos),
+            f"{p}.iterations": len(res.history) - 1,
+            f"{p}.accepted_iterations": len(hist) - 1,
+            f"{p}.num_sdp": int(res.num_sdp), f"{p}.wall_time_s": float(res.solve_time_s),
+            "polyhedron.binary_over_alternation": float(
+                bmi_only_history(binary)[-1].eps_exact / hist[-1].eps_exact)}
 
 
 def timing_metrics(prefix: str, res: OptimizationResult) -> dict:
@@ -538,6 +597,13 @@ def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
         with stage(f"{case}/alternation"):
             results[case] = bilinear_alternation(sphere, start, SPHERE_Q_W, **kwargs)
         metrics.update(_alternation_metrics(case, results[case], sphere.centre))
+    if "sphere_soc" in results:
+        with stage("sphere_soc/exact"):
+            rows = soc_exact_rows(results["sphere_soc"], sphere)
+            even = soc_epsilon_exact(even_sphere_grasp(sphere, 3, 1.0, None), SPHERE_Q_W,
+                                     reference_point=sphere).epsilon
+        writer.table("sphere_soc_exact", pd.DataFrame(rows))
+        metrics.update(soc_exact_metrics("sphere_soc", rows, even))
     if "sphere_lin" in results:
         metrics["sphere_lin.start"] = cfg.sphere_start
     if "polyhedron_lin" in found:
@@ -557,8 +623,17 @@ def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
         metrics.update(_binary_search_metrics(diamond, results["polyhedron"]))
         metrics.update(psd_ratio_joint_over_alternation(diamond, found["polyhedron_lin"],
                                                         cfg.joint_multipliers))
+        if cfg.diamond_alternation_iterations > 0:
+            with stage("polyhedron/alternation"):
+                results["polyhedron_alternation"] = bilinear_alternation(
+                    diamond, found["polyhedron_lin"], POLYHEDRON_Q_W,
+                    max_iterations=cfg.diamond_alternation_iterations,
+                    time_limit_s=cfg.diamond_alternation_time_limit_s, **THESIS_STEP2)
+            metrics.update(diamond_alternation_metrics(results["polyhedron_alternation"],
+                                                       results["polyhedron"]))
     for case, res in results.items():
-        rows = diamond_rows(diamond, res) if case == "polyhedron" else history_rows(res)
+        rows = (diamond_rows(diamond, res) if case.startswith("polyhedron")
+                else history_rows(res))
         writer.table(f"{case}_contacts", pd.DataFrame(rows))
     writer.table("iterations", pd.DataFrame(
         [row for case, res in results.items() for row in iteration_rows(case, res)],

@@ -11,14 +11,18 @@ posture; every position is in the object frame (centre at the origin, axis z). T
 force-closure grasp near one end (the "tip" grasp, :func:`cwslib.grasp_arm.start.tip_start`);
 Algorithm 1 with the kinematic BMI constraints in the contact step
 (:func:`cwslib.grasp_arm.alternation.arm_grasp_alternation`) then moves it, every iteration
-re-verified outside the BMI (pinocchio FK, qhull eps, SOS <= exact, joint limits). The
-profile ``full`` moves the arm and the hand, ``quick`` only the hand (the tests).
+re-verified outside the BMI (pinocchio FK, qhull eps, SOS <= exact, joint limits) and, with
+``collision.enabled``, kept collision-free: every arm and hand link's spheres outside the
+cylinder at the start and at every accepted iteration (:mod:`cwslib.grasp_arm.collision`).
+Both the start and the final grasp are then held in pybullet against a growing disturbance in
+12 directions (:mod:`cwslib.grasp_arm.hold`). The profile ``full`` moves the arm and the hand,
+``quick`` only the hand (the tests).
 
 Writes ``results/grasp_arm/``: ``tables/contacts.csv`` (the common contact columns plus
 ``iteration,sos_eps,exact_eps``), ``tables/joints.csv`` (``iteration,joint,q``),
 ``tables/iterations.csv``, ``tables/penetration.csv`` (pybullet overlaps of the start and
-final postures), ``tables/robot.json``, the metrics and the figures of
-:mod:`experiments.plots.grasp_arm`.
+final postures), ``tables/hold.csv`` (the hold test), ``tables/robot.json``, the metrics
+and the figures of :mod:`experiments.plots.grasp_arm`.
 """
 
 from __future__ import annotations
@@ -44,6 +48,15 @@ from cwslib.grasp_arm.alternation import (
     ArmGraspResult,
     ArmGraspSettings,
     arm_grasp_alternation,
+)
+from cwslib.grasp_arm.collision import BallSet, arm_hand_balls
+from cwslib.grasp_arm.hold import (
+    DIRECTION_NAMES,
+    HoldSettings,
+    hold_test,
+    planned_forces,
+    world_gravity,
+    wrench_directions,
 )
 from cwslib.grasp_arm.model import ArmHand, compose_arm_hand, place_in_object_frame
 from cwslib.grasp_arm.penetration import penetration_report
@@ -165,6 +178,22 @@ class StartConfig:
 
 
 @dataclass
+class CollisionConfig:
+    """The link spheres kept out of the cylinder (:mod:`cwslib.grasp_arm.collision`)."""
+
+    enabled: bool = True
+    n_spheres: int = 4
+    #: geometries left out (default, empty: the contact fingertips' spheres, ``<tip>_0``)
+    exclude: list[str] = field(default_factory=list)
+    #: balls on a contact tip's link closer than this to its sphere centre are left out
+    tip_exclusion_m: float = 0.01
+
+    def checks(self) -> list[Check]:
+        return [("n_spheres", self.n_spheres >= 1, "must be >= 1"),
+                ("tip_exclusion_m", self.tip_exclusion_m >= 0, "must be >= 0")]
+
+
+@dataclass
 class ArmGraspConfig:
     """Arm grasp pipeline configuration (``conf/grasp_arm/config.yaml``)."""
 
@@ -177,6 +206,9 @@ class ArmGraspConfig:
     #: Algorithm 1's loop and Algorithm 4 in the contact step (thesis code: res_tol 0.001,
     #: 150 iterations, alpha 0.05, up to 50 alternations)
     alternation: ArmGraspSettings = field(default_factory=ArmGraspSettings)
+    collision: CollisionConfig = field(default_factory=CollisionConfig)
+    #: the pybullet hold test of the initial and final grasps (cwslib.grasp_arm.hold)
+    hold: HoldSettings = field(default_factory=HoldSettings)
     penetration_depth_m: float = 1e-3
 
     def checks(self) -> list[Check]:
@@ -207,6 +239,7 @@ class Setup:
     geometry: Cylinder
     finger_joints: list[str]
     free: list[str]
+    balls: BallSet | None = None
 
 
 def build_setup(cfg: ArmGraspConfig) -> Setup:
@@ -220,16 +253,29 @@ def build_setup(cfg: ArmGraspConfig) -> Setup:
             if j.name in robot.hand_joints and j.name not in fingers:
                 fingers.append(j.name)
     free = fingers + (list(robot.arm_joints) if cfg.move_arm else [])
-    return Setup(robot, q0, cfg.object.geometry(), fingers, free)
+    balls = None
+    if cfg.collision.enabled:
+        balls = arm_hand_balls(robot, data_path(cfg.robot.arm_urdf),
+                               data_path(cfg.robot.hand_urdf), cfg.robot.flange,
+                               placement(cfg.robot.mount_xyz, cfg.robot.mount_rpy),
+                               cfg.collision.n_spheres,
+                               cfg.collision.exclude or list(cfg.robot.tips),
+                               cfg.collision.tip_exclusion_m)
+    return Setup(robot, q0, cfg.object.geometry(), fingers, free, balls)
 
 
 # ----------------------------------------------------------------------------- tables
-def contact_rows(res: ArmGraspResult) -> pd.DataFrame:
-    """``contacts.csv``: accepted iterations' contacts (object frame) with both metrics."""
+def contact_rows(res: ArmGraspResult, forces: dict[int, np.ndarray] | None = None
+                 ) -> pd.DataFrame:
+    """``contacts.csv``: accepted iterations' contacts (object frame) with both metrics and the
+    planned fingertip forces on the object (``fx, fy, fz``, N; the hold test's)."""
     rows = []
     for h in res.accepted:
-        rows += contacts_table_rows(h.contacts, iteration=h.iteration,
-                                    extra={"sos_eps": h.sos_eps, "exact_eps": h.exact_eps})
+        extra = {"sos_eps": h.sos_eps, "exact_eps": h.exact_eps}
+        F = (forces or {}).get(h.iteration)
+        if F is not None:
+            extra.update({"fx": F[:, 0], "fy": F[:, 1], "fz": F[:, 2]})
+        rows += contacts_table_rows(h.contacts, iteration=h.iteration, extra=extra)
     return pd.DataFrame(rows)
 
 
@@ -261,6 +307,7 @@ def iteration_rows(res: ArmGraspResult) -> pd.DataFrame:
                      "normal_error_deg": h.check.normal_error_deg,
                      "sos_excess_rel": h.check.sos_excess_rel,
                      "joint_limit_violation": h.check.joint_limit_violation,
+                     "clearance_m": h.check.clearance_m,
                      "bmi_status": h.bmi_status, "num_sdp": h.num_sdp, "attempts": h.attempts,
                      "time_s": h.time_s, "note": h.note})
     return pd.DataFrame(rows)
@@ -279,6 +326,53 @@ def _penetration(cfg: ArmGraspConfig, setup: Setup, res: ArmGraspResult) -> pd.D
         rows.append({"posture": tag, "kind": "frame_mismatch", "pair": "fingertips",
                      "depth_m": rep.frame_mismatch_m})
     return pd.DataFrame(rows, columns=["posture", "kind", "pair", "depth_m"])
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None
+
+
+def planned(cfg: ArmGraspConfig, setup: Setup, res: ArmGraspResult) -> dict[int, np.ndarray]:
+    """The planned fingertip forces of every accepted iteration
+    (:func:`cwslib.grasp_arm.hold.planned_forces`; an iteration without any is left out)."""
+    g = world_gravity(setup.robot)
+    out = {}
+    for h in res.accepted:
+        try:
+            out[h.iteration] = planned_forces(h.contacts, setup.geometry.centre, g, cfg.hold)
+        except ValueError as exc:
+            log.warning("iteration %d: %s", h.iteration, exc)
+    return out
+
+
+def hold_rows(cfg: ArmGraspConfig, setup: Setup, res: ArmGraspResult,
+              forces: dict[int, np.ndarray]) -> tuple[pd.DataFrame, dict]:
+    """``hold.csv`` (``grasp,direction,fx..tz`` the unit-``Q_w`` direction, ``held_n`` the held
+    disturbance's ``Q_w`` norm, ``censored``) and the hold metrics of the initial and the
+    optimized grasp (:func:`cwslib.grasp_arm.hold.hold_test`)."""
+    D = wrench_directions(np.diag(cfg.object.Q_w_diag))
+    g = world_gravity(setup.robot)
+    rows, m = [], {}
+    for tag, h in (("initial", res.accepted[0]), ("optimized", res.accepted[-1])):
+        F = forces.get(h.iteration)
+        if F is None:
+            m[f"hold.{tag}.worst_n"] = 0.0
+            continue
+        r = hold_test(setup.robot, h.q, data_path(cfg.robot.hand_urdf), setup.geometry, F, g,
+                      cfg.object.mu, D, cfg.hold)
+        for name, d, held, cens in zip(DIRECTION_NAMES, D, r.held, r.censored, strict=True):
+            rows.append({"grasp": tag, "direction": name,
+                         **dict(zip(("fx", "fy", "fz", "tx", "ty", "tz"), d.tolist(),
+                                    strict=True)),
+                         "held_n": float(held), "censored": bool(cens)})
+        m[f"hold.{tag}.worst_n"] = r.worst
+        m[f"hold.{tag}.worst_direction"] = DIRECTION_NAMES[int(np.argmin(r.held))]
+        m[f"hold.{tag}.settled"] = r.settled
+        m[f"hold.{tag}.censored"] = int(r.censored.sum())
+    a, b = m["hold.initial.worst_n"], m["hold.optimized.worst_n"]
+    if a > 0:  # no ratio when the initial grasp holds nothing
+        m["hold.worst_ratio"] = b / a
+    return pd.DataFrame(rows), m
 
 
 def metrics_of(res: ArmGraspResult, pen: pd.DataFrame) -> dict:
@@ -309,6 +403,10 @@ def metrics_of(res: ArmGraspResult, pen: pd.DataFrame) -> dict:
         "penetration_object_initial_m": deepest("initial", ("object",)),
         "penetration_object_final_m": deepest("final", ("object",)),
         "penetration_self_final_m": deepest("final", ("hand_arm", "fingers")),
+        "penetration_object_max_m": max(deepest("initial", ("object",)),
+                                        deepest("final", ("object",))),
+        "clearance_min_m": _finite(min(h.check.clearance_m for h in acc)),
+        "eps_ratio": last.exact_eps / first.exact_eps,
         "pybullet_frame_mismatch_max_m": float(
             pen.loc[pen["kind"] == "frame_mismatch", "depth_m"].max()),
     }
@@ -323,11 +421,17 @@ def run(cfg: ArmGraspConfig, writer) -> dict:  # noqa: ANN001 - ResultWriter
         st = tip_start(setup.robot, setup.reference, setup.finger_joints, setup.geometry,
                        cfg.start.angles_deg, cfg.start.heights_m,
                        target_weight=cfg.start.target_weight, starts=cfg.start.starts,
-                       seed=cfg.seed)
+                       seed=cfg.seed, balls=setup.balls,
+                       margin=cfg.alternation.collision_margin_m)
     if st.distance_error_m > 1e-4:
-        raise SolverError(f"the tip start does not touch the cylinder (fingertip "
+        raise SolverError("grasp_arm start", "not touching",
+                          f"the tip start does not touch the cylinder (fingertip "
                           f"distance error {st.distance_error_m:.3g} m): move object.offset_in_"
                           "palm or the start targets")
+    if st.clearance_m < 0:
+        raise SolverError("grasp_arm start", "in collision",
+                          f"the tip start has a link sphere {-st.clearance_m:.3g} m inside the "
+                          "cylinder: move object.offset_in_palm or the start targets")
     with stage("alternation"):
         tty = sys.stderr.isatty()
         bar = tqdm(total=cfg.alternation.max_iterations + 1, desc="grasp_arm", disable=not tty)
@@ -342,11 +446,16 @@ def run(cfg: ArmGraspConfig, writer) -> dict:  # noqa: ANN001 - ResultWriter
         o = cfg.object
         res = arm_grasp_alternation(setup.robot, setup.free, st.q, setup.geometry,
                                     np.diag(o.Q_w_diag), o.mu, o.num_edges,
-                                    cfg.alternation, seed=cfg.seed, progress=progress)
+                                    cfg.alternation, seed=cfg.seed, progress=progress,
+                                    balls=setup.balls)
         bar.close()
     with stage("penetration"):
         pen = _penetration(cfg, setup, res)
-    writer.table("contacts", contact_rows(res))
+    forces = planned(cfg, setup, res)
+    with stage("hold"):
+        hold, hold_metrics = hold_rows(cfg, setup, res, forces)
+    writer.table("contacts", contact_rows(res, forces))
+    writer.table("hold", hold)
     writer.table("joints", joint_rows(res, setup.robot))
     writer.table("iterations", iteration_rows(res))
     writer.table("penetration", pen)
@@ -362,14 +471,17 @@ def run(cfg: ArmGraspConfig, writer) -> dict:  # noqa: ANN001 - ResultWriter
                                                       "band": o.band}}
     (writer.tables_dir / "robot.json").write_text(json.dumps(record, indent=2) + "\n")
     metrics = metrics_of(res, pen)
+    metrics.update(hold_metrics)
     metrics["start_distance_error_m"] = st.distance_error_m
+    metrics["start_clearance_m"] = _finite(st.clearance_m)
+    metrics["collision_spheres"] = 0 if setup.balls is None else len(setup.balls)
     metrics["move_arm"] = cfg.move_arm
     with stage("figures"):
         from experiments.plots.grasp_arm import plot_all
 
         plot_all(writer.tables_dir, writer.figures_dir)
     metrics["total_wall_time_s"] = time.perf_counter() - t0
-    return metrics
+    return {k: v for k, v in metrics.items() if v is not None}
 
 
 @hydra.main(version_base="1.3", config_path="../conf/grasp_arm", config_name="config")

@@ -220,6 +220,18 @@ def _select(cfg: LyapunovConfig, params: PusherBlock,
     return rows, best
 
 
+def _stick_metrics(fal: list) -> dict[str, Any]:
+    """The free-stick mode of the falsification (Eq. 6.25-6.26: no stick condition is
+    imposed, it is to follow from the two slide conditions): ``falsification.free_stick_*``
+    samples, counterexamples and largest dV."""
+    st = [f for f in fal if f.mode == "free-stick"]
+    if not st:
+        return {}
+    return {"falsification.free_stick_samples": int(st[0].samples),
+            "falsification.free_stick_counterexamples": int(st[0].count),
+            "falsification.free_stick_max_dV": float(st[0].max_dV)}
+
+
 def _falsification(cfg: LyapunovConfig, cert: Certificate, v: Variant,
                    params: PusherBlock, rng: np.random.Generator,
                    writer: ResultWriter) -> tuple[dict[str, Any], float]:
@@ -240,7 +252,8 @@ def _falsification(cfg: LyapunovConfig, cert: Certificate, v: Variant,
                "falsification.samples_total": int(sum(f.samples for f in fal)),
                "falsification.max_dV": float(np.nanmax([f.max_dV for f in fal])),
                "falsification.counterexamples": int(sum(f.count for f in fal)),
-               "falsification.modes": ",".join(FALSIFY_MODES)}
+               "falsification.modes": ",".join(FALSIFY_MODES),
+               **_stick_metrics(fal)}
     return metrics, r
 
 

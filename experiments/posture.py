@@ -29,6 +29,7 @@ from cwslib.posture import (
     optimize_posture,
     posture_scene,
 )
+from cwslib.posture.hold import PlannedForces, feedforward_hold, planned_forces
 from cwslib.sim import PushSettings, PybulletSession, push_test
 from experiments.app import launch, run_app
 from experiments.config import ConfigError
@@ -36,11 +37,16 @@ from experiments.io import ResultWriter, progress, stage
 from experiments.posture_config import CaseConfig, PostureConfig, PostureRobot, PushConfig
 
 __all__ = ["CASES", "CaseConfig", "PostureConfig", "PostureRobot", "build_problem",
-           "case_tables", "joint_rows", "push_forces", "run", "slabs"]
+           "case_tables", "joint_rows", "push_forces", "push_metrics", "run", "slabs",
+           "FORCE_COLUMNS"]
 
 
 #: Cases of the pipeline, in order (metric prefixes).
 CASES = ("humanoid", "quadruped")
+
+#: Columns of ``<case>_forces.csv``: the planned force on the robot (N) at every contact point
+#: (``contact`` its index in ``<case>_contacts.csv``, ``label`` its robot contact).
+FORCE_COLUMNS = ("posture", "contact", "label", "px", "py", "pz", "fx", "fy", "fz")
 
 
 # ----------------------------------------------------------------------------- cases
@@ -81,24 +87,53 @@ def slabs(problem: PostureProblem, terrain: TerrainSpec) -> list[Slab]:
 
 
 def push_forces(problem: PostureProblem, q: np.ndarray, cfg: PushConfig,
-                terrain: TerrainSpec, urdf: str) -> tuple[pd.DataFrame, dict]:
+                terrain: TerrainSpec, urdf: str,
+                planned: PlannedForces | None = None) -> tuple[pd.DataFrame, dict]:
     """Push test of a posture (pybullet): failure force per direction, and a summary (hold
-    stability, collisions the NLP does not model)."""
+    stability, collisions the NLP does not model). With ``cfg.hold == "feedforward"`` the
+    joints are torque-controlled with the planned contact forces ``planned`` as feed-forward
+    (:func:`cwslib.posture.hold.feedforward_hold`; computed at ``q`` when not given)."""
+    hold = None
+    if cfg.hold == "feedforward":
+        planned = planned if planned is not None else planned_forces(problem, q)
+        hold = feedforward_hold(problem.model, q, planned, cfg.time_step, cfg.gains)
     with PybulletSession(time_step=cfg.time_step) as sim:
         scene = posture_scene(sim, problem, urdf, q, ground_mu=terrain.ground_mu,
                               slabs=slabs(problem, terrain))
         settings = PushSettings(n_directions=cfg.n_directions, refine=cfg.refine,
                                 ramp_rate=cfg.ramp_rate)
-        res = push_test(scene.robot, q, [c.frame for c in problem.contacts], settings)
+        res = push_test(scene.robot, q, [c.frame for c in problem.contacts], settings,
+                        hold=hold)
     df = pd.DataFrame({"direction_deg": np.rad2deg(res.angles), "force_n": res.forces,
                        "force_over_mg": res.normalized_forces,
                        "mode": [r.mode for r in res.results],
                        "contact": [r.contact for r in res.results]})
-    info = {"stable": res.stability.stable, "hold_mode": res.stability.mode,
+    info = {"hold": cfg.hold, "stable": res.stability.stable, "hold_mode": res.stability.mode,
             "hidden_collisions": ";".join(scene.hidden_collisions),
             "penetrations": ";".join(f"{k}:{v * 1e3:.1f}mm"
-                                     for k, v in scene.penetrations.items())}
+                                     for k, v in scene.penetrations.items()),
+            "settled_normal_forces": ";".join(f"{k}:{v:.2f}N" for k, v in
+                                              res.stability.normal_forces.items())}
+    if hold is not None:
+        info["feedforward_residual"] = hold.residual
     return df, info
+
+
+def push_metrics(forces: dict[str, np.ndarray], angles: np.ndarray) -> dict[str, float]:
+    """Worst-direction and every-direction metrics of the two postures' push forces (same
+    directions): the margin is a worst-case radius, so ``push_worst_ratio`` (optimized over
+    initial worst direction) is what it promises; ``push_directions_worse`` counts the
+    directions where the optimized posture fails at a smaller push."""
+    m: dict[str, float] = {}
+    for posture in ("initial", "optimized"):
+        f = forces[posture]
+        k = int(np.argmin(f))
+        m[f"push_{posture}_worst_n"] = float(f[k])
+        m[f"push_{posture}_worst_direction_deg"] = float(angles[k])
+    if m["push_initial_worst_n"] > 0:  # 0: the initial posture fell during the hold
+        m["push_worst_ratio"] = m["push_optimized_worst_n"] / m["push_initial_worst_n"]
+    m["push_directions_worse"] = int(np.sum(forces["optimized"] < forces["initial"]))
+    return m
 
 
 # ----------------------------------------------------------------------------- tables
@@ -132,8 +167,10 @@ def joint_rows(model: pin.Model, q: np.ndarray, posture: str) -> list[dict]:
 
 
 def case_tables(case: str, problem: PostureProblem, res: PostureResult,
-                terrain: TerrainSpec) -> dict[str, pd.DataFrame]:
-    """The tables of one case (initial and optimized posture)."""
+                terrain: TerrainSpec,
+                planned: dict[str, PlannedForces] | None = None) -> dict[str, pd.DataFrame]:
+    """The tables of one case (initial and optimized posture); ``planned``: the planned
+    contact forces per posture (``<case>_forces``)."""
     skel, joints, contacts, support, com = [], [], [], [], []
     q0 = problem.q0
     for posture, q, cs, eps, margin in (
@@ -151,7 +188,9 @@ def case_tables(case: str, problem: PostureProblem, res: PostureResult,
                     "certified_eps_m": eps})
     terrain = [{"body": name, "vertex": i, "x": v[0], "y": v[1], "z": v[2]}
                for name, V, _ in _terrain(problem, terrain) for i, v in enumerate(V)]
+    forces = [r for p, pf in (planned or {}).items() for r in pf.rows(p)]
     return {f"{case}_skeleton": pd.DataFrame(skel), f"{case}_joints": pd.DataFrame(joints),
+            f"{case}_forces": pd.DataFrame(forces, columns=list(FORCE_COLUMNS)),
             f"{case}_contacts": pd.DataFrame(contacts),
             f"{case}_support": pd.DataFrame(support), f"{case}_com": pd.DataFrame(com),
             f"{case}_terrain": pd.DataFrame(terrain, columns=["body", "vertex", "x", "y", "z"])}
@@ -187,7 +226,9 @@ def run(cfg: PostureConfig, writer: ResultWriter) -> dict:
             if res.eps > res.margin + 1e-6:  # reported (the claims row reads "no"), not hidden
                 print(f"warning [{case}]: certified eps {res.eps:.6f} m exceeds the exact "
                       f"margin {res.margin:.6f} m", file=sys.stderr)
-        for name, table in case_tables(case, problem, res, terrain).items():
+        planned = {"initial": planned_forces(problem, problem.q0),
+                   "optimized": planned_forces(problem, res.q, res.contacts)}
+        for name, table in case_tables(case, problem, res, terrain, planned).items():
             writer.table(name, table)
         m = {"margin_initial_m": res.initial_margin, "margin_optimized_m": res.margin,
              "certified_eps_m": res.eps, "certificate_excess_m": res.eps - res.margin,
@@ -201,17 +242,13 @@ def run(cfg: PostureConfig, writer: ResultWriter) -> dict:
             forces: dict[str, np.ndarray] = {}
             with stage(f"{case}/push"):
                 for posture, q in (("initial", problem.q0), ("optimized", res.q)):
-                    df, info = push_forces(problem, q, cfg.push, terrain, urdf)
+                    df, info = push_forces(problem, q, cfg.push, terrain, urdf, planned[posture])
                     sim_rows.append({"case": case, "posture": posture, **info})
                     df.insert(0, "posture", posture)
                     df.insert(0, "case", case)
                     push_rows.append(df)
-                    m[f"push_{posture}_n"] = float(df["force_n"].min())
                     forces[posture] = df["force_n"].to_numpy()
-            if m["push_initial_n"] > 0:  # 0: the initial posture fell during the hold
-                m["push_ratio"] = m["push_optimized_n"] / m["push_initial_n"]
-            # directions (same angles) where the optimized posture fails at a smaller push
-            m["push_directions_worse"] = int(np.sum(forces["optimized"] < forces["initial"]))
+            m.update(push_metrics(forces, df["direction_deg"].to_numpy()))
         metrics.update({f"{case}.{k}": v for k, v in m.items()})
         case_rows.append({"case": case, "robot": ccfg.robot.name, "terrain": ccfg.terrain.name,
                           **m, "ipopt_status": res.status})

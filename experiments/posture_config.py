@@ -16,10 +16,12 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 from cwslib.posture import TerrainSpec, box_collision_urdf
+from cwslib.posture.hold import HoldGains
 from cwslib.robots import RobotSpec, data_path
 from experiments.config import Check, at_least, positive, schema_of
 
 __all__ = [
+    "HOLDS",
     "BoxConfig",
     "CaseConfig",
     "NLPConfig",
@@ -27,6 +29,10 @@ __all__ = [
     "PostureRobot",
     "PushConfig",
 ]
+
+
+#: Joint holds of the push test (:attr:`PushConfig.hold`).
+HOLDS = ("feedforward", "stiff")
 
 
 @dataclass
@@ -89,16 +95,24 @@ class CaseConfig:
 
 @dataclass
 class PushConfig:
-    """pybullet push test (cwslib.sim.push_test)."""
+    """pybullet push test (cwslib.sim.push_test).
+
+    ``hold``: how the joints hold the posture, ``feedforward`` (torque control, ``tau = g(q*)
+    - J(q*)^T f + PD``, ``f`` the planned contact forces of
+    :func:`cwslib.posture.hold.planned_forces`, gains ``gains``) or ``stiff`` (rigid position
+    servos, the hold before issue 24)."""
 
     enabled: bool = True
     n_directions: int = 16
     refine: bool = True
     ramp_rate: float = 0.5
     time_step: float = 1e-3
+    hold: str = "feedforward"
+    gains: HoldGains = field(default_factory=HoldGains)
 
     def checks(self) -> list[Check]:
-        return at_least(self, 1, "n_directions") + positive(self, "ramp_rate", "time_step")
+        return [*at_least(self, 1, "n_directions"), *positive(self, "ramp_rate", "time_step"),
+                ("hold", lambda: self.hold in HOLDS, f"one of {', '.join(HOLDS)}")]
 
 
 @dataclass

@@ -63,7 +63,8 @@ def environment_record() -> dict[str, str | int]:
 
 def git_state(root: Path | None = None) -> tuple[str, bool]:
     """``(revision, dirty)`` of the checkout holding this package (``unknown`` outside git).
-    Untracked files and ``results/`` do not count as dirty."""
+    Untracked files, ``results/`` and ``dvc.lock`` (which ``dvc repro`` rewrites after each
+    stage, so every stage but the first would otherwise read dirty) do not count as dirty."""
     root = root or Path(__file__).resolve().parents[1]
 
     def git(*args: str) -> str:
@@ -73,7 +74,7 @@ def git_state(root: Path | None = None) -> tuple[str, bool]:
     try:
         rev = git("rev-parse", "HEAD")
         dirty = bool(git("status", "--porcelain", "--untracked-files=no", "--", ".",
-                         ":(exclude)results"))
+                         ":(exclude)results", ":(exclude)dvc.lock"))
     except (OSError, subprocess.SubprocessError):
         return "unknown", False
     return rev, dirty

@@ -15,6 +15,7 @@ LP at the worst disturbance, an SDP re-certification, a pybullet replay) and wri
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -43,6 +44,9 @@ from cwslib.walls import (
 )
 from cwslib.walls import checks as wchecks
 from cwslib.walls.certificate import CertificateLayout
+from cwslib.walls.clearance import ClearanceSettings, collision_model
+from cwslib.walls.collision import CollisionSettings, SceneCollisions, scene_collisions
+from cwslib.walls.dynamic_replay import DynamicReplaySettings
 from cwslib.walls.multipliers import certificate_sdp
 from cwslib.walls.phases import knot_wrench_data
 from cwslib.walls.replay import replay_penetration
@@ -86,7 +90,10 @@ class SequenceConfig:
 class ChecksConfig:
     """Independent checks."""
 
+    #: pybullet replay: samples per interval (its depth is the shortest way out of a wall)
     replay_samples: int = 4
+    #: the clearance replay (depth past the faces that look at the robot)
+    clearance: ClearanceSettings = field(default_factory=ClearanceSettings)
     #: also re-certify with the library's full-basis SOS SDP (slow: seconds per knot)
     library_sdp: bool = False
 
@@ -105,6 +112,10 @@ class WallsConfig:
     nlp: SolverOptions = field(default_factory=SolverOptions)
     weights: Weights = field(default_factory=Weights)
     verify: ChecksConfig = field(default_factory=ChecksConfig)
+    #: every link off the walls and the floor (beyond the thesis; cwslib.walls.collision)
+    collision: CollisionSettings = field(default_factory=CollisionSettings)
+    #: pybullet torque-controlled replay of the optimized motion (experiments.walls_dynamic)
+    dynamic_replay: DynamicReplaySettings = field(default_factory=DynamicReplaySettings)
     #: diagonal of the disturbance metric Q_w (thesis: identity)
     Q_w: list[float] = field(default_factory=lambda: [1.0] * 6)
 
@@ -165,10 +176,18 @@ def build_scene(cfg: WallsConfig, robot: WholeBody) -> WallsScene:
 
 
 # ----------------------------------------------------------------------------- evaluation
+def clearance_metrics(table: pd.DataFrame) -> dict[str, Any]:
+    """``min_clearance_m``, ``max_penetration_m`` (past the faces that look at the robot,
+    0 when nothing enters) and where, of a :func:`~experiments.walls_tables.clearance_table`."""
+    low, where = wtables.worst_clearance(table)
+    return {"min_clearance_m": low, "max_penetration_m": max(0.0, -low),
+            "max_penetration_at": where}
+
+
 def evaluate(cfg: WallsConfig, robot: WholeBody, scene: WallsScene, traj: Trajectory,
-             Q_w: np.ndarray) -> tuple[dict, np.ndarray]:
+             Q_w: np.ndarray, clearance: pd.DataFrame) -> tuple[dict, np.ndarray]:
     """Independent checks of one phase: metrics (``<phase>.`` prefix added by the caller)
-    and the exact margin per knot."""
+    and the exact margin per knot; ``clearance`` is the phase's clearance table."""
     mg = traj.mass * 9.81
     margin = wchecks.exact_margins(robot, scene, traj, Q_w)
     dyn = wchecks.dynamics_residuals(robot, traj)
@@ -196,8 +215,9 @@ def evaluate(cfg: WallsConfig, robot: WholeBody, scene: WallsScene, traj: Trajec
         "max_contact_error_m": float(max(contact_err.values())),
         "lp_feasible_at_099_eps": lp_in,
         "lp_infeasible_at_101_margin": lp_out,
-        "max_penetration_m": pen,
-        "max_penetration_at": where,
+        **clearance_metrics(clearance),
+        "pybullet_depth_m": pen,
+        "pybullet_depth_at": where,
         "ipopt_iterations": int(traj.stats.get("iterations", 0)),
         "ipopt_status": str(traj.stats.get("status", "")),
         "duration_s": float(traj.t[-1]),
@@ -219,11 +239,24 @@ def _recertify(robot: WholeBody, scene: WallsScene, traj: Trajectory, Q_w: np.nd
 
 
 # ----------------------------------------------------------------------------- run
+def collisions(cfg: WallsConfig, robot: WholeBody, scene: WallsScene) -> SceneCollisions | None:
+    """The robot's link spheres (:func:`cwslib.robots.link_spheres.fit_link_spheres` on its
+    collision model) in the scene; ``None`` when ``collision.enabled`` is false."""
+    if not cfg.collision.enabled:
+        return None
+    from cwslib.robots.link_spheres import fit_link_spheres
+
+    geom = collision_model(robot.model, cfg.robot.urdf)
+    spheres = fit_link_spheres(robot.model, geom, n_spheres=cfg.collision.n_spheres)
+    return scene_collisions(robot, scene, geom, spheres, cfg.collision)
+
+
 def plan(cfg: WallsConfig, robot: WholeBody, scene: WallsScene,
          progress: Callable[[str], None] | None = None) -> WallsPlan:
     """The one orchestration (:func:`cwslib.walls.plan_walls`) with the config's settings."""
     return plan_walls(robot, scene, cfg.robot, cfg.nlp, cfg.weights, disturbance_metric(cfg),
-                      cfg.sequence.advance, progress=progress)
+                      cfg.sequence.advance, progress=progress,
+                      collisions=collisions(cfg, robot, scene))
 
 
 def disturbance_metric(cfg: WallsConfig) -> np.ndarray:
@@ -257,6 +290,7 @@ def plan_metrics(cfg: WallsConfig, robot: WholeBody, scene: WallsScene,
         "phase2_sdp_s": result.sdp_time_s,
         "phase3_solve_s": optimized.stats["solve_time_s"] + optimized.stats["build_time_s"],
         "certificate_residual": float(optimized.stats["certificate_residual"]),
+        "collision_pairs": int(optimized.stats.get("collision_pairs", 0)),
     }
     m["solve_time_s"] = m["phase1_solve_s"] + m["phase2_sdp_s"] + m["phase3_solve_s"]
     return m
@@ -266,9 +300,12 @@ def _phase_results(cfg: WallsConfig, robot: WholeBody, scene: WallsScene, result
                    writer: ResultWriter) -> dict[str, Any]:
     """Checks and tables of both phases and the SDP re-certification of the optimized one."""
     Q_w, metrics = disturbance_metric(cfg), {}
+    geom = collision_model(robot.model, cfg.robot.urdf)
     for phase, traj in zip(PHASES, (result.initial, result.optimized), strict=True):
         with stage(f"checks/{phase}"):
-            m, margin = evaluate(cfg, robot, scene, traj, Q_w)
+            clear = wtables.clearance_table(robot, scene, traj, geom, cfg.verify.clearance)
+            writer.table(f"clearance_{phase}", clear)
+            m, margin = evaluate(cfg, robot, scene, traj, Q_w, clear)
             metrics.update({f"{phase}.{k}": v for k, v in m.items()})
         with stage(f"tables/{phase}"):
             writer.table(f"knots_{phase}", wtables.knots_table(traj, margin))
@@ -303,6 +340,14 @@ def run(cfg: WallsConfig, writer: ResultWriter) -> dict:
                                       / max(metrics[i + "final_com_acc_mps2"], 1e-9))
     metrics["min_margin_gain_n"] = metrics[o + "min_margin_n"] - metrics[i + "min_margin_n"]
     writer.table("scene", wtables.scene_table(scene))
+    if cfg.dynamic_replay.enabled:
+        with stage("dynamic_replay"):
+            from experiments.walls_dynamic import dynamic_stage
+
+            dyn, table = dynamic_stage(cfg, robot, scene, writer.tables_dir, writer.figures_dir)
+            metrics.update(dyn)
+            writer.table("dynamic_replay", table)
+            (writer.stage_dir / "metrics.json").write_text(json.dumps(dyn))  # for its figure
     with stage("figures"):
         from experiments.plots.walls import plot_all
 

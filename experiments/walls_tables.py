@@ -7,7 +7,9 @@
   (:func:`cwslib.contact_sets.contacts_table_rows`), one row per active contact point;
 * :func:`joints_table`: ``knot, q_0..q_{nq-1}, v_0..v_{nv-1}`` (pinocchio, free-flyer first);
 * :func:`skeleton_table`, :func:`forces_table`, :func:`scene_table`: what the figures draw
-  (joint positions, a contact force distribution, the walls and the floor).
+  (joint positions, a contact force distribution, the walls and the floor);
+* :func:`clearance_table`: ``knot, s, link, body, distance_m`` of
+  :func:`cwslib.walls.clearance.clearance_rows`, and :func:`worst_clearance` of it.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from cwslib.contact_sets import contacts_table_rows
 from cwslib.geometry import force_to_wrench
 from cwslib.sos import solve_sdp
 from cwslib.walls.checks import knot_contacts
+from cwslib.walls.clearance import CLEARANCE_COLUMNS, ClearanceSettings, clearance_rows
 from cwslib.walls.replay import floor_boxes
 from cwslib.walls.robot import WholeBody
 from cwslib.walls.scene import WallsScene
@@ -29,6 +32,8 @@ from cwslib.walls.trajectory import Trajectory
 
 __all__ = [
     "KNOT_COLUMNS",
+    "clearance_table",
+    "worst_clearance",
     "knots_table",
     "contacts_table",
     "joints_table",
@@ -133,3 +138,16 @@ def scene_table(scene: WallsScene) -> pd.DataFrame:
          **{f"{a}max": hi[k] for k, a in enumerate(_XYZ)}}
         for name, (lo, hi) in boxes
     ])
+
+
+def clearance_table(robot: WholeBody, scene: WallsScene, traj: Trajectory,
+                    geom: pin.GeometryModel, settings: ClearanceSettings) -> pd.DataFrame:
+    """``clearance_<phase>.csv``: :func:`cwslib.walls.clearance.clearance_rows` as a table."""
+    return pd.DataFrame(clearance_rows(robot, scene, traj, geom, settings),
+                        columns=list(CLEARANCE_COLUMNS))
+
+
+def worst_clearance(table: pd.DataFrame) -> tuple[float, str]:
+    """The smallest distance of a :func:`clearance_table` and ``"<link>@knot <k+s> (<body>)"``."""
+    r = table.loc[table["distance_m"].idxmin()]
+    return float(r.distance_m), f"{r.link}@knot {r.knot + r.s:.2f} ({r.body})"

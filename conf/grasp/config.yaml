@@ -29,6 +29,9 @@ optimization:
   soc_l0_refreshes: 100
   soc_recertify: true
   binary_search_steps: 12         # Algorithm 2 on the diamond (Fig. 5-18 to 5-20)
+  # Algorithm 1 on the diamond from Algorithm 2's start, the thesis' step 2 as written (Sec. 5.3.4)
+  diamond_alternation_iterations: 10
+  diamond_alternation_time_limit_s: 400.0
   sphere_start: fc                # sphere_lin from a non-degenerate force-closure grasp
   extra_sphere_cases: true        # + sphere_lin_degenerate (synthesized start), sphere_lin_feasibility
   thesis_step2_case: true         # + sphere_lin_thesis: the thesis' step 2 as written, cold-started

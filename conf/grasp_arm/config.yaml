@@ -55,6 +55,20 @@ alternation:                     # thesis code: res_tol 0.001 / 150 its in the c
   rtol: 1.0e-3
   time_limit_s: 900.0            # a guard only: no new iteration after this (the run converges;
                                  # the library default is null, no limit)
+  collision_margin_m: 1.0e-3     # link spheres kept this far out of the cylinder
+  collision_penalty: 0.0         # cuts in the BMI off (see docs/grasp_arm.md); push-out on
+  push_out_evaluations: 100
+collision:                       # link spheres (cwslib.robots.link_spheres) out of the cylinder
+  enabled: true
+  n_spheres: 4                   # per collision geometry
+  exclude: []                    # empty: the contact fingertip spheres (<tip>_0)
+  tip_exclusion_m: 0.01          # balls on a contact tip's link this close to its centre
+hold:                            # pybullet hold test (cwslib.grasp_arm.hold.HoldSettings)
+  mass_kg: 0.2
+  grip_force_n: 4.0              # smallest planned normal force per fingertip
+  ramp_rate: 20.0                # disturbance growth (Q_w norm per second), 12 directions
+  slip_m: 5.0e-3
+  slip_deg: 5.0
 penetration_depth_m: 1.0e-3      # overlaps reported beyond this depth
 
 hydra:

@@ -779,6 +779,60 @@ claims:
   threshold: 3600
   unit: s
   kind: timing
+- id: grasp.soc_sos_below_exact_support
+  pipeline: grasp
+  metric: sphere_soc.sos_excess_exact_rel_max
+  claim: 'Second-order cones: the SOS bound (Eq. 5.42) stays below the exact epsilon of Eq. 5.38 (no
+    bracket: the minimum over directions of the exact support function of the disc wrench set, SLSQP
+    from the inscribed 16-gon hull''s best facet normals; largest relative excess over the accepted iterations)'
+  source: Sec. 5.3.5, Fig. 5-17
+  value_source: none (a theorem)
+  thesis: 0
+  check: le
+  threshold: 1.0e-06
+  unit: relative
+  kind: claim
+- id: grasp.soc_exact_inside_bracket
+  pipeline: grasp
+  metric: sphere_soc.exact_outside_bracket_rel_max
+  claim: 'The exact second-order-cone epsilon (support function) lies inside the inscribed/circumscribed
+    32-gon bracket at every accepted iteration (largest relative distance outside it; <= 0 inside)'
+  source: this workspace (Eq. 5.38 computed two ways)
+  value_source: none
+  thesis: 0
+  check: le
+  threshold: 1.0e-09
+  unit: relative
+  kind: check
+- id: grasp.soc_exact_near_even_optimum
+  pipeline: grasp
+  metric: sphere_soc.eps_final_exact
+  claim: 'Second-order cones: final exact epsilon (support function) over the exact epsilon of the evenly
+    spaced great-circle grasp (the claim row above with exact values instead of bracket lower ends)'
+  source: Sec. 5.3.5, Fig. 5-17
+  value_source: none
+  thesis: 1.0
+  check: ge
+  threshold: 0.98
+  over: sphere_soc.eps_even_optimum_exact
+  unit: ratio
+  kind: check
+- id: grasp.binary_search_fewer_local_minima
+  pipeline: grasp
+  metric: polyhedron.binary_over_alternation
+  claim: 'Binary search (Algorithm 2) is less prone to local minima than the bilinear alternation (Algorithm
+    1): from the same diamond start, final exact eps of Algorithm 2 (without this workspace''s facet move)
+    over that of Algorithm 1 with the thesis''s step 2 as written (case polyhedron_alternation), >= 1.05'
+  source: Sec. 5.3.4
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1.05
+  unit: ratio
+  kind: claim
+  note: 'lands at the next grasp rerun. Both runs end by a budget: Algorithm 2 by its 12 levels (all
+    accepted in the committed run), Algorithm 1 by its 10 iterations or 400 s; a 2-iteration trial of
+    Algorithm 1 reached 0.0528 against Algorithm 2''s 0.0423'
 - id: grasp_reachability.most_within_5_sdp
   pipeline: grasp_reachability
   metric: thesis_formulation.within5_frac
@@ -1019,6 +1073,35 @@ claims:
   threshold: 1200
   unit: s
   kind: timing
+- id: grasp_arm.penetration
+  pipeline: grasp_arm
+  metric: penetration_object_max_m
+  claim: 'Arm grasp with collision cuts (link spheres kept out of the cylinder in every contact step):
+    at the start and the final grasp no arm or hand link is more than 1 mm inside the cylinder (deepest
+    pybullet overlap, every row of penetration.csv; beyond the thesis, whose code checked the contact
+    points only)'
+  source: this workspace's collision avoidance for Sec. 5.3.5, Fig. 5-21/5-22
+  value_source: none
+  thesis: 0.0
+  check: le
+  threshold: 0.001
+  unit: m
+  kind: check
+- id: grasp_arm.hold_worst_ratio
+  pipeline: grasp_arm
+  metric: hold.worst_ratio
+  claim: 'Arm grasp in pybullet: the optimized grasp holds a larger disturbance than the initial one in
+    its worst of 12 directions (+-force, +-torque axes, unit Q_w norm, growing until the cylinder slips
+    5 mm or 5 deg; fingers torque-controlled at the planned forces), as the epsilon ratio promises for
+    the worst direction (rule fixed before the run: ratio > 1; metrics hold.initial.worst_n,
+    hold.optimized.worst_n beside eps_ratio)'
+  source: this workspace's hold test of Sec. 5.3.5, Fig. 5-23
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1.000001
+  unit: ratio
+  kind: check
 - id: posture.humanoid_margin_optimized
   pipeline: posture
   metric: humanoid.margin_optimized_m
@@ -1117,7 +1200,7 @@ claims:
   pipeline: posture
   metric: quadruped.push_directions_worse
   claim: 'Quadruped, pybullet push test: the optimized posture withstands a larger push in every direction
-    (feet on 40 deg facets need squeezing forces that stiff joint holding does not make)'
+    (feet on 40 deg facets need squeezing forces: the joints hold the planned contact forces as feed-forward)'
   source: this workspace's physics check of Sec. 5.4.2
   value_source: none
   thesis: 0
@@ -1147,6 +1230,34 @@ claims:
   threshold: 180
   unit: s
   kind: timing
+- id: posture.humanoid_push_worst_direction
+  pipeline: posture
+  metric: humanoid.push_worst_ratio
+  claim: 'Humanoid (TALOS), pybullet push test held with the planned contact forces as feed-forward
+    (tau = g - J^T f + PD): the optimized posture withstands a larger push than the initial one
+    in its worst direction (the margin is a worst-case radius; ratio of the worst-direction
+    failure forces, optimized over initial)'
+  source: this workspace's physics check of Sec. 5.4.2 (issue 24)
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1
+  unit: ratio
+  kind: check
+- id: posture.quadruped_push_worst_direction
+  pipeline: posture
+  metric: quadruped.push_worst_ratio
+  claim: 'Quadruped (Solo-12), pybullet push test held with the planned contact forces as feed-forward
+    (tau = g - J^T f + PD): the optimized posture withstands a larger push than the initial one
+    in its worst direction (the margin is a worst-case radius; ratio of the worst-direction
+    failure forces, optimized over initial)'
+  source: this workspace's physics check of Sec. 5.4.2 (issue 24)
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1
+  unit: ratio
+  kind: check
 - id: walls.optimized_margin_every_knot
   pipeline: walls
   metric: optimized.min_margin_over_mg
@@ -1238,8 +1349,12 @@ claims:
 - id: walls.penetration
   pipeline: walls
   metric: optimized.max_penetration_m
-  claim: 'A pybullet kinematic replay of the optimized motion keeps the robot out of the walls and floor
-    beyond the contact points (the thesis code does not model collisions; rule: under 1 cm)'
+  claim: 'A kinematic replay of the optimized motion (20 samples per interval, q[i] (+) s v[i+1] dt[i+1])
+    keeps every link out of the walls and the floor beyond the contact points: the deepest collision-mesh
+    vertex past the wall or floor face that looks at the robot (a half-space test, not pybullet''s shortest
+    way out of the wall, kept as optimized.pybullet_depth_m; vertices within 1 cm of an active contact
+    point are not measured against its own surface; the thesis code does not model collisions; rule: under
+    1 cm)'
   source: this workspace's physics check of Sec. 5.5
   value_source: none
   thesis: 0.0
@@ -1271,6 +1386,33 @@ claims:
   lo: 6500
   hi: 26000
   unit: vars
+  kind: check
+- id: walls.dynamic_replay
+  pipeline: walls
+  metric: dynamic_replay.max_com_error_m
+  claim: 'A pybullet dynamic replay of the optimized motion (torque control clipped at the URDF effort
+    limits; contact-consistent whole-body inverse dynamics, pinocchio RNEA, with the per-knot planned
+    contact forces of the force LP as feed-forward, plus joint PD; hands and feet in contact) tracks
+    the plan: largest CoM error over the motion and a 0.5 s hold at the end (a fall gives a large error;
+    rule: 5 cm)'
+  source: this workspace's physics check of Sec. 5.5
+  value_source: none
+  thesis: null
+  check: le
+  threshold: 0.05
+  unit: m
+  kind: check
+- id: walls.dynamic_replay_completed
+  pipeline: walls
+  metric: dynamic_replay.completed
+  claim: 'The pybullet dynamic replay of the optimized motion completes without a fall (CoM within 0.15
+    m of the plan and the base within 45 deg of upright until the end of the hold; 1 = completed)'
+  source: this workspace's physics check of Sec. 5.5
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1
+  unit: bool
   kind: check
 - id: lyapunov.superposition_holds
   pipeline: lyapunov
@@ -1426,3 +1568,18 @@ claims:
   threshold: 1.0
   unit: fraction
   kind: check
+- id: lyapunov.stick_follows_from_slides
+  pipeline: lyapunov
+  metric: falsification.free_stick_counterexamples
+  claim: 'Eq. 6.25-6.26: the sticking condition follows from the two sliding conditions (dV is affine
+    in the friction force): the final certificate imposes only slide+, slide-, impact1, impact2, and
+    the sampled free-stick states (V >= rho, falsification.free_stick_samples of them) show no dV > 1e-8'
+  source: Sec. 6.2.2, Eq. (6.25)-(6.26)
+  value_source: none (a derivation)
+  thesis: 0
+  check: le
+  threshold: 0
+  unit: states
+  kind: check
+  note: judged on this workspace's final certificate (final.certified = 0 in the committed run), so
+    a check row, not a thesis claim

@@ -36,8 +36,26 @@ nlp:
   linear_solver: mumps   # the HSL solvers are not installed
   max_cpu_time: 1200.0   # per NLP (library default 600 s); max_iter: the profiles
 verify:
-  replay_samples: 4
+  replay_samples: 4      # pybullet replay (depth = shortest way out of a wall)
+  clearance:             # depth past the faces that look at the robot (clearance_<phase>.csv)
+    samples: 20          # per interval, q[i] (+) s v[i+1] dt[i+1]
+    contact_radius: 0.01 # vertices this close to an active contact point: not against its surface
   library_sdp: false
+collision:               # beyond the thesis: every link off the walls and the floor (phase 3)
+  enabled: true
+  initial: false         # phase 1 (the thesis's unoptimized motion) without
+  n_spheres: 6           # per collision geometry (cwslib.robots.link_spheres)
+  samples: 3             # per interval, s = 1/4, 1/2, 3/4
+  screen: 0.3            # sphere-face pairs within 0.3 m at a phase-1 knot get rows
+  margin: 0.0
+  tip_depth: 0.02        # fingertip vertices held off the wall at a hand's stance knots
+dynamic_replay:          # pybullet, torque control tracking the optimized motion
+  enabled: true
+  time_step: 5.0e-4
+  kp: 1600.0             # joint-space PD on the acceleration (1/s^2), free flyer included
+  kd: 80.0
+  hold: 0.5              # s at the final posture after the last knot
+  effort_limits: true    # torques clipped at the URDF's effort limits
 
 hydra:
   run:

@@ -258,10 +258,32 @@ def plot_fig5_11(tables: Path, figures: Path) -> Path:
     return save_figure(fig, figures, "fig5_11_scaling_facets")
 
 
+def _soc_exact(tables: Path, case: str) -> dict[int, float]:
+    """``iteration -> exact_soc_eps`` of ``<case>_exact.csv`` (the exact second-order-cone
+    epsilon from its support function), empty when the table is absent."""
+    path = Path(tables) / f"{case}_exact.csv"
+    if not path.exists():
+        return {}
+    d = pd.read_csv(path)
+    return dict(zip(d["iteration"].astype(int), d["exact_soc_eps"].astype(float), strict=True))
+
+
+def _eps_label(d: pd.DataFrame, exact: dict[int, float]) -> str:
+    """``exact eps = .., SOS bound = ..`` of one iteration's contacts; with the exact
+    second-order-cone value when known (the table's ``exact_eps`` is then the bracket's
+    lower end)."""
+    it, lo, sos = int(d["iteration"].iloc[0]), d["exact_eps"].iloc[0], d["sos_eps"].iloc[0]
+    if it in exact:
+        return (f"exact $\\epsilon$ = {exact[it]:.5g} (bracket lower end {lo:.4g}), "
+                f"SOS bound = {sos:.5g}")
+    return f"exact $\\epsilon$ = {lo:.4g}, SOS bound = {sos:.4g}"
+
+
 def plot_alternation(tables: Path, figures: Path, case: str, obj: str, name: str,
                      titles: tuple[str, str]) -> Path:
     """Initial and optimized grasp of an optimization case side by side; the optimized panel
     shows the initial contacts hollow with arrows, and says what changed."""
+    exact = _soc_exact(tables, case)
     df = read_table(tables, f"{case}_contacts")
     tri = _mesh(tables, obj)
     first, last = _iteration(df, "first"), _iteration(df, "last")
@@ -275,8 +297,7 @@ def plot_alternation(tables: Path, figures: Path, case: str, obj: str, name: str
     for k, d in enumerate((first, last)):
         ax = fig.add_subplot(1, 2, k + 1, projection="3d")
         hl = _facet_triangles(tri, d) if obj == "polyhedron" else None
-        draw_grasp(ax, tri, d, f"{titles[k]}\nexact $\\epsilon$ = {d['exact_eps'].iloc[0]:.4g}, "
-                   f"SOS bound = {d['sos_eps'].iloc[0]:.4g}", highlight=hl,
+        draw_grasp(ax, tri, d, f"{titles[k]}\n{_eps_label(d, exact)}", highlight=hl,
                    before=first if k == 1 else None, limits=limits)
         ax.view_init(*view)
     change = contact_changes(first, last, tri if obj == "polyhedron" else None)

@@ -108,10 +108,11 @@ def plot_ellipsoid(tables: Path, figures: Path) -> Path:
     h, lab = axes[0].get_legend_handles_labels()
     fig.legend(h, lab, loc="lower center", ncol=2, fontsize=8)
     w = np.linalg.eigvalsh(G)
+    reach = (f"would reach {1 / np.sqrt(w[0]):.2g} (mixed units)" if w[0] > 0 else
+             "would be unbounded (G_O is not positive definite)")
     fig.suptitle(f"variant {cert['variant']}: trace G_O = {np.trace(G):.4g}, eigenvalues "
-                 f"{w[0]:.2g} to {w[-1]:.3g}; a projection would reach {1 / np.sqrt(w[0]):.2g}"
-                 " (mixed units) along the weakest eigenvector, so sections are drawn",
-                 fontsize=9)
+                 f"{w[0]:.2g} to {w[-1]:.3g};\na projection {reach} along the weakest "
+                 "eigenvector, so sections are drawn", fontsize=9)
     fig.tight_layout(rect=(0, 0.07, 1, 1))
     return save_figure(fig, figures, "ellipsoid")
 

@@ -252,14 +252,41 @@ def plot_fig5_26(tables: Path, figures: Path) -> Path:
     return plot_postures("quadruped", tables, figures)
 
 
+def _worst_line(tables: Path, case: str) -> str:
+    """``worst direction a -> b N (x r), margin x m`` from ``cases.csv`` (or '')."""
+    cases = optional_table(tables, "cases")
+    keys = ("push_initial_worst_n", "push_optimized_worst_n", "push_worst_ratio", "margin_ratio")
+    if cases is None or not set(keys) <= set(cases.columns):
+        return ""
+    row = cases[cases["case"].astype(str) == case]
+    if row.empty:
+        return ""
+    a, b, r, m = (float(row[k].iloc[0]) for k in keys)
+    return f"worst direction {a:.3g} -> {b:.3g} N (x{r:.2f}); margin x{m:.2f}"
+
+
+def _hold_line(tables: Path) -> str:
+    """How the joints held the postures (``push_holds.csv``), or ''."""
+    holds = optional_table(tables, "push_holds")
+    if holds is None or "hold" not in holds:
+        return ""
+    kinds = set(holds["hold"].astype(str))
+    if kinds == {"feedforward"}:
+        return "joints: torques = planned contact forces as feed-forward (g - J^T f) + PD"
+    if kinds == {"stiff"}:
+        return "joints: stiff position servos"
+    return ""
+
+
 def plot_push_polar(tables: Path, figures: Path) -> Path:
-    """Push-test failure force per push direction, initial vs optimized, one polar per case."""
+    """Push-test failure force per push direction, initial vs optimized, one polar per case;
+    under each, the worst-direction forces and ratio beside the margin ratio."""
     push = read_table(tables, "push")
     push["case"] = push["case"].astype(str)
     cases = [c for c in CASES if c in set(push["case"])] + sorted(set(push["case"]) - set(CASES))
     modes = sorted(push["mode"].fillna("none").astype(str).unique()) if "mode" in push else []
     marker = {m: _MODE_MARKERS[i % len(_MODE_MARKERS)] for i, m in enumerate(modes)}
-    fig, axes = plt.subplots(1, max(len(cases), 1), figsize=(5.2 * max(len(cases), 1), 5.4),
+    fig, axes = plt.subplots(1, max(len(cases), 1), figsize=(5.2 * max(len(cases), 1), 6.0),
                              subplot_kw={"projection": "polar"}, squeeze=False)
     for ax, case in zip(axes[0], cases, strict=False):
         d = push[push["case"] == case]
@@ -285,6 +312,10 @@ def plot_push_polar(tables: Path, figures: Path) -> Path:
         ax.set_title(f"{case}{name}:\npush failure force (N)", fontsize=10, pad=14)
         ax.set_rlim(0, 1.1 * cap)
         ax.legend(loc="upper right", bbox_to_anchor=(1.25, 1.12), fontsize=8)
+        worst = _worst_line(tables, case)
+        if worst:
+            ax.text(0.5, -0.1, worst, transform=ax.transAxes, ha="center", va="top",
+                    fontsize=8.5)
     for ax in axes[0][len(cases):]:
         ax.set_visible(False)
     for m in modes:
@@ -293,8 +324,10 @@ def plot_push_polar(tables: Path, figures: Path) -> Path:
         h, lab = axes[0][0].get_legend_handles_labels()
         mh = [(hh, ll) for hh, ll in zip(h, lab, strict=True) if ll.startswith("mode: ")]
         fig.legend(*zip(*mh, strict=True), loc="lower center", ncol=len(mh), fontsize=8)
-    fig.suptitle("Push test: horizontal force at the CoM that breaks static equilibrium")
-    fig.subplots_adjust(left=0.05, right=0.9, bottom=0.12, top=0.82, wspace=0.45)
+    hold = _hold_line(tables)
+    fig.suptitle("Push test: horizontal force at the CoM that breaks static equilibrium"
+                 + (f"\n{hold}" if hold else ""), fontsize=11 if hold else None)
+    fig.subplots_adjust(left=0.05, right=0.9, bottom=0.15, top=0.76, wspace=0.45)
     return save_figure(fig, figures, "push_polar")
 
 

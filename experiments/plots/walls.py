@@ -10,7 +10,9 @@ Tables read (written by :mod:`experiments.walls`), per phase ``initial`` / ``opt
 * ``contacts_<phase>.csv``: ``knot, contact, px, py, pz, nx, ny, nz, ..., max_force``;
 * ``forces_<phase>.csv``: ``knot, contact, px, py, pz, fx, fy, fz``;
 * ``skeleton_<phase>.csv``: ``knot, index, joint, parent, x, y, z`` (joint positions);
-* ``scene.csv``: ``body, xmin, ymin, zmin, xmax, ymax, zmax`` (walls, floor boxes).
+* ``scene.csv``: ``body, xmin, ymin, zmin, xmax, ymax, zmax`` (walls, floor boxes);
+* ``dynamic_replay.csv``: ``t, com_x.., com_ref_x..`` (the pybullet replay of the optimized
+  motion, :mod:`experiments.walls_dynamic`), its outcome in ``metrics.json``.
 """
 
 from __future__ import annotations
@@ -27,7 +29,8 @@ from matplotlib.patches import Patch  # noqa: E402
 
 from experiments.plots.common import draw_available, redraw_main, save_figure  # noqa: E402
 
-__all__ = ["FIGURES", "PHASES", "plot_fig5_27", "plot_fig5_28", "plot_com_cam", "plot_all"]
+__all__ = ["FIGURES", "PHASES", "plot_fig5_27", "plot_fig5_28", "plot_com_cam",
+           "plot_dynamic_replay", "plot_all"]
 
 PHASES = ("initial", "optimized")
 _STYLE = {"initial": ("tab:gray", "unoptimized"), "optimized": ("tab:blue", "optimized")}
@@ -157,11 +160,44 @@ def plot_com_cam(tables: Path, figures: Path) -> Path:
     return save_figure(fig, Path(figures), "com_cam")
 
 
+def plot_dynamic_replay(tables: Path, figures: Path) -> Path:
+    """CoM of the pybullet torque-controlled replay against the plan's, per axis, with the
+    knot times and the fall (if any; from ``metrics.json`` next to the tables)."""
+    import json
+
+    d = _read(tables, "dynamic_replay")
+    knots = _read(tables, "knots_optimized")
+    mpath = Path(tables).parent / "metrics.json"
+    m = json.loads(mpath.read_text()) if mpath.is_file() else {}
+    fall = m.get("dynamic_replay.time_to_failure_s")
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3.4), sharex=True)
+    for j, a in enumerate("xyz"):
+        ax = axes[j]
+        ax.plot(d["t"], d[f"com_ref_{a}"], color="tab:blue", label="planned (optimized)")
+        ax.plot(d["t"], d[f"com_{a}"], color="tab:orange", ls="--", label="pybullet, tracked")
+        for t in knots["t"]:
+            ax.axvline(t, color="0.85", lw=0.6, zorder=0)
+        if fall is not None:
+            ax.axvline(fall, color="tab:red", lw=1.0, label=f"falls at t = {fall:.2f} s")
+        ax.set(xlabel="t (s)", ylabel=f"CoM {a} (m)")
+    done = m.get("dynamic_replay.completed")
+    err = m.get("dynamic_replay.max_com_error_m")
+    title = "Dynamic replay (torque control, whole-body inverse dynamics)"
+    if done is not None and err is not None:
+        title += f": {'completes' if done else 'falls'}, max CoM error {err:.3f} m"
+    fig.suptitle(title, fontsize=9)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=7, loc="lower center", ncol=3)
+    fig.tight_layout(rect=(0, 0.1, 1, 0.95))
+    return save_figure(fig, Path(figures), "dynamic_replay_com")
+
+
 FIGURES = {
     "fig5_27": (plot_fig5_27, [f"knots_{p}" for p in PHASES]),
     "fig5_28": (plot_fig5_28, ["scene"] + [f"{t}_{p}" for t in ("joints", "contacts", "forces",
                                                                   "knots") for p in PHASES]),
     "com_cam": (plot_com_cam, [f"knots_{p}" for p in PHASES]),
+    "dynamic_replay": (plot_dynamic_replay, ["dynamic_replay", "knots_optimized"]),
 }
 
 

@@ -2,12 +2,13 @@
 
 Tables (``results/grasp_arm/tables``): ``robot.json`` (arm and hand URDFs, flange, mount, the
 arm's base in the object frame, the cylinder), ``joints.csv`` (``iteration, joint, q`` of every
-accepted posture), ``contacts.csv`` (the fingertip contacts per iteration, object frame). The
-UR5 and the Allegro hand (one pinocchio model, ``appendModel`` at the flange, with their
-visual meshes) and the cylinder (translucent: the thesis code has no collision avoidance, the
-finger links pass through it) move through the accepted iterations, one second each; the
-fingertip contacts carry their friction cones drawn outside the object (the tables hold no
-fingertip forces: a ``fx, fy, fz`` in ``contacts.csv`` would be drawn as arrows).
+accepted posture), ``contacts.csv`` (the fingertip contacts per iteration, object frame, with
+the planned fingertip forces on the object ``fx, fy, fz`` of the hold test). The UR5 and the
+Allegro hand (one pinocchio model, ``appendModel`` at the flange, with their visual meshes) and
+the cylinder (translucent, so that the force arrows inside it show) move through the accepted
+iterations, one second each; the fingertip contacts carry their friction cones drawn outside
+the object and their planned forces as arrows from the contact point into the object
+(:data:`FORCE_SCALE` m per N).
 """
 
 from __future__ import annotations
@@ -31,13 +32,14 @@ from experiments.scenes.common import (
     translation,
 )
 
-__all__ = ["CHOICE", "MARKER", "SECONDS_PER_ITERATION", "TITLE", "arm_hand_models", "build",
-           "cases", "choices", "configurations", "detect", "marks"]
+__all__ = ["CHOICE", "FORCE_SCALE", "MARKER", "SECONDS_PER_ITERATION", "TITLE",
+           "arm_hand_models", "build", "cases", "choices", "configurations", "detect", "marks"]
 
 TITLE = "UR5 + Allegro grasping the cylinder through the accepted iterations (Fig. 5-21/5-22)"
 MARKER = "joints.csv + robot.json"
 CHOICE = "iteration"
 SECONDS_PER_ITERATION = 1.0
+FORCE_SCALE = 0.005  # m per N: the planned fingertip forces (4-8 N) as 2-4 cm arrows
 
 
 def detect(tables: Path) -> bool:
@@ -128,11 +130,13 @@ def build(viewer, tables: Path, case: str, show: str | None,  # noqa: ANN001
     node.play(timeline, times, [qs[i] for i in its])
     slots = int(contacts.groupby("iteration").size().max())
     has_f = {"fx", "fy", "fz"} <= set(contacts.columns)
-    pool = ContactPool(viewer, "grasp_arm", slots, 0.4, 0.1 if has_f else None)
+    pool = ContactPool(viewer, "grasp_arm", slots, 0.4, FORCE_SCALE if has_f else None)
     pool.place(marks(contacts, its[-1]))
     for k, (it, t) in enumerate(zip(its, times, strict=True)):
         hold = times[k + 1] - 1.0 / timeline.fps if k + 1 < len(times) else t
         pool.place(marks(contacts, it), timeline, (t, hold))
+    forces = (f"planned fingertip forces as arrows ({1000 * FORCE_SCALE:g} mm per N)" if has_f
+              else "no fingertip forces in contacts.csv")
     return (f"{case}: UR5 + Allegro, iterations {its[0]}..{its[-1]} ({len(its)} accepted, "
-            f"{SECONDS_PER_ITERATION:g} s each); cylinder translucent (finger links pass "
-            "through it: no collision avoidance, as the thesis code); fingertip cones")
+            f"{SECONDS_PER_ITERATION:g} s each); cylinder translucent; fingertip cones; "
+            f"{forces}")

@@ -2,9 +2,11 @@
 
 Tables (``results/posture/tables``): ``<case>_joints.csv`` (``posture, joint, index, q``),
 ``<case>_contacts.csv``, ``<case>_support.csv``, ``<case>_com.csv``, ``<case>_terrain.csv`` and
-the robot of ``cases.csv``; the contact forces of ``<case>_forces.csv`` (``posture, contact,
-fx, fy, fz``) when the pipeline wrote one. Every posture is a node ``/<case>/<posture>`` (the
-robot from its URDF meshes, contacts, friction cones, normals, support region, CoM); the one
+the robot of ``cases.csv``; the planned contact forces of ``<case>_forces.csv`` (``posture,
+contact, label, px, py, pz, fx, fy, fz``: the static-equilibrium forces the push test holds
+the posture with, ``contact`` the index in the contacts table) as arrows, when the pipeline
+wrote one. Every posture is a node ``/<case>/<posture>`` (the robot from its URDF meshes,
+contacts, friction cones, normals, planned forces, support region, CoM); the one
 shown is ``--show``/``--posture`` (default: the last, ``optimized``). The animation moves the
 shown robot through the postures in table order (``pinocchio.interpolate``, 1.5 s each).
 """
@@ -132,15 +134,20 @@ def _contacts(viewer, path: str, contacts: pd.DataFrame, size: float) -> None:  
 
 def _forces(viewer, path: str, contacts: pd.DataFrame, forces: pd.DataFrame,  # noqa: ANN001
             size: float, weight: float) -> None:
-    """Contact force arrows (``0.3 size`` per body weight) at the contacts."""
+    """Contact force arrows (``0.3 size`` per body weight) from the forces' own points
+    (``px, py, pz``), else from the contact of the same index."""
     C = contacts.set_index("contact")[["px", "py", "pz"]]
+    own = {"px", "py", "pz"} <= set(forces.columns)
     for _, r in forces.iterrows():
-        if r["contact"] not in C.index:
+        if own:
+            p = r[["px", "py", "pz"]].to_numpy(float)
+        elif r["contact"] in C.index:
+            p = C.loc[r["contact"]].to_numpy(float)
+        else:
             continue
         node = f"{path}/forces/{int(r['contact'])}"
         arrow(viewer, node, COLORS["force"], 0.004 * size)
-        viewer[node].set_transform(arrow_transform(C.loc[r["contact"]].to_numpy(float),
-                                                   r[["fx", "fy", "fz"]].to_numpy(float),
+        viewer[node].set_transform(arrow_transform(p, r[["fx", "fy", "fz"]].to_numpy(float),
                                                    0.3 * size / weight))
 
 
@@ -217,7 +224,7 @@ def build(viewer, tables: Path, case: str, show: str | None,  # noqa: ANN001
     """The scene of ``case`` (see the module docstring); returns a summary line."""
     data = load_case(tables, case)
     vizs = build_scene(viewer, data, case, show, timeline)
-    forces = "" if data.forces is not None else " (no forces table)"
+    forces = ", planned forces" if data.forces is not None else " (no forces table)"
     return (f"{case}: {data.robot}, postures {', '.join(vizs)}; scene tree /{case}/<posture>; "
             f"contacts, cones, normals, support, CoM{forces}")
 

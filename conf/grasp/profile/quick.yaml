@@ -7,6 +7,7 @@ optimization:
   binary_search_steps: 1
   extra_sphere_cases: false
   thesis_step2_case: false
+  diamond_alternation_iterations: 0
   best_grasp_starts: 0
 scaling:
   enabled: false

@@ -29,6 +29,7 @@ contacts:
     mu: 2.0                   # thesis code: ground mu 2, 4 edges
     num_edges: 4
     flat: true
+    bodies: leg_left_6_link   # the sole's link: its spheres may touch the ground in a stance
   right_foot:
     frame: right_sole_link
     surface: ground
@@ -36,6 +37,7 @@ contacts:
     mu: 2.0
     num_edges: 4
     flat: true
+    bodies: leg_right_6_link
   left_hand:
     frame: gripper_left_base_link
     surface: left_wall
@@ -46,6 +48,7 @@ contacts:
     approach: [0.0, 0.0, -1.0]
     approach_cos: 0.9
     swing_clearance: 0.1
+    bodies: gripper_left_.*   # the gripper's links: in a stance only the fingertips' vertices stay off the wall
   right_hand:
     frame: gripper_right_base_link
     surface: right_wall
@@ -56,6 +59,7 @@ contacts:
     approach: [0.0, 0.0, -1.0]
     approach_cos: 0.9
     swing_clearance: 0.1
+    bodies: gripper_right_.*
 wall_clearance:               # elbows stay 10 cm inside the walls
   arm_left_4_link: 0.1
   arm_right_4_link: 0.1
