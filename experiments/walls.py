@@ -18,7 +18,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import hydra
@@ -50,10 +50,12 @@ from cwslib.walls.dynamic_replay import DynamicReplaySettings
 from cwslib.walls.multipliers import certificate_sdp
 from cwslib.walls.phases import knot_wrench_data
 from cwslib.walls.replay import replay_penetration
+from cwslib.walls.torques import knot_torques
 from experiments import walls_tables as wtables
 from experiments.app import launch, run_app
 from experiments.config import Check, schema_of
 from experiments.io import ResultWriter, StageError, stage
+from experiments.walls_tables import knot_forces
 
 __all__ = ["WallsConfig", "build_scene", "disturbance_metric", "plan", "plan_metrics",
            "run", "PHASES"]
@@ -313,7 +315,13 @@ def _phase_results(cfg: WallsConfig, robot: WholeBody, scene: WallsScene, result
             writer.table(f"joints_{phase}", wtables.joints_table(traj))
             frames = tuple(c.frame for c in scene.contacts)
             writer.table(f"skeleton_{phase}", wtables.skeleton_table(robot, traj, frames))
-            writer.table(f"forces_{phase}", wtables.forces_table(robot, scene, traj))
+            forces = wtables.forces_table(robot, scene, traj)
+            writer.table(f"forces_{phase}", forces)
+        with stage(f"torques/{phase}"):
+            torques = pd.DataFrame([asdict(k) for k in knot_torques(
+                robot, scene, traj, knot_forces(forces, traj.num_knots))])
+            writer.table(f"torques_{phase}", torques)
+            metrics.update(torque_metrics(phase, torques))
     optimized = result.optimized
     with stage("checks/recertify"):
         eps_sdp = _recertify(robot, scene, optimized, Q_w, cfg.verify.library_sdp)
@@ -323,6 +331,19 @@ def _phase_results(cfg: WallsConfig, robot: WholeBody, scene: WallsScene, result
         writer.table("recertify", pd.DataFrame({
             "knot": np.arange(scene.num_knots), "eps_nlp": optimized.eps, "eps_sdp": eps_sdp}))
     return metrics
+
+
+def torque_metrics(phase: str, torques: pd.DataFrame) -> dict[str, Any]:
+    """``<phase>.torque_plan_ratio_max``, ``.torque_best_ratio_max`` (the worst knot's smallest
+    achievable fraction of the effort limits, :func:`cwslib.walls.torques.knot_torques`) and
+    ``.torque_infeasible_knots`` (knots whose best ratio exceeds 1)."""
+    worst = torques.loc[torques["best_ratio"].idxmax()]
+    return {
+        f"{phase}.torque_plan_ratio_max": float(torques["plan_ratio"].max()),
+        f"{phase}.torque_best_ratio_max": float(worst.best_ratio),
+        f"{phase}.torque_best_ratio_at": f"{worst.best_joint}@knot {int(worst.knot)}",
+        f"{phase}.torque_infeasible_knots": int((torques["best_ratio"] > 1.0).sum()),
+    }
 
 
 def run(cfg: WallsConfig, writer: ResultWriter) -> dict:

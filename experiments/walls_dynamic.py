@@ -23,6 +23,7 @@ from cwslib.walls import Trajectory, WallsScene, WholeBody
 from cwslib.walls.dynamic_replay import DynamicReplay, dynamic_replay
 from experiments.app import launch, validated_config
 from experiments.io import TABLE_FLOAT_FORMAT
+from experiments.walls_tables import knot_forces
 
 __all__ = ["dynamic_stage", "knot_forces", "replay_metrics", "trajectory_from_tables"]
 
@@ -42,12 +43,6 @@ def trajectory_from_tables(robot: WholeBody, tables: Path, phase: str) -> Trajec
     return Trajectory(phase, q, v, r, h, w, K["dt"].to_numpy(),
                       K[[f"pw_{a}" for a in xyz]].to_numpy(), K["certified_eps"].to_numpy(),
                       robot.mass)
-
-
-def knot_forces(forces: pd.DataFrame, num_knots: int) -> list[np.ndarray]:
-    """Per knot the force (N) of every active contact point, rows in the table's order."""
-    return [forces[forces["knot"] == i].sort_values("contact")[["fx", "fy", "fz"]].to_numpy()
-            for i in range(num_knots)]
 
 
 def replay_metrics(res: DynamicReplay, duration: float) -> dict[str, Any]:

@@ -32,6 +32,7 @@ from cwslib.walls.trajectory import Trajectory
 
 __all__ = [
     "KNOT_COLUMNS",
+    "knot_forces",
     "clearance_table",
     "worst_clearance",
     "knots_table",
@@ -127,6 +128,12 @@ def forces_table(robot: WholeBody, scene: WallsScene, traj: Trajectory) -> pd.Da
             rows.append({"knot": i, "contact": j, "px": c.position[0], "py": c.position[1],
                          "pz": c.position[2], "fx": fv[0], "fy": fv[1], "fz": fv[2]})
     return pd.DataFrame(rows)
+
+
+def knot_forces(forces: pd.DataFrame, num_knots: int) -> list[np.ndarray]:
+    """Per knot the force (N) of every active contact point, rows in the table's order."""
+    return [forces[forces["knot"] == i].sort_values("contact")[["fx", "fy", "fz"]].to_numpy()
+            for i in range(num_knots)]
 
 
 def scene_table(scene: WallsScene) -> pd.DataFrame:

@@ -68,3 +68,27 @@ def test_static_stance_holds(setup):
     assert res.completed
     assert res.max_com_error_m < 0.05
     assert res.max_contact_slip_m < 0.1
+
+
+def test_inverse_dynamics_keeps_torques_within_limits(setup):
+    """The per-step QP: at a knot whose planned forces ask 1.3-4.7x the arms' effort limits
+    (torques_initial.csv), the torques it returns stay within the limits while the free-flyer
+    rows of M a + h = S^T tau + J^T f still hold (a force distribution within the limits
+    exists there: best ratio < 1)."""
+    from cwslib.walls.dynamic_replay import _planned_forces, _torques
+
+    cfg, robot, scene, _ = setup
+    traj = trajectory_from_tables(robot, TABLES, "initial")
+    forces = knot_forces(pd.read_csv(TABLES / "forces_initial.csv"), traj.num_knots)
+    model = robot.model
+    data = model.createData()
+    limit = np.asarray(model.effortLimit, float)[6:]
+    q = traj.q[0]
+    pts = _planned_forces(scene, forces, 0)
+    tau = _torques(model, data, scene, q, np.zeros(model.nv), np.zeros(model.nv), pts,
+                   cfg.dynamic_replay, limit)
+    assert np.all(np.abs(tau[6:]) <= limit * (1 + 1e-6))
+    assert np.abs(tau[:6]).max() < 1e-2
+    free = _torques(model, data, scene, q, np.zeros(model.nv), np.zeros(model.nv), pts,
+                    cfg.dynamic_replay, np.full_like(limit, np.inf))
+    assert np.max(np.abs(free[6:]) / limit) > 1.0

@@ -1390,9 +1390,10 @@ claims:
 - id: walls.dynamic_replay
   pipeline: walls
   metric: dynamic_replay.max_com_error_m
-  claim: 'A pybullet dynamic replay of the optimized motion (torque control clipped at the URDF effort
-    limits; contact-consistent whole-body inverse dynamics, pinocchio RNEA, with the per-knot planned
-    contact forces of the force LP as feed-forward, plus joint PD; hands and feet in contact) tracks
+  claim: 'A pybullet dynamic replay of the optimized motion (torque control within the URDF effort
+    limits; contact-consistent whole-body inverse dynamics, a QP per step over accelerations and cone
+    forces with pinocchio''s mass matrix and RNEA terms, the per-knot planned contact forces of the force
+    LP as feed-forward, plus joint PD; hands and feet in contact) tracks
     the plan: largest CoM error over the motion and a 0.5 s hold at the end (a fall gives a large error;
     rule: 5 cm)'
   source: this workspace's physics check of Sec. 5.5
@@ -1413,6 +1414,23 @@ claims:
   check: ge
   threshold: 1
   unit: bool
+  kind: check
+- id: walls.torque_feasible
+  pipeline: walls
+  metric: optimized.torque_best_ratio_max
+  claim: 'The optimized motion is within the robot''s joint effort limits: at every knot some contact-force
+    distribution in the linearized friction cones (hand forces bounded as in the plan) makes the free-flyer
+    rows of the whole-body inverse dynamics (pinocchio RNEA at the knot, backward-Euler acceleration)
+    hold with every joint torque within its URDF effort limit (LP per knot, torques_optimized.csv; the
+    largest over the knots of the smallest achievable max_j |tau_j| / limit_j; neither the thesis''s
+    walls NLP nor this workspace''s has joint torques, so no controller can track a knot above 1; rule:
+    <= 1)'
+  source: this workspace's physics check of Sec. 5.5
+  value_source: none
+  thesis: null
+  check: le
+  threshold: 1.0
+  unit: ratio
   kind: check
 - id: lyapunov.superposition_holds
   pipeline: lyapunov

@@ -10,13 +10,14 @@ the feet's), and every simulation step applies to every joint
 q) + Kd (v_ref - v)`` and to the planned contact forces (the per-knot force distribution of
 the pipeline's force LP, the feed-forward) such that the unactuated free-flyer rows of the
 dynamics hold, the contact points do not accelerate and the forces stay in the linearized
-friction cones (a bounded least squares per step): a contact-consistent whole-body inverse
+friction cones (heavily weighted least squares) and the joint torques within the URDF's
+effort limits (hard rows): a QP per step (Clarabel), a contact-consistent whole-body inverse
 dynamics with joint-space PD (free-flyer rows of ``a_des`` included). The reference is the
 motion as Eq. (5.51) defines it between knots: on
 ``(t[i], t[i+1]]``, ``q_ref = q[i] (+) s v[i+1] dt[i+1]``, ``v_ref = v[i+1]``, ``a_ref = (v[i+1]
 - v[i]) / dt[i+1]`` and the forces of knot ``i+1`` (backward Euler, Eq. 5.52), of the
-contacts in contact at both ends of the interval. Torques are clipped at the URDF's effort
-limits. After the last knot the final posture is held for :attr:`DynamicReplaySettings.hold`.
+contacts in contact at both ends of the interval. After the last knot the final posture is
+held for :attr:`DynamicReplaySettings.hold`.
 
 The replay reports whether the robot falls (CoM off the plan by more than
 :attr:`DynamicReplaySettings.fall_com_error`, or the trunk tilted past
@@ -30,19 +31,21 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import clarabel
 import numpy as np
 import pinocchio as pin
 import pybullet as pb
 from numpy.typing import NDArray
+from scipy import sparse
 from scipy.optimize import lsq_linear
 
-from cwslib.contacts import Contact
 from cwslib.robots import robot_urdf_path
 from cwslib.settings import nonnegative, positive, require
 from cwslib.sim import PybulletSession, SimRobot, set_surface
 from cwslib.walls.replay import floor_boxes
 from cwslib.walls.robot import WholeBody
 from cwslib.walls.scene import ContactSpec, WallsScene
+from cwslib.walls.torques import contact_point_rows, knot_contact_points
 from cwslib.walls.trajectory import Trajectory
 
 __all__ = ["DynamicReplay", "DynamicReplaySettings", "dynamic_replay", "reference_state"]
@@ -68,7 +71,7 @@ class DynamicReplaySettings:
     record_every : int
         Steps between recorded samples.
     effort_limits : bool
-        Clip the torques at the URDF's effort limits.
+        Keep the torques within the URDF's effort limits (rows of the QP; clipped too).
     base_feedback : bool
         Include the free flyer's error in ``a_des`` (else its rows are the reference's).
     force_weight : float
@@ -177,86 +180,69 @@ def _state(sim_robot: SimRobot, model: pin.Model) -> tuple[NDArray, NDArray]:
 def _planned_forces(
     scene: WallsScene, knot_forces: Sequence[NDArray], i: int
 ) -> list[tuple[ContactSpec, int, NDArray]]:
-    """``(contact, point index, world force)`` of knot ``i``'s distribution (rows in the
-    certificate's order: unbounded contacts first, then bounded) for the contacts also in
-    contact at knot ``i - 1``."""
-    out, k = [], 0
-    F = knot_forces[i]
-    for bounded in (False, True):
-        for c in scene.active(i):
-            if c.is_bounded != bounded:
-                continue
-            for j in range(len(c.points)):
-                keep = i == 0 or c.stance_at(i - 1) == c.stance_at(i)
-                if keep and np.all(np.isfinite(F[k])):
-                    out.append((c, j, F[k]))
-                k += 1
-    return out
+    """``(contact, point index, world force)`` of knot ``i``'s distribution
+    (:func:`~cwslib.walls.torques.knot_contact_points`) for the contacts also in contact at
+    knot ``i - 1``."""
+    return [(c, j, f) for c, j, f in knot_contact_points(scene, i, knot_forces[i])
+            if (i == 0 or c.stance_at(i - 1) == c.stance_at(i)) and np.all(np.isfinite(f))]
 
 
-def _contact_rows(model: pin.Model, data: pin.Data, scene: WallsScene, v: NDArray,
-                  forces: list[tuple[ContactSpec, int, NDArray]], friction_scale: float,
-                  contact_damping: float) -> tuple[NDArray, NDArray, NDArray, NDArray]:
-    """Point Jacobians ``J`` (3k x nv), ``Jdot v + contact_damping J v``, the cone edges
-    ``G`` (3k x edges, block diagonal, friction ``friction_scale mu``) and the planned
-    forces (3k,), after ``forwardKinematics(q, v, 0)`` and ``computeJointJacobians``."""
-    Js, drift, f0, blocks = [], [], [], []
-    for c, j, f in forces:
-        fid = model.getFrameId(c.frame)
-        M = data.oMf[fid]
-        r = M.rotation @ np.asarray(c.points[j], float)
-        J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
-        Jp = J[:3] - pin.skew(r) @ J[3:]
-        acc = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
-        w = pin.getFrameVelocity(model, data, fid, pin.LOCAL_WORLD_ALIGNED).angular
-        drift.append(acc.linear + np.cross(acc.angular, r) + np.cross(w, np.cross(w, r))
-                     + contact_damping * (Jp @ v))
-        Js.append(Jp)
-        f0.append(np.asarray(f, float))
-        plane = scene.plane(c)
-        cone = Contact(M.translation + r, plane.normal, friction_scale * c.mu, c.num_edges,
-                       None, plane.tangent)
-        blocks.append(cone.edges.T)
-    G = np.zeros((3 * len(blocks), sum(b.shape[1] for b in blocks)))
-    col = 0
-    for k, B in enumerate(blocks):
-        G[3 * k:3 * k + 3, col:col + B.shape[1]] = B
-        col += B.shape[1]
-    return np.vstack(Js), np.concatenate(drift), G, np.concatenate(f0)
+def _qp(P: NDArray, q: NDArray, A: NDArray, b: NDArray) -> NDArray | None:
+    """``min 1/2 x'Px + q'x`` s.t. ``A x <= b`` (Clarabel); ``None`` when it does not
+    solve."""
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    cones = [clarabel.NonnegativeConeT(A.shape[0])]
+    sol = clarabel.DefaultSolver(sparse.csc_matrix(np.triu(P)), q, sparse.csc_matrix(A), b,
+                                 cones, settings).solve()
+    if str(sol.status) not in ("Solved", "AlmostSolved"):
+        return None
+    return np.asarray(sol.x)
 
 
 def _torques(model: pin.Model, data: pin.Data, scene: WallsScene, q: NDArray, v: NDArray,
              a_des: NDArray, forces: list[tuple[ContactSpec, int, NDArray]],
-             st: DynamicReplaySettings) -> NDArray:
-    """Joint torques of a contact-consistent inverse dynamics: the accelerations ``a`` and
-    contact forces ``f = G lambda`` (``lambda >= 0``: in the linearized friction cones, at
+             st: DynamicReplaySettings, limit: NDArray) -> NDArray:
+    """Joint torques of a contact-consistent inverse dynamics (a QP): the accelerations ``a``
+    and contact forces ``f = G lambda`` (``lambda >= 0``: in the linearized friction cones, at
     ``friction_scale`` of the planned friction) closest to ``a_des`` and to the plan's forces
     (weight ``force_weight``) such that the free flyer's rows of ``M a + h = S^T tau + J^T f``
     hold and the contact points do not accelerate (``J a + Jdot v = -contact_damping J v``),
-    both as heavily weighted least squares (bounded, ``scipy.optimize.lsq_linear``); then
-    ``tau = M a + h - J^T f`` (joint rows)."""
+    both as heavily weighted least squares, and the joint torques
+    ``tau = M a + h - J^T f`` stay within ``limit`` (hard rows; ``inf``: none)."""
     pin.computeJointJacobians(model, data, q)
     pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
     pin.updateFramePlacements(model, data)
-    if not forces:
-        return np.asarray(pin.rnea(model, data, q, v, a_des))
-    J, drift, G, f0 = _contact_rows(model, data, scene, v, forces, st.friction_scale,
-                                    st.contact_damping)
-    nv, nl = model.nv, G.shape[1]
     Mq = pin.crba(model, data, q)
     Mq = np.triu(Mq) + np.triu(Mq, 1).T
     h = np.asarray(pin.nonLinearEffects(model, data, q, v))
+    nv = model.nv
+    if forces:
+        J, drift, G, f0 = contact_point_rows(model, data, scene, v, forces,
+                                             st.friction_scale, st.contact_damping)
+        JG = J.T @ G
+    else:
+        J, drift, G, f0 = (np.zeros((0, nv)), np.zeros(0), np.zeros((0, 0)), np.zeros(0))
+        JG = np.zeros((nv, 0))
+    nl = G.shape[1]
     rho, wf = 1e3, np.sqrt(st.force_weight)
-    JG = J.T @ G
-    A = np.vstack([
+    C = np.vstack([
         rho * np.hstack([Mq[:6], -JG[:6]]),
         rho * np.hstack([J, np.zeros((J.shape[0], nl))]),
         np.hstack([np.eye(nv), np.zeros((nv, nl))]),
         wf * np.hstack([np.zeros((len(f0), nv)), G]),
+        1e-6 * np.hstack([np.zeros((nl, nv)), np.eye(nl)]),
     ])
-    b = np.concatenate([-rho * h[:6], -rho * drift, a_des, wf * f0])
-    lo = np.concatenate([np.full(nv, -np.inf), np.zeros(nl)])
-    x = lsq_linear(A, b, bounds=(lo, np.full(nv + nl, np.inf)), method="bvls").x
+    d = np.concatenate([-rho * h[:6], -rho * drift, a_des, wf * f0, np.zeros(nl)])
+    T = np.hstack([Mq[6:], -JG[6:]])  # joint torques = T x + h[6:]
+    lim = np.asarray(limit, float)
+    fin = np.isfinite(lim)
+    A = np.vstack([np.hstack([np.zeros((nl, nv)), -np.eye(nl)]), T[fin], -T[fin]])
+    b = np.concatenate([np.zeros(nl), lim[fin] - h[6:][fin], lim[fin] + h[6:][fin]])
+    x = _qp(2.0 * C.T @ C, -2.0 * C.T @ d, A, b)
+    if x is None:  # numerical trouble: the same least squares without the torque rows
+        lo = np.concatenate([np.full(nv, -np.inf), np.zeros(nl)])
+        x = lsq_linear(C, d, bounds=(lo, np.full(nv + nl, np.inf)), method="bvls").x
     a, lam = x[:nv], x[nv:]
     return Mq @ a + h - JG @ lam
 
@@ -347,9 +333,9 @@ def dynamic_replay(
                 fb[:6] = 0.0
             a = a_ref + fb
             tau = _torques(model, data, scene, q, v, a,
-                           _planned_forces(scene, knot_forces, i), st)[6:]
+                           _planned_forces(scene, knot_forces, i), st, limit)[6:]
             clipped = np.clip(tau, -limit, limit)
-            sat += int(np.any(np.abs(clipped) >= limit - 1e-9))
+            sat += int(np.any(np.abs(clipped) >= (1.0 - 1e-4) * limit))
             com = np.asarray(pin.centerOfMass(model, data, q))
             com_ref = np.asarray(pin.centerOfMass(model, data, q_ref))
             e = float(np.linalg.norm(com - com_ref))
