@@ -26,11 +26,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.ticker import ScalarFormatter  # noqa: E402
 
 from experiments.plots.common import draw_available, redraw_main, save_figure  # noqa: E402
 
 __all__ = ["FIGURES", "PHASES", "plot_fig5_27", "plot_fig5_28", "plot_com_cam",
-           "plot_dynamic_replay", "plot_all"]
+           "plot_dynamic_replay", "plot_torques", "plot_all"]
 
 PHASES = ("initial", "optimized")
 _STYLE = {"initial": ("tab:gray", "unoptimized"), "optimized": ("tab:blue", "optimized")}
@@ -192,12 +193,38 @@ def plot_dynamic_replay(tables: Path, figures: Path) -> Path:
     return save_figure(fig, Path(figures), "dynamic_replay_com")
 
 
+def plot_torques(tables: Path, figures: Path) -> Path:
+    """Joint-torque demand per knot as a fraction of the effort limits (``torques_<phase>.csv``):
+    with the planned forces and with the best force distribution (an LP); above 1 no
+    controller can track the knot on this robot."""
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    for phase in PHASES:
+        t = _read(tables, f"torques_{phase}")
+        color, label = _STYLE[phase]
+        ax.plot(t["knot"], t["best_ratio"], "o-", color=color,
+                label=f"{label}: best force distribution")
+        ax.plot(t["knot"], t["plan_ratio"], "x:", color=color, alpha=0.7,
+                label=f"{label}: planned forces")
+    ax.axhline(1.0, color="tab:red", lw=1.0, label="effort limit")
+    ax.set(xlabel="knot", ylabel="max |tau_j| / limit_j", yscale="log",
+           title="Joint torques the motion asks (RNEA at the knots, free-flyer rows balanced)")
+    ax.title.set_fontsize(9)
+    ax.xaxis.get_major_locator().set_params(integer=True)
+    ax.yaxis.set_major_formatter(ScalarFormatter())
+    ax.yaxis.set_minor_formatter(ScalarFormatter())
+    ax.tick_params(axis="y", which="minor", labelsize=7)
+    fig.legend(*ax.get_legend_handles_labels(), fontsize=7, ncol=3, loc="lower center")
+    fig.tight_layout(rect=(0, 0.14, 1, 1))
+    return save_figure(fig, Path(figures), "torques")
+
+
 FIGURES = {
     "fig5_27": (plot_fig5_27, [f"knots_{p}" for p in PHASES]),
     "fig5_28": (plot_fig5_28, ["scene"] + [f"{t}_{p}" for t in ("joints", "contacts", "forces",
                                                                   "knots") for p in PHASES]),
     "com_cam": (plot_com_cam, [f"knots_{p}" for p in PHASES]),
     "dynamic_replay": (plot_dynamic_replay, ["dynamic_replay", "knots_optimized"]),
+    "torques": (plot_torques, [f"torques_{p}" for p in PHASES]),
 }
 
 
