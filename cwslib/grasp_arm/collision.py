@@ -212,7 +212,7 @@ class LinkKinematics(TreeKinematics):
     def _anchor(self, jid: int) -> int:
         """The nearest joint at or above ``jid`` whose link is a BMI variable (0: none)."""
         a = int(jid)
-        while a != 0 and a not in self._tree._quat:
+        while a != 0 and not self._tree.is_variable(a):
             a = int(self.robot.model.parents[a])
         return a
 
@@ -227,7 +227,7 @@ class LinkKinematics(TreeKinematics):
         Q = self._backend.gram(a)
         self.prob.add_constraints(self._backend.constraints[n_before:])  # trace(Q) = 1
         cols = [self._backend.rotate(Q, e) for e in np.eye(3)]
-        return a, self._tree._pos[a], cp.hstack(cols)
+        return a, self._tree.link_position(a), cp.hstack(cols)
 
     def in_anchor_frame(self, jid: int, anchor: int, points: ArrayLike) -> NDArray[np.float64]:
         """Points of joint ``jid``'s frame in its anchor's frame (the joints between them fixed

@@ -184,6 +184,14 @@ class KinematicTree:
                 self._add_joint(self.joints[jid])
         self.tips = [self._tip(ch) for ch in chains]
 
+    def is_variable(self, joint_id: int) -> bool:
+        """Whether joint ``joint_id``'s link pose is a variable of the program (a free joint)."""
+        return int(joint_id) in self._quat
+
+    def link_position(self, joint_id: int) -> Any:
+        """The position (backend expression) of a variable link's joint origin."""
+        return self._pos[int(joint_id)]
+
     def _placement(self, jid: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Quaternion and origin of a link at the reference configuration."""
         M = self._data.oMi[jid]
