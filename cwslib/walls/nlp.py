@@ -13,6 +13,7 @@ build (Hessian 70 ms per evaluation), of the unexpanded graph 8 s (270 ms); asse
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -23,7 +24,55 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-__all__ = ["BlockNLP", "NLPSolution"]
+__all__ = ["BlockNLP", "IterationLog", "NLPSolution"]
+
+log = logging.getLogger(__name__)
+
+
+class IterationLog(ca.Callback):
+    """IPOPT ``iteration_callback`` that logs every ``every``-th iteration of solve ``name``
+    (objective, largest constraint violation, elapsed time) at INFO level."""
+
+    def __init__(self, name: str, n: int, m: int, lbg: NDArray, ubg: NDArray,
+                 every: int = 25) -> None:
+        ca.Callback.__init__(self)
+        self.label, self.n, self.m, self.every = name, n, m, max(int(every), 1)
+        self.lbg, self.ubg = np.asarray(lbg, float), np.asarray(ubg, float)
+        self.iteration, self.t0 = 0, time.perf_counter()
+        self.construct(f"{name}_iterations", {})
+
+    def get_n_in(self) -> int:
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i: int) -> str:
+        return "ret"
+
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
+        name = ca.nlpsol_out(i)
+        if name == "f":
+            return ca.Sparsity.scalar()
+        if name in ("x", "lam_x"):
+            return ca.Sparsity.dense(self.n)
+        if name in ("g", "lam_g"):
+            return ca.Sparsity.dense(self.m)
+        return ca.Sparsity(0, 0)
+
+    def eval(self, arg: list) -> list:
+        self.iteration += 1
+        if self.iteration % self.every == 0:
+            names = [ca.nlpsol_out(i) for i in range(ca.nlpsol_n_out())]
+            f = float(arg[names.index("f")])
+            g = np.asarray(arg[names.index("g")], float).reshape(-1)
+            viol = float(np.maximum(self.lbg - g, g - self.ubg).max(initial=0.0))
+            log.info("%s: iteration %d, objective %.6g, constraint violation %.2e, %.0f s",
+                     self.label, self.iteration, f, viol, time.perf_counter() - self.t0)
+        return [0]
 
 
 @dataclass
@@ -241,6 +290,8 @@ class BlockNLP:
             "hess_lag": ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [H],
                                     ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"]),
         }
+        self._iteration_log = IterationLog(name, n, m, lbg, ubg)
+        opts["iteration_callback"] = self._iteration_log
         solver = ca.nlpsol(name, "ipopt", nlp, opts)
         bounds = {
             "x0": np.concatenate([b[4] for b in self._blocks]),
