@@ -17,10 +17,9 @@ sequence:
 nlp:
   fixed_multipliers: false
   max_iter: 1000
-# The collision rows (conf/walls/config.yaml `collision`) stay off in the full profile for now:
-# with them, phase 3 of the 12-knot motion hit IPOPT's max_cpu_time (1200 s) with a certificate
-# residual of 2.7e-5 at knot 2 (tolerance 1e-5) on this 2-core machine (load ~10, 2026-12-22),
-# so the committed run is the motion without them; its clearance replay measures how deep the
-# links go (walls.penetration). The quick profile keeps them on (1.0 mm deepest link).
+  max_cpu_time: 3600.0
+# Beyond the thesis: every link kept off the walls and the floor in phase 3 (conf/walls/config.yaml
+# `collision`); phase 3 with these rows needs more than the library's 600 s of IPOPT CPU time on
+# this 2-core machine.
 collision:
-  enabled: false
+  enabled: true
