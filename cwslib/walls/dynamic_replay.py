@@ -94,7 +94,7 @@ class DynamicReplaySettings:
     record_every: int = 20
     effort_limits: bool = True
     base_feedback: bool = True
-    force_weight: float = 1e-4
+    force_weight: float = 1e-6
     contact_damping: float = 20.0
     friction_scale: float = 0.8
 
@@ -187,17 +187,23 @@ def _planned_forces(
             if (i == 0 or c.stance_at(i - 1) == c.stance_at(i)) and np.all(np.isfinite(f))]
 
 
-def _qp(P: NDArray, q: NDArray, A: NDArray, b: NDArray) -> NDArray | None:
-    """``min 1/2 x'Px + q'x`` s.t. ``A x <= b`` (Clarabel); ``None`` when it does not
-    solve."""
+def _bounded_least_squares(C: NDArray, d: NDArray, A: NDArray, b: NDArray) -> NDArray | None:
+    """``min |C x - d|^2`` s.t. ``A x <= b`` (Clarabel, in residual form ``r = C x - d`` so
+    that the heavily weighted rows keep the KKT system well conditioned); ``None`` when it
+    does not solve."""
+    m, n = C.shape
+    P = sparse.block_diag([sparse.csc_matrix((n, n)), 2.0 * sparse.eye(m)], format="csc")
+    A_all = sparse.vstack([sparse.hstack([sparse.csc_matrix(C), -sparse.eye(m)]),
+                           sparse.hstack([sparse.csc_matrix(A), sparse.csc_matrix((len(b), m))])],
+                          format="csc")
     settings = clarabel.DefaultSettings()
     settings.verbose = False
-    cones = [clarabel.NonnegativeConeT(A.shape[0])]
-    sol = clarabel.DefaultSolver(sparse.csc_matrix(np.triu(P)), q, sparse.csc_matrix(A), b,
-                                 cones, settings).solve()
+    sol = clarabel.DefaultSolver(P, np.zeros(n + m), A_all, np.concatenate([d, b]),
+                                 [clarabel.ZeroConeT(m), clarabel.NonnegativeConeT(len(b))],
+                                 settings).solve()
     if str(sol.status) not in ("Solved", "AlmostSolved"):
         return None
-    return np.asarray(sol.x)
+    return np.asarray(sol.x)[:n]
 
 
 def _torques(model: pin.Model, data: pin.Data, scene: WallsScene, q: NDArray, v: NDArray,
@@ -239,7 +245,7 @@ def _torques(model: pin.Model, data: pin.Data, scene: WallsScene, q: NDArray, v:
     fin = np.isfinite(lim)
     A = np.vstack([np.hstack([np.zeros((nl, nv)), -np.eye(nl)]), T[fin], -T[fin]])
     b = np.concatenate([np.zeros(nl), lim[fin] - h[6:][fin], lim[fin] + h[6:][fin]])
-    x = _qp(2.0 * C.T @ C, -2.0 * C.T @ d, A, b)
+    x = _bounded_least_squares(C, d, A, b)
     if x is None:  # numerical trouble: the same least squares without the torque rows
         lo = np.concatenate([np.full(nv, -np.inf), np.zeros(nl)])
         x = lsq_linear(C, d, bounds=(lo, np.full(nv + nl, np.inf)), method="bvls").x
