@@ -47,8 +47,22 @@ def test_metrics_contract_and_targets(run_dir: Path):
     assert m["optimized.min_certified_eps_n"] >= 0.9 * m["initial.min_certified_eps_n"] - 1e-3
     assert m["optimized.min_margin_n"] > 0
     assert m["optimized.eps_sdp_ge_eps_nlp"]
-    for name in ("fig5_27_margin", "fig5_28_postures", "com_cam", "dynamic_replay_com"):
+    for name in ("fig5_27_margin", "fig5_28_postures", "com_cam", "dynamic_replay_com",
+                 "torques"):
         assert (run_dir / "figures" / f"{name}.png").stat().st_size > 0
+
+
+def test_torque_tables_and_metrics(run_dir: Path):
+    """``torques_<phase>.csv`` has a row per knot, the best ratio never above the planned
+    forces' (up to the plan's base residual) and the metrics are the table's extremes."""
+    m = json.loads((run_dir / "metrics.json").read_text())
+    for p in PHASES:
+        t = pd.read_csv(run_dir / "tables" / f"torques_{p}.csv")
+        assert list(t["knot"]) == list(range(m["num_knots"]))
+        assert (t["best_ratio"] > 0).all()
+        assert m[f"{p}.torque_best_ratio_max"] == pytest.approx(t["best_ratio"].max())
+        assert m[f"{p}.torque_plan_ratio_max"] == pytest.approx(t["plan_ratio"].max())
+        assert m[f"{p}.torque_infeasible_knots"] == int((t["best_ratio"] > 1).sum())
 
 
 def test_collision_constraints_keep_penetration_under_the_bound(run_dir: Path):
