@@ -1,6 +1,9 @@
 """Independent checks of a certificate besides falsification: the containment
 ``{V <= rho} subset {x^T G_O x <= 1}`` (Eq. 6.12) by an eigenvalue test and by sampling, the
-largest level of ``V`` inside the certified ball, and closed-loop simulations."""
+largest level of ``V`` inside the certified ball, and closed-loop simulations; issue 25's
+honest checks: the region sealed by an SDP and by sampling its boundary, the modes proven empty
+in the region by an SDP ("vacuous"), ``G_O``'s smallest eigenvalue and log det, and runs started
+on the boundary layer of the certified set."""
 
 from __future__ import annotations
 
@@ -13,15 +16,17 @@ from scipy.optimize import minimize_scalar
 
 from cwslib.lyapunov.conditions import physical_constraints
 from cwslib.lyapunov.falsify import value
-from cwslib.lyapunov.model import PusherBlock, guards
-from cwslib.lyapunov.polynomials import quadratic_form
+from cwslib.lyapunov.model import P0, P1, P2, V0, V1, V2, Z1, Z2, PusherBlock, guards
+from cwslib.lyapunov.polynomials import quadratic_form, variables
 from cwslib.lyapunov.program import Certificate
+from cwslib.lyapunov.region import Region
 from cwslib.lyapunov.simulate import Trajectory
+from cwslib.sos import Polynomial, SOSProgram, solve_sdp
 
 __all__ = ["containment_eig", "containment_sampled", "level_in_ball", "physical_level",
-           "sublevel_radius",
-           "RunCheck",
-           "check_run", "initial_states"]
+           "sublevel_radius", "RunCheck", "check_run", "initial_states", "seal_level",
+           "seal_sampled", "physical_directions", "MODE_DOMAINS", "mode_upper_level",
+           "G_stats", "started_outside_frac", "boundary_layer_states"]
 
 
 def _x_form(cert: Certificate) -> tuple[NDArray, NDArray, float]:
@@ -90,8 +95,6 @@ def physical_level(cert: Certificate, radius: float, params: PusherBlock) -> flo
     the ball ``|z - z*| >= radius``: the largest ``c`` with ``V - c - s (|z - z*|^2 - R^2) -
     sum_k t_k h_k`` SOS, ``s, t >= 0`` (one SDP, ``V`` fixed; ``-inf`` when it fails). Every
     physical state with ``V < c`` lies in the ball, so ``{V < c}`` seals the region."""
-    from cwslib.sos import Polynomial, SOSProgram, solve_sdp
-
     zc = cert.center / cert.scale
     prog = SOSProgram(8)
     c, s = cp.Variable(), cp.Variable(nonneg=True)
@@ -170,3 +173,164 @@ def initial_states(rng: np.random.Generator, n: int, cert: Certificate, params: 
         if len(out) >= n:
             break
     return np.array(out[:n])
+
+
+# ----- issue 25: the region sealed, empty modes, G_O's shape, the runs' starts -------------
+
+def _physical(params: PusherBlock, scale: NDArray) -> list:
+    """``phi_1, phi_2, zeta_1, zeta_2 >= 0`` and their pairwise products (in ``z``)."""
+    return physical_constraints(params, scale)
+
+
+def seal_level(cert: Certificate, region: Region, params: PusherBlock,
+               physical: bool = True) -> tuple[float, str]:
+    """The sealed level by an SDP: the largest ``c`` with ``V - c + t r(z) - sum_k s_k h_k``
+    SOS, ``t, s_k >= 0`` (``r >= 0`` the region, :meth:`Region.polynomial`; ``h_k`` the
+    physical constraints when ``physical``). It proves ``V >= c`` on every (physical) state
+    outside the region, so ``{V < c}`` (restricted to the physical states, which are
+    invariant: gaps and sensors stay >= 0) lies inside the region: the certificate's
+    sublevel sets below ``c`` are sealed. Returns ``(c, status)``; ``c = -inf`` unless
+    optimal."""
+    prog = SOSProgram(8)
+    c = cp.Variable()
+    deg = max(cert.V.degree, 2)
+    t = prog.sos_polynomial(deg - 2, name="t") if deg > 2 else None
+    r = region.polynomial(cert.scale)
+    expr = cert.V + Polynomial.constant(8, 1.0) * (-c)
+    if t is None:
+        tc = cp.Variable(nonneg=True)
+        expr = expr + r * tc
+    else:
+        expr = expr + t * r
+    if physical:
+        hs = _physical(params, cert.scale)
+        s = cp.Variable(len(hs), nonneg=True)
+        for k, h in enumerate(hs):
+            expr = expr - h * s[k]
+    prog.add_sos(expr, name="seal")
+    status, _ = solve_sdp(cp.Problem(cp.Maximize(c), prog.constraints))
+    return (float(c.value) if status == "optimal" else float("-inf")), status
+
+
+def physical_directions(rng: np.random.Generator, n: int, scale: NDArray,
+                        free_sensors: bool = True) -> NDArray[np.float64]:
+    """``n`` directions (unscaled) from the grasp ``x*`` into the physical cone (``phi``,
+    ``zeta`` >= 0; at ``x*`` both guards are closed and the sensors at zero, so the physical
+    states near it form a cone): Gaussian in ``z``, folded. ``free_sensors=False``: sensors
+    at zero."""
+    X = rng.standard_normal((n, 8)) * np.asarray(scale, float)
+    X[:, [Z1, Z2]] = np.abs(X[:, [Z1, Z2]]) if free_sensors else 0.0
+    X[:, P1] = X[:, P0] - np.abs(X[:, P0] - X[:, P1])
+    X[:, P2] = X[:, P0] + np.abs(X[:, P2] - X[:, P0])
+    return X
+
+
+def seal_sampled(cert: Certificate, region: Region, params: PusherBlock,
+                 rng: np.random.Generator, n: int, chunk: int = 200_000) -> float:
+    """The lowest ``V`` over ``n`` physical points on the region's boundary (rays from the
+    grasp, :func:`physical_directions`): an upper bound on the sealed level, to agree with
+    :func:`seal_level` (``seal_level <= seal_sampled``); the region is sealed at ``rho`` by
+    sampling when it exceeds ``rho``."""
+    low = float("inf")
+    for k in range(0, n, chunk):
+        d = physical_directions(rng, min(chunk, n - k), cert.scale)
+        X = region.center + d * region.extent(d)[:, None]
+        low = min(low, float(value(cert, X).min()))
+    return low
+
+
+#: Falsification modes -> their domains (inequalities ``>= 0``, equalities ``= 0``) in terms
+#: of the guards ``phi_i``, the guard rates ``phi_i'`` and ``pd0``; "contact" is the union of
+#: its two branches (pusher 1 or 2 in sustained contact).
+MODE_DOMAINS: dict[str, list[tuple[list[str], list[str]]]] = {
+    "free-slide+": [(["phi1", "phi2", "pd0"], [])],
+    "free-slide-": [(["phi1", "phi2", "-pd0"], [])],
+    "free-stick": [(["phi1", "phi2"], ["pd0"])],
+    "contact": [(["phi2"], ["phi1", "rate1"]), (["phi1"], ["phi2", "rate2"])],
+    "impact1": [(["phi2", "-rate1"], ["phi1"]), ],
+    "impact2": [(["phi1", "-rate2"], ["phi2"]), ],
+}
+
+
+def _affine(name: str, params: PusherBlock, scale: NDArray):
+    x = variables(np.asarray(scale, float))
+    sign = -1.0 if name.startswith("-") else 1.0
+    base = name.lstrip("-")
+    table = {"phi1": x[P0] - x[P1] - params.l, "phi2": x[P2] - x[P0] - params.l,
+             "pd0": x[V0], "rate1": x[V0] - x[V1], "rate2": x[V2] - x[V0],
+             "zeta1": x[Z1], "zeta2": x[Z2]}
+    return table[base] * sign
+
+
+def mode_upper_level(cert: Certificate, region: Region, params: PusherBlock, mode: str
+                     ) -> tuple[float, str]:
+    """An upper bound on ``V`` over the states of falsification ``mode`` inside the region
+    (sensors >= 0), by an SDP per branch of :data:`MODE_DOMAINS`: the smallest ``c`` with
+    ``c - V - t r - sum sigma_k h_k - sum tau_e e`` SOS (``t, sigma >= 0`` constants on the
+    inequalities and their pairwise products, ``tau`` free affine on the equalities). When
+    it is below ``rho`` the mode holds no state with ``V >= rho`` in the region: it is
+    vacuous there (proven, not sampled). Returns ``(c, status)`` (``+inf`` unless every
+    branch is optimal)."""
+    if cert.V.degree > 2:
+        return float("inf"), "not run: quadratic V only"
+    worst, status = -float("inf"), "optimal"
+    for ineq_names, eq_names in MODE_DOMAINS[mode]:
+        prog = SOSProgram(8)
+        c = cp.Variable()
+        hs = [_affine(n, params, cert.scale) for n in ineq_names + ["zeta1", "zeta2"]]
+        hs = hs + [hs[a] * hs[b] for a in range(len(hs)) for b in range(a + 1, len(hs))]
+        expr = Polynomial.constant(8, 1.0) * c + (-1.0) * cert.V
+        expr = expr - region.polynomial(cert.scale) * cp.Variable(nonneg=True)
+        sig = cp.Variable(len(hs), nonneg=True)
+        for k, h in enumerate(hs):
+            expr = expr - h * sig[k]
+        for e in eq_names:
+            expr = expr - _affine(e, params, cert.scale) * prog.free_polynomial(1)
+        prog.add_sos(expr, name="upper")
+        st, _ = solve_sdp(cp.Problem(cp.Minimize(c), prog.constraints))
+        if st != "optimal":
+            return float("inf"), st
+        worst = max(worst, float(c.value))
+    return worst, status
+
+
+def G_stats(G: NDArray) -> tuple[float, float]:
+    """``(lambda_min(G_O), log det G_O)`` (``-inf`` when not positive definite)."""
+    lam = np.linalg.eigvalsh(0.5 * (G + G.T))
+    logdet = float(np.sum(np.log(lam))) if lam[0] > 0 else float("-inf")
+    return float(lam[0]), logdet
+
+
+def started_outside_frac(checks: list[RunCheck], rho: float) -> float:
+    """The fraction of runs whose first state has ``V >= rho`` (outside ``{V < rho}``)."""
+    if not checks:
+        return 0.0
+    return float(np.mean([c.V[0] >= rho for c in checks]))
+
+
+def boundary_layer_states(rng: np.random.Generator, n: int, cert: Certificate,
+                          params: PusherBlock, region: Region, level: float,
+                          layer: float = 0.1) -> NDArray[np.float64]:
+    """``n`` physical start states (gaps open, sensors at zero) on the boundary layer of the
+    certified set: along rays from the grasp, the outer fraction ``layer`` of the segment
+    that stays inside the region and, when the region is sealed (``level > rho``), below
+    ``V = level``. A start may have ``V < rho`` (when the ray's end lies below it); the
+    fraction that does not is :func:`started_outside_frac`."""
+    out: list[NDArray] = []
+    while sum(len(o) for o in out) < n:
+        d = physical_directions(rng, 4 * n, cert.scale, free_sensors=False)
+        T = region.extent(d)
+        if level > cert.rho:          # stop where V reaches the sealed level
+            v0 = value(cert, region.center[None])[0]
+            v1, v2 = value(cert, region.center + d), value(cert, region.center + 2 * d)
+            a = 0.5 * (v2 - 2 * v1 + v0)
+            b = v1 - v0 - a
+            disc = b * b - 4 * a * (v0 - level)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                root = np.where(a > 0, (-b + np.sqrt(np.maximum(disc, 0.0))) / (2 * a), np.inf)
+            T = np.minimum(T, np.nan_to_num(root, nan=np.inf))
+        t = T * (1.0 - layer * rng.random(len(d)))
+        X = region.center + d * t[:, None]
+        ok = (guards(X, params) > 0).all(axis=1)
+        out.append(X[ok])
+    return np.concatenate(out)[:n]

@@ -7,7 +7,7 @@
   ``T_i`` the inelastic impact map of a single pusher (a variant);
 * the mode domains (guards ``phi_i >= 0``, sensors ``zeta_i >= 0``, sliding direction,
   ``phi_i = 0`` and ``phi_i' <= 0`` on an impact), optionally their pairwise products and a
-  bounded region ``|z - z*|^2 <= R^2``.
+  bounded region (the ball ``|z - z*|^2 <= R^2`` or a :class:`~cwslib.lyapunov.region.Region`).
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from cwslib.lyapunov.model import (
     output_matrix,
 )
 from cwslib.lyapunov.polynomials import compose_linear, derivative, variables
+from cwslib.lyapunov.region import Region
 from cwslib.sos import Polynomial
 
 __all__ = ["CONDITIONS", "Domain", "control_polynomials", "decrease", "domain",
@@ -129,9 +130,10 @@ def impact_matrix(i: int, params: PusherBlock) -> NDArray[np.float64]:
 
 
 def domain(name: str, params: PusherBlock, scale: NDArray, products: bool = False,
-           region: float | None = None, center: NDArray | None = None,
+           region: float | Region | None = None, center: NDArray | None = None,
            use_domains: bool = True) -> Domain:
-    """The domain of condition ``name`` (see the module docstring) in ``z``."""
+    """The domain of condition ``name`` (see the module docstring) in ``z``; ``region`` a
+    radius (the ball ``|z - z*| <= region``) or a :class:`~cwslib.lyapunov.region.Region`."""
     D = np.asarray(scale, dtype=float)
     x = variables(D)
     ineq, eq, names = [], [], []
@@ -154,7 +156,10 @@ def domain(name: str, params: PusherBlock, scale: NDArray, products: bool = Fals
                 for c in range(a + 1, len(base)):
                     ineq.append(base[a] * base[c])
                     names.append(f"{names[a]}*{names[c]}")
-    if region is not None:
+    if isinstance(region, Region):
+        ineq.append(region.polynomial(D))
+        names.append("region")
+    elif region is not None:
         zc = np.zeros(8) if center is None else np.asarray(center, float) / D
         ball = Polynomial.constant(8, region ** 2)
         for j in range(8):
@@ -163,7 +168,6 @@ def domain(name: str, params: PusherBlock, scale: NDArray, products: bool = Fals
         ineq.append(ball)
         names.append("region")
     return Domain(ineq, eq, names)
-
 
 
 def physical_constraints(params: PusherBlock, scale: NDArray) -> list[Polynomial]:

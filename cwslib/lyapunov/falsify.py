@@ -28,6 +28,7 @@ from cwslib.lyapunov.model import (
 )
 from cwslib.lyapunov.polynomials import evaluate, gradient, quadratic_form
 from cwslib.lyapunov.program import Certificate
+from cwslib.lyapunov.region import Region
 
 __all__ = ["FALSIFY_MODES", "Falsification", "falsify", "sample_states", "batch_contact_flow",
            "value", "superposition_residual"]
@@ -68,7 +69,8 @@ def _dV(cert: Certificate, X: NDArray, Xdot: NDArray) -> NDArray[np.float64]:
 
 
 def sample_states(rng: np.random.Generator, n: int, cert: Certificate, params: PusherBlock,
-                  radius: float, kind: str, level: float | None = None) -> NDArray[np.float64]:
+                  radius: float, kind: str, level: float | None = None,
+                  region: Region | None = None) -> NDArray[np.float64]:
     """``n`` states (N, 8) of mode ``kind`` in the ball ``|z - z*| <= radius`` (scaled
     state), physical (``phi >= 0``, ``zeta >= 0``) with ``V >= rho``: directions from the
     centre ``z*`` (where every guard and velocity pattern is homogeneous) carry the mode's
@@ -76,7 +78,9 @@ def sample_states(rng: np.random.Generator, n: int, cert: Certificate, params: P
     ``V >= rho`` (uniform in the ball there). Fewer when the
     acceptance is below 5 % (a budget of ``20 n`` draws), none when the first round finds
     none: the mode's domain barely meets ``{V >= rho}`` in the ball. With ``level`` each
-    ray also stops where ``V`` reaches ``level`` (samples in ``{rho <= V <= level}``)."""
+    ray also stops where ``V`` reaches ``level`` (samples in ``{rho <= V <= level}``). With a
+    ``region`` (:class:`~cwslib.lyapunov.region.Region`) each ray ends on its boundary instead
+    of the ball's."""
     D, xc = cert.scale, cert.center
     out, have, rate, drawn = [], 0, 1.0, 0
     for it in range(5000):
@@ -118,14 +122,14 @@ def sample_states(rng: np.random.Generator, n: int, cert: Certificate, params: P
         disc = b * b - 4 * a * c
         with np.errstate(invalid="ignore", divide="ignore"):
             root = np.where(a > 0, (-b + np.sqrt(np.maximum(disc, 0))) / (2 * a), 0.0)
-        R = np.full(m, float(radius))
+        R = np.full(m, float(radius)) if region is None else region.extent(dirs)
         if level is not None:       # the far root of V = level caps each ray
             d2 = b * b - 4 * a * (v0 - level)
             with np.errstate(invalid="ignore", divide="ignore"):
                 hi = np.where((a > 0) & (d2 >= 0), (-b + np.sqrt(np.maximum(d2, 0))) / (2 * a),
-                              radius)
-            R = np.clip(np.nan_to_num(hi, nan=0.0), 0.0, radius)
-        t_lo = np.where(c >= 0, 0.0, np.clip(np.nan_to_num(root, nan=radius), 0, R))
+                              R)
+            R = np.clip(np.nan_to_num(hi, nan=0.0), 0.0, R)
+        t_lo = np.where(c >= 0, 0.0, np.clip(np.where(np.isnan(root), R, root), 0, R))
         t = (t_lo ** 8 + rng.random(m) * (R ** 8 - t_lo ** 8)) ** (1 / 8)
         Y = xc + t[:, None] * dirs
         VY = value(cert, Y)
@@ -188,13 +192,15 @@ def batch_contact_flow(X: NDArray, U: NDArray, params: PusherBlock) -> NDArray[n
 def falsify(cert: Certificate, params: PusherBlock, n: int, rng: np.random.Generator,
             radius: float, tol: float = 1e-8, modes: tuple[str, ...] = FALSIFY_MODES,
             fractions: tuple[float, ...] = IMPULSE_FRACTIONS,
-            max_keep: int = 1000, level: float | None = None) -> list[Falsification]:
-    """Draw ``n`` states per mode and evaluate the true ``dV`` (or the jump of ``V`` over
-    ``fractions`` of the inelastic impulse; 1 is the physical inelastic impact)."""
+            max_keep: int = 1000, level: float | None = None,
+            region: Region | None = None) -> list[Falsification]:
+    """Draw ``n`` states per mode (in ``region`` when given, else the ball of ``radius``)
+    and evaluate the true ``dV`` (or the jump of ``V`` over ``fractions`` of the inelastic
+    impulse; 1 is the physical inelastic impact)."""
     ctrl = Controller(cert.K, cert.b)
     out = []
     for mode in modes:
-        X = sample_states(rng, n, cert, params, radius, mode, level)
+        X = sample_states(rng, n, cert, params, radius, mode, level, region)
         U = ctrl(X)
         if mode.startswith("free"):
             lam = np.zeros((len(X), 3))

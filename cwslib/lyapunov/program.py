@@ -34,11 +34,15 @@ from cwslib.lyapunov.conditions import (
     quadratic_polynomial,
 )
 from cwslib.lyapunov.model import PusherBlock
+from cwslib.lyapunov.region import REGION_SHAPES, Region, make_region
 from cwslib.settings import Check, nonnegative, one_of, positive, require
 from cwslib.sos import Polynomial, SOSProgram, monomial_basis, solve_sdp
 
 __all__ = ["Options", "Certificate", "StepResult", "solve_step", "STEPS", "SEARCHED",
-           "IMPACTS", "SOLVERS"]
+           "IMPACTS", "SOLVERS", "OBJECTIVES", "region_of"]
+
+#: What the steps that search ``G_O`` maximize: ``trace G_O`` (Eq. 6.31) or ``log det G_O``.
+OBJECTIVES = ("trace", "logdet")
 
 #: The impact conditions: the infinitesimal form as written (Eq. 6.29-6.30) or the jump.
 IMPACTS = ("infinitesimal", "jump")
@@ -105,6 +109,13 @@ class Options:
         The ``ball_level`` condition on physical states only (guards, sensors >= 0).
     ball_multiplier : float or None
         ``sigma_b`` fixed in ``v_init`` (None: ``level_multiplier``).
+    region_shape : str
+        ``"ball"`` (``|z - z*| <= region``) or ``"impact_invariant"`` (positions, the
+        sensor coordinates ``w`` and the kinetic energy, :mod:`cwslib.lyapunov.region`).
+    w_scale : float or None
+        ``D_w`` of the impact-invariant region (N; None: the ``zeta`` scale).
+    objective : str
+        ``"trace"`` (Eq. 6.31) or ``"logdet"`` of ``G_O``.
     """
 
     degree: int = 2
@@ -128,6 +139,9 @@ class Options:
     init_region: float | None = None
     ball_domains: bool = False
     ball_multiplier: float | None = None
+    region_shape: str = "ball"
+    w_scale: float | None = None
+    objective: str = "trace"
 
     def __post_init__(self) -> None:
         def pos_or_none(name: str) -> Check:
@@ -136,8 +150,11 @@ class Options:
 
         require(one_of(self, "degree", (2, 4)), one_of(self, "impact", IMPACTS),
                 one_of(self, "solver", SOLVERS), nonnegative(self, "strict"),
+                one_of(self, "region_shape", REGION_SHAPES),
+                one_of(self, "objective", OBJECTIVES),
                 positive(self, "level_multiplier", "upper_multiplier", "epsilon"),
-                [pos_or_none(n) for n in ("region", "gain_trust", "ball_multiplier")],
+                [pos_or_none(n) for n in ("region", "gain_trust", "ball_multiplier",
+                                          "w_scale")],
                 [("ball_level", self.ball_level is None or (self.ball_level > 1
                                                             and self.region is not None),
                   "must be > 1 and needs a region"),
@@ -225,6 +242,7 @@ class _Build:
     rho: float | cp.Variable
     one: Polynomial
     zc: NDArray[np.float64]
+    region: Region | None = None
     new_mults: dict[str, Polynomial] = field(default_factory=dict)
 
     @property
@@ -265,7 +283,14 @@ def _fixed_level_multipliers(cert: Certificate, opts: Options) -> Certificate:
     return cert
 
 
-def _build(step: str, cert: Certificate, opts: Options) -> _Build:
+def region_of(opts: Options, cert: Certificate, params: PusherBlock) -> Region | None:
+    """The region of the options (None without ``region``) around the certificate's centre,
+    in its scaling."""
+    return make_region(opts.region_shape, opts.region, cert.scale, cert.center, params,
+                       opts.w_scale)
+
+
+def _build(step: str, cert: Certificate, opts: Options, params: PusherBlock) -> _Build:
     """The blocks of ``step``: decisions for the searched ones (:data:`SEARCHED`)."""
     searched = SEARCHED[step]
     basis = monomial_basis(8, opts.degree, 1)
@@ -276,7 +301,8 @@ def _build(step: str, cert: Certificate, opts: Options) -> _Build:
         K, b = cert.K, cert.b
     rho = cp.Variable() if "rho" in searched else cert.rho
     return _Build(step, searched, cert, opts, SOSProgram(8), V, K, b, rho,
-                  Polynomial.constant(8, 1.0), cert.center / cert.scale)
+                  Polynomial.constant(8, 1.0), cert.center / cert.scale,
+                  region_of(opts, cert, params))
 
 
 def _add_conditions(s: _Build, params: PusherBlock) -> None:
@@ -289,7 +315,7 @@ def _add_conditions(s: _Build, params: PusherBlock) -> None:
     cap = s.level_minus_V(opts.sublevel) if opts.sublevel is not None else None
     for c in opts.conditions:
         dV = decrease(c, s.V, u, params, D, opts.impact)
-        dom = domain(c, params, D, opts.products, opts.region, s.cert.center, opts.domains)
+        dom = domain(c, params, D, opts.products, s.region, s.cert.center, opts.domains)
         top = max(dV.degree, opts.degree, opts.sos_degree)
         top += top % 2
         expr = -dV
@@ -331,8 +357,8 @@ def _add_seals(s: _Build, params: PusherBlock) -> None:
         return
     if opts.region is not None and opts.ball_level is not None:
         # R^2 - |z - z*|^2 - sigma_b (kappa rho - V) SOS: {V <= kappa rho} inside the ball
-        ball = _ball(opts.region, s.zc)
-        expr = ball - s.mult("ball", 0) * s.level_minus_V(opts.ball_level)
+        expr = s.region.polynomial(s.cert.scale) \
+            - s.mult("ball", 0) * s.level_minus_V(opts.ball_level)
         if opts.ball_domains:      # only physical states (guards, sensors >= 0) must be inside
             phys = physical_constraints(params, s.cert.scale)
             t = cp.Variable(len(phys), nonneg=True)
@@ -361,9 +387,14 @@ def _add_positive(s: _Build) -> None:
 
 
 def _problem(s: _Build, G: NDArray[np.float64] | cp.Variable | None) -> cp.Problem:
-    """Maximize ``trace G_O`` (when searched) subject to the SOS constraints, ``rho >= 0``
-    and the gain trust region."""
-    objective = cp.Maximize(cp.trace(G)) if isinstance(G, cp.Variable) else cp.Minimize(0)
+    """Maximize ``trace G_O`` or ``log det G_O`` (when searched) subject to the SOS
+    constraints, ``rho >= 0`` and the gain trust region."""
+    if not isinstance(G, cp.Variable):
+        objective = cp.Minimize(0)
+    elif s.opts.objective == "logdet":
+        objective = cp.Maximize(cp.log_det(G))
+    else:
+        objective = cp.Maximize(cp.trace(G))
     cons = list(s.prog.constraints)
     if isinstance(s.rho, cp.Variable):
         cons.append(s.rho >= 0)
@@ -397,7 +428,7 @@ def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
     solver = solver or opts.solver
     if step == "v_init":
         cert = _fixed_level_multipliers(cert, opts)
-    s = _build(step, cert, opts)
+    s = _build(step, cert, opts, params)
     _add_conditions(s, params)
     G = _add_containment(s)
     _add_seals(s, params)
