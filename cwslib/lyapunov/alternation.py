@@ -123,6 +123,10 @@ def run_variant(variant: Variant, guess: Certificate, params: PusherBlock,
             init_region=None)
         res = solve_step("v_init", guess, params, o)
         _record(out, 0, res, float("nan"))
+        if res.status.startswith("solver error") and s.second_solver:
+            # issue 25: a solver error decides nothing; the second solver decides it
+            res = solve_step("v_init", guess, params, o, solver=s.second_solver)
+            _record(out, 0, res, float("nan"))
         if res.certificate is None:
             out.init_status = f"v_init {res.status}"
             return out

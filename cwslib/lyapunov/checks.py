@@ -295,10 +295,12 @@ def mode_upper_level(cert: Certificate, region: Region, params: PusherBlock, mod
 
 
 def G_stats(G: NDArray) -> tuple[float, float]:
-    """``(lambda_min(G_O), log det G_O)`` (``-inf`` when not positive definite)."""
+    """``(lambda_min(G_O), log det G_O)``; eigenvalues below ``1e-16 lambda_max`` (a
+    singular ``G_O``, the solver's round-off) count as ``1e-16 lambda_max`` in the log det,
+    so it stays finite (a singular ``G_O`` reads about ``-36.8`` per such eigenvalue)."""
     lam = np.linalg.eigvalsh(0.5 * (G + G.T))
-    logdet = float(np.sum(np.log(lam))) if lam[0] > 0 else float("-inf")
-    return float(lam[0]), logdet
+    floor = 1e-16 * max(float(lam[-1]), 1e-300)
+    return float(lam[0]), float(np.sum(np.log(np.maximum(lam, floor))))
 
 
 def started_outside_frac(checks: list[RunCheck], rho: float) -> float:
@@ -334,3 +336,11 @@ def boundary_layer_states(rng: np.random.Generator, n: int, cert: Certificate,
         ok = (guards(X, params) > 0).all(axis=1)
         out.append(X[ok])
     return np.concatenate(out)[:n]
+
+
+#: A mode is vacuous when its SDP upper bound on ``V`` is at most ``rho (1 + VACUOUS_RTOL)``:
+#: the relative accuracy of the interior-point solution (Clarabel's gap and feasibility
+#: tolerances are 1e-8; a bound within 1e-6 of ``rho`` leaves no state with ``V > rho``
+#: beyond the SDP's own error). Reported with the margin (``sdp_max_V``).
+VACUOUS_RTOL = 1.0e-6
+__all__ += ["VACUOUS_RTOL"]

@@ -36,10 +36,11 @@ from cwslib.lyapunov.conditions import (
 from cwslib.lyapunov.model import PusherBlock
 from cwslib.lyapunov.region import REGION_SHAPES, Region, make_region
 from cwslib.settings import Check, nonnegative, one_of, positive, require
+from cwslib.solvers import solve_accepting_inaccurate
 from cwslib.sos import Polynomial, SOSProgram, monomial_basis, solve_sdp
 
 __all__ = ["Options", "Certificate", "StepResult", "solve_step", "STEPS", "SEARCHED",
-           "IMPACTS", "SOLVERS", "OBJECTIVES", "region_of"]
+           "IMPACTS", "SOLVERS", "OBJECTIVES", "SCS_OPTIONS", "region_of"]
 
 #: What the steps that search ``G_O`` maximize: ``trace G_O`` (Eq. 6.31) or ``log det G_O``.
 OBJECTIVES = ("trace", "logdet")
@@ -48,6 +49,9 @@ OBJECTIVES = ("trace", "logdet")
 IMPACTS = ("infinitesimal", "jump")
 #: The SDP solvers of the variants (SCS: a second opinion).
 SOLVERS = ("CLARABEL", "SCS")
+#: SCS as a second opinion decides what Clarabel's solver errors leave open (issue 25:
+#: tight tolerances, a large iteration budget); Clarabel keeps the workspace's defaults.
+SCS_OPTIONS = {"eps_abs": 1.0e-7, "eps_rel": 1.0e-7, "max_iters": 100_000}
 
 #: What each step searches (the rest is fixed at the current certificate).
 SEARCHED: dict[str, set[str]] = {
@@ -435,7 +439,10 @@ def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
     _add_positive(s)
     problem = _problem(s, G)
     t0 = time.perf_counter()
-    status, _ = solve_sdp(problem, solver)
+    if solver == "SCS":
+        status = solve_accepting_inaccurate(problem, solver, SCS_OPTIONS).status
+    else:
+        status, _ = solve_sdp(problem, solver)
     elapsed = time.perf_counter() - t0
     if not _ok(status):
         return StepResult(step, solver, status, elapsed, None)
