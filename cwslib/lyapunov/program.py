@@ -120,6 +120,11 @@ class Options:
         ``D_w`` of the impact-invariant region (N; None: the ``zeta`` scale).
     objective : str
         ``"trace"`` (Eq. 6.31) or ``"logdet"`` of ``G_O``.
+    seal_free : bool
+        The seal ``{V <= kappa rho} (n physical) inside the region`` in the linear form
+        ``V - kappa rho + t r - sum s_k h_k`` SOS with ``t, s_k >= 0`` searched in every step
+        (``t = 1 / sigma_b``: the fixed ``sigma_b`` of ``ball_multiplier`` is one choice of
+        it), so the seal is linear in ``V`` and ``rho`` and never fixes a multiplier.
     """
 
     degree: int = 2
@@ -146,6 +151,7 @@ class Options:
     region_shape: str = "ball"
     w_scale: float | None = None
     objective: str = "trace"
+    seal_free: bool = False
 
     def __post_init__(self) -> None:
         def pos_or_none(name: str) -> Check:
@@ -359,7 +365,17 @@ def _add_seals(s: _Build, params: PusherBlock) -> None:
     opts = s.opts
     if s.step == "feasibility":
         return
-    if opts.region is not None and opts.ball_level is not None:
+    if opts.region is not None and opts.ball_level is not None and opts.seal_free:
+        # V - kappa rho + t r - sum_k s_k h_k SOS, t, s >= 0: V >= kappa rho outside the region
+        t = cp.Variable(nonneg=True)
+        expr = (-1.0) * s.level_minus_V(opts.ball_level) + s.region.polynomial(s.cert.scale) * t
+        if opts.ball_domains:
+            phys = physical_constraints(params, s.cert.scale)
+            tk = cp.Variable(len(phys), nonneg=True)
+            for k, h in enumerate(phys):
+                expr = expr - h * tk[k]
+        s.prog.add_sos(expr, name="ball")
+    elif opts.region is not None and opts.ball_level is not None:
         # R^2 - |z - z*|^2 - sigma_b (kappa rho - V) SOS: {V <= kappa rho} inside the ball
         expr = s.region.polynomial(s.cert.scale) \
             - s.mult("ball", 0) * s.level_minus_V(opts.ball_level)

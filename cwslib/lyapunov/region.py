@@ -6,7 +6,7 @@ Impact-invariant coordinates (issue 25, approach 1): an impulse ``Lambda`` of pu
 adds ``k Lambda`` to ``zeta_i`` and ``-+Lambda / m_i`` to ``pd_i`` (Eq. 6.19-6.20), so
 
 * ``w_1 = zeta_1 + k m_1 pd_1`` and ``w_2 = zeta_2 - k m_2 pd_2`` do not jump, and
-  ``w_1' = k (u_1 - zeta_1)``, ``w_2' = k (zeta_2 - u_2)`` do not depend on ``lambda``;
+  ``w_1' = k (u_1 - zeta_1)``, ``w_2' = -k (u_2 + zeta_2)`` do not depend on ``lambda``;
 * the momentum ``m pd_0 + m_1 pd_1 + m_2 pd_2`` does not jump (the table friction is a bounded
   force) and the kinetic energy only decreases (inelastic impacts).
 
