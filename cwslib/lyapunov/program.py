@@ -36,7 +36,7 @@ from cwslib.lyapunov.conditions import (
 from cwslib.lyapunov.model import PusherBlock
 from cwslib.lyapunov.region import REGION_SHAPES, Region, make_region
 from cwslib.settings import Check, nonnegative, one_of, positive, require
-from cwslib.solvers import solve_accepting_inaccurate
+from cwslib.solvers import solve_accepting_inaccurate, solver_options
 from cwslib.sos import Polynomial, SOSProgram, monomial_basis, solve_sdp
 
 __all__ = ["Options", "Certificate", "StepResult", "solve_step", "STEPS", "SEARCHED",
@@ -120,6 +120,15 @@ class Options:
         ``D_w`` of the impact-invariant region (N; None: the ``zeta`` scale).
     objective : str
         ``"trace"`` (Eq. 6.31) or ``"logdet"`` of ``G_O``.
+    gap_tol : float or None
+        Clarabel's relative and absolute duality-gap tolerance (None: its default 1e-8),
+        with the feasibility tolerance relaxed to 1e-7 (default 1e-8) alongside.
+        A degenerate SDP (no strictly feasible point) reaches primal and dual residuals of
+        1e-8 while its gap stalls near 1e-4; only the objective's optimality depends on the
+        gap, and every certificate is checked independently of its SDP anyway.
+    G_bound : float or None
+        ``D G_O D <= G_bound I`` (scaled units): bounds ``G_O`` when ``{V <= rho}`` may
+        flatten (then ``trace G_O`` is unbounded and the solvers stall).
     seal_free : bool
         The seal ``{V <= kappa rho} (n physical) inside the region`` in the linear form
         ``V - kappa rho + t r - sum s_k h_k`` SOS with ``t, s_k >= 0`` searched in every step
@@ -152,6 +161,8 @@ class Options:
     w_scale: float | None = None
     objective: str = "trace"
     seal_free: bool = False
+    G_bound: float | None = None
+    gap_tol: float | None = None
 
     def __post_init__(self) -> None:
         def pos_or_none(name: str) -> Check:
@@ -164,7 +175,7 @@ class Options:
                 one_of(self, "objective", OBJECTIVES),
                 positive(self, "level_multiplier", "upper_multiplier", "epsilon"),
                 [pos_or_none(n) for n in ("region", "gain_trust", "ball_multiplier",
-                                          "w_scale")],
+                                          "w_scale", "G_bound", "gap_tol")],
                 [("ball_level", self.ball_level is None or (self.ball_level > 1
                                                             and self.region is not None),
                   "must be > 1 and needs a region"),
@@ -416,6 +427,9 @@ def _problem(s: _Build, G: NDArray[np.float64] | cp.Variable | None) -> cp.Probl
     else:
         objective = cp.Maximize(cp.trace(G))
     cons = list(s.prog.constraints)
+    if isinstance(G, cp.Variable) and s.opts.G_bound is not None:
+        D = np.diag(s.cert.scale)
+        cons.append(s.opts.G_bound * np.eye(8) - D @ G @ D >> 0)
     if isinstance(s.rho, cp.Variable):
         cons.append(s.rho >= 0)
     if "ctrl" in s.searched and s.opts.gain_trust is not None:
@@ -457,6 +471,9 @@ def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
     t0 = time.perf_counter()
     if solver == "SCS":
         status = solve_accepting_inaccurate(problem, solver, SCS_OPTIONS).status
+    elif opts.gap_tol is not None:
+        status = solve_accepting_inaccurate(problem, solver, solver_options(
+            solver, tol_gap_rel=opts.gap_tol, tol_gap_abs=opts.gap_tol, tol_feas=1e-7)).status
     else:
         status, _ = solve_sdp(problem, solver)
     elapsed = time.perf_counter() - t0
