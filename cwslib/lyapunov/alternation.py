@@ -3,7 +3,8 @@
 :func:`run_variant` starts either from the thesis's guess (LQR policy, ``V0`` the LQR
 cost-to-go, ``rho`` by bisection, then the multipliers maximizing ``trace G_O``) or from the
 ``v_init`` SDP (``V``, ``rho``, ``G_O`` and the domain multipliers searched with the level
-multipliers fixed to constants), then runs steps 1-3 until ``trace G_O`` stops growing.
+multipliers fixed to constants) or the ``v_feasible`` SDP (the same at ``rho = 1`` without
+``G_O``, for the sealed formulations), then runs steps 1-3 until ``trace G_O`` stops growing.
 :func:`thesis_steps` runs each step once from the initial guess, as Sec. 6.3 reports.
 """
 
@@ -28,8 +29,10 @@ from cwslib.settings import at_least, one_of, positive, require
 __all__ = ["INITS", "AlternationSettings", "Record", "Variant", "VariantResult", "run_variant",
            "thesis_steps"]
 
-#: How a variant starts: the thesis's LQR guess with ``rho`` by bisection, or the ``v_init`` SDP.
-INITS = ("lqr", "v_init")
+#: How a variant starts: the thesis's LQR guess with ``rho`` by bisection, the ``v_init`` SDP,
+#: or the ``v_feasible`` SDP (issue 25: ``V`` searched at ``rho = 1`` with the region sealed,
+#: no ``G_O``; the multipliers step then finds ``G_O``).
+INITS = ("lqr", "v_init", "v_feasible")
 
 
 @dataclass(frozen=True)
@@ -115,6 +118,17 @@ def run_variant(variant: Variant, guess: Certificate, params: PusherBlock,
                               f" ({log[0].status} at the largest)"
             return out
         start = guess.copy(rho=rho)
+    elif variant.init == "v_feasible":
+        res = solve_step("v_feasible", guess.copy(rho=1.0), params, opts)
+        _record(out, 0, res, 1.0)
+        if res.status.startswith("solver error") and s.second_solver:
+            res = solve_step("v_feasible", guess.copy(rho=1.0), params, opts,
+                             solver=s.second_solver)
+            _record(out, 0, res, 1.0)
+        if res.certificate is None:
+            out.init_status = f"v_feasible {res.status}"
+            return out
+        start = res.certificate
     elif variant.init == "v_init":
         # a sublevel formulation starts from the ball-region v_init (constant level
         # multipliers cannot carry both V >= rho and V <= kappa rho)
@@ -132,7 +146,7 @@ def run_variant(variant: Variant, guess: Certificate, params: PusherBlock,
             return out
         start = res.certificate
     else:
-        raise ValueError(f"init {variant.init!r}: 'lqr' or 'v_init'")
+        raise ValueError(f"init {variant.init!r}: one of {', '.join(INITS)}")
     res = solve_step("multipliers", start, params, opts)
     _record(out, 0, res, start.rho)
     if res.certificate is None and s.second_solver:

@@ -62,6 +62,7 @@ SEARCHED: dict[str, set[str]] = {
     "step3": {"ctrl", "mults"},
     "v_search": {"V", "mults"},             # a variant: V with L = 0 (decrease everywhere)
     "v_init": {"V", "G", "rho", "dmults"},  # a variant: V with L, sigma_0 fixed constants
+    "v_feasible": {"V", "dmults"},          # issue 25: is there any V at this rho (no G_O)?
 }
 STEPS = ("step1", "step2", "step3")
 
@@ -460,7 +461,7 @@ def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
     """Build and solve one SDP of Algorithm 3 (see :data:`SEARCHED`): the conditions
     (Eq. 6.31-6.34), the containment (Eq. 6.12), the region seals and ``V``'s positivity."""
     solver = solver or opts.solver
-    if step == "v_init":
+    if step in ("v_init", "v_feasible"):
         cert = _fixed_level_multipliers(cert, opts)
     s = _build(step, cert, opts, params)
     _add_conditions(s, params)
