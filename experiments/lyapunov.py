@@ -277,7 +277,9 @@ def _select(cfg: LyapunovConfig, params: PusherBlock,
         with stage(f"quick_checks/{name}"):
             chk = {}
             if res.final is not None:
-                chk = _quick_checks(res.final, params, v, cfg.verify.variant_samples,
+                # G_O backed off by the solvers' tolerance, as in the full checks (_verify)
+                backed = res.final.copy(G=res.final.G * (1.0 - cfg.verify.G_backoff))
+                chk = _quick_checks(backed, params, v, cfg.verify.variant_samples,
                                     cfg.verify.sample_radius, cfg.verify.tol, rng)
                 passes = (chk["falsify_counterexamples"] == 0 and chk["containment_eig"] >= 0
                           and chk["region_covers_level"] and v.strict > 0

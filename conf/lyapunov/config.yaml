@@ -83,6 +83,34 @@ variants:
   - {name: sealed_impacts_only_impact_all, init: v_init, products: true, region: 2.0,
      strict: 0.01, impact: jump, impact_level: false, ball_level: 1.05, ball_domains: true,
      ball_multiplier: 300.0, conditions: [impact1, impact2]}
+  # issue 25, approach 1: the impact-invariant region (positions, w_i = zeta_i +- k m_i pd_i and
+  # the kinetic energy: an impact maps it into itself). As before (v_init, constant level
+  # multipliers): the jump's L (V - rho) term puts every sustained-contact state below rho
+  - {name: inv_region, init: v_init, products: true, region: 2.0, strict: 0.01, impact: jump,
+     region_shape: impact_invariant}
+  # sealed in the linear form (V - 1.05 rho + t r - sum s_k h_k SOS, t free), V searched at
+  # rho = 1 (v_feasible): with the jump's level multiplier; without it (impact_level: false:
+  # V(x+) <= V(x-) on every impact in the region); the same in the ball; and with the w scale
+  # D_w = k m1 D_v = 25 N (the sensor equivalent of the velocity scale) instead of D_zeta = 4 N
+  - {name: inv_sealed_level, init: v_feasible, products: true, region: 2.0, strict: 0.01,
+     impact: jump, region_shape: impact_invariant, ball_level: 1.05, ball_domains: true,
+     seal_free: true}
+  - {name: inv_sealed, init: v_feasible, products: true, region: 2.0, strict: 0.01,
+     impact: jump, impact_level: false, region_shape: impact_invariant, ball_level: 1.05,
+     ball_domains: true, seal_free: true}
+  - {name: ball_sealed, init: v_feasible, products: true, region: 2.0, strict: 0.01,
+     impact: jump, impact_level: false, ball_level: 1.05, ball_domains: true, seal_free: true}
+  - {name: inv_sealed_w25, init: v_feasible, products: true, region: 2.0, strict: 0.01,
+     impact: jump, impact_level: false, region_shape: impact_invariant, w_scale: 25.0,
+     ball_level: 1.05, ball_domains: true, seal_free: true}
+  # approach 4: log det G_O instead of the trace; V fitted to 60 runs of the LQR policy, then
+  # rho by bisection with the region fixed (sim_fit)
+  - {name: inv_sealed_w25_logdet, init: v_feasible, products: true, region: 2.0, strict: 0.01,
+     impact: jump, impact_level: false, region_shape: impact_invariant, w_scale: 25.0,
+     ball_level: 1.05, ball_domains: true, seal_free: true, objective: logdet}
+  - {name: inv_sim_fit, init: sim_fit, products: true, region: 2.0, strict: 0.01,
+     impact: jump, impact_level: false, region_shape: impact_invariant, w_scale: 25.0,
+     ball_level: 1.05, ball_domains: true, seal_free: true}
 verify:
   falsify_samples: 1000000   # issue 14: >= 1e6 per mode
   variant_samples: 20000     # per mode, for the diagnostic table

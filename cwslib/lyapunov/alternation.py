@@ -32,7 +32,11 @@ __all__ = ["INITS", "AlternationSettings", "Record", "Variant", "VariantResult",
 #: How a variant starts: the thesis's LQR guess with ``rho`` by bisection, the ``v_init`` SDP,
 #: or the ``v_feasible`` SDP (issue 25: ``V`` searched at ``rho = 1`` with the region sealed,
 #: no ``G_O``; the multipliers step then finds ``G_O``).
-INITS = ("lqr", "v_init", "v_feasible")
+INITS = ("lqr", "v_init", "v_feasible", "sim_fit")
+
+#: ``sim_fit``: runs of the initial policy from the region's boundary layer (seed 0), their
+#: length (s) and the bisection's upper end below the fitted seal level 1.
+SIM_FIT_RUNS, SIM_FIT_T, SIM_FIT_TOP = 60, 2.0, 0.999
 
 
 @dataclass(frozen=True)
@@ -118,6 +122,19 @@ def run_variant(variant: Variant, guess: Certificate, params: PusherBlock,
                               f" ({log[0].status} at the largest)"
             return out
         start = guess.copy(rho=rho)
+    elif variant.init == "sim_fit":
+        cand, status = _sim_fit(guess, params, opts)
+        if cand is None:
+            out.init_status = f"sim_fit {status}"
+            return out
+        rho, log = bisect_rho(cand, params, opts, *cand_bounds(cand), s.bisect_iterations)
+        for r in log:
+            _record(out, 0, r, float("nan"))
+        if rho is None:
+            out.init_status = (f"sim_fit {status}; no feasible rho in [{cand.rho:.3g}, "
+                               f"{SIM_FIT_TOP}] ({log[0].status} at the largest)")
+            return out
+        start = cand.copy(rho=rho)
     elif variant.init == "v_feasible":
         res = solve_step("v_feasible", guess.copy(rho=1.0), params, opts)
         _record(out, 0, res, 1.0)
@@ -170,6 +187,36 @@ def run_variant(variant: Variant, guess: Certificate, params: PusherBlock,
             break
         trace = new
     return out
+
+
+def cand_bounds(cand: Certificate) -> tuple[float, float]:
+    """The bisection interval of a fitted candidate: from its ``gamma`` to below its seal."""
+    return max(cand.rho, 1e-3), SIM_FIT_TOP
+
+
+def _sim_fit(guess: Certificate, params: PusherBlock, opts: Options
+             ) -> tuple[Certificate | None, str]:
+    """Approach 4 of issue 25: ``V`` fitted to runs of the guess's policy
+    (:func:`cwslib.lyapunov.seed.fit_to_runs`), returned with ``rho = gamma``."""
+    from cwslib.lyapunov.checks import boundary_layer_states
+    from cwslib.lyapunov.model import Controller
+    from cwslib.lyapunov.program import region_of
+    from cwslib.lyapunov.seed import fit_to_runs
+    from cwslib.lyapunov.simulate import simulate_events
+
+    region = region_of(opts, guess, params)
+    if region is None:
+        return None, "needs a region"
+    X0 = boundary_layer_states(np.random.default_rng(0), SIM_FIT_RUNS, guess.copy(rho=0.0),
+                               params, region, -1.0, layer=1.0)
+    ctrl = Controller(guess.K, guess.b)
+    runs = [simulate_events(x, ctrl, params, SIM_FIT_T, dt_out=0.02, max_norm=1e3)
+            for x in X0]
+    V, gamma, slack, status = fit_to_runs(runs, guess.scale, guess.center, region, params,
+                                          opts.epsilon)
+    if V is None:
+        return None, status
+    return guess.copy(V=V, rho=gamma), f"fit {status} (gamma {gamma:.3g}, slack {slack:.3g})"
 
 
 def thesis_steps(name: str, initial: Certificate | None, guess: Certificate,
