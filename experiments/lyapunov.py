@@ -92,6 +92,8 @@ def _sealed_level(cert: Certificate, v: Variant, params: PusherBlock) -> float:
         return v.sublevel * cert.rho
     if v.region is None:
         return float("inf")
+    if v.region_shape != "ball":          # the variant's own region (issue 25), not a ball
+        return seal_level(cert, region_of(v, cert, params), params, v.ball_domains)[0]
     if v.ball_domains:
         return physical_level(cert, v.region, params)
     return level_in_ball(cert, v.region)

@@ -108,6 +108,12 @@ variants:
   - {name: inv_sealed_w25_logdet, init: v_feasible, products: true, region: 2.0, strict: 0.01,
      impact: jump, impact_level: false, region_shape: impact_invariant, w_scale: 25.0,
      ball_level: 1.05, ball_domains: true, seal_free: true, objective: logdet}
+  # the same with Clarabel's gap tolerance 1e-4 (feasibility 1e-7): the log-det SDPs stall with
+  # residuals at 1e-8 and a gap near 1e-4 (optimal_inaccurate) otherwise
+  - {name: inv_sealed_w25_logdet_gap, init: v_feasible, products: true, region: 2.0,
+     strict: 0.01, impact: jump, impact_level: false, region_shape: impact_invariant,
+     w_scale: 25.0, ball_level: 1.05, ball_domains: true, seal_free: true, objective: logdet,
+     gap_tol: 1.0e-4}
   - {name: inv_sim_fit, init: sim_fit, products: true, region: 2.0, strict: 0.01,
      impact: jump, impact_level: false, region_shape: impact_invariant, w_scale: 25.0,
      ball_level: 1.05, ball_domains: true, seal_free: true}

@@ -1583,3 +1583,54 @@ claims:
   kind: check
   note: judged on this workspace's final certificate (final.certified = 0 in the committed run), so
     a check row, not a thesis claim
+- id: lyapunov.region_sealed_twice
+  pipeline: lyapunov
+  metric: final.region_sealed
+  claim: 'Ours (issue 25): the certified region is sealed, decided twice: an SDP proves V >= c > rho on
+    every physical state outside the region (c = final.level_sealed), and the lowest V over >= 1e6
+    sampled physical points on the region boundary (sealing.sampled_min_V) exceeds rho too'
+  source: issue 25 (honest checks)
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1
+  unit: bool
+  kind: check
+- id: lyapunov.falsification_samples_nonempty_modes
+  pipeline: lyapunov
+  metric: falsification.samples_min_nonempty_mode
+  claim: 'Ours (issue 25): every falsification mode gets >= 1e6 sampled states with V >= rho in the
+    region, or is proven empty there by an SDP (its upper bound on V below rho; listed in
+    falsification.vacuous_modes, reported vacuous, not confirmed); fewest samples over the non-empty
+    modes'
+  source: issue 25 (honest checks)
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 1000000
+  unit: states
+  kind: check
+- id: lyapunov.sim_started_outside
+  pipeline: lyapunov
+  metric: sim.started_outside_frac
+  claim: 'Ours (issue 25): at least half of the event-driven runs start with V(0) >= rho, on the boundary
+    layer of the certified set (inside the region, below the sealed level when sealed)'
+  source: issue 25 (honest checks)
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 0.5
+  unit: fraction
+  kind: check
+- id: lyapunov.pybullet_started_outside
+  pipeline: lyapunov
+  metric: pybullet.started_outside_frac
+  claim: 'Ours (issue 25): at least half of the pybullet runs start with V(0) >= rho, on the boundary
+    layer of the certified set'
+  source: issue 25 (honest checks)
+  value_source: none
+  thesis: null
+  check: ge
+  threshold: 0.5
+  unit: fraction
+  kind: check

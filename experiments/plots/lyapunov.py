@@ -85,9 +85,11 @@ _UNIT = {"p0": "m", "p1": "m", "p2": "m", "pd0": "m/s", "zeta1": "N", "zeta2": "
 def plot_ellipsoid(tables: Path, figures: Path) -> Path:
     """Sections of the outer ellipsoid ``{x^T G_O x <= 1}`` (Eq. 6.12) through the mean final
     state, on (p0, pd0), (p1, p2) and (zeta1, zeta2), with the final states (event-driven
-    runs)."""
+    runs) and the certified region's section (issue 25: the axes span the region, in physical
+    units, not the near-singular directions of ``G_O``)."""
     cert, finals = _cert(tables), read_table(tables, "finals")
     G = np.asarray(cert["G_O"])
+    region = cert.get("region")
     cols = list(finals.columns)
     mean = finals.mean().to_numpy()
     pairs = (("p0", "pd0"), ("p1", "p2"), ("zeta1", "zeta2"))
@@ -98,6 +100,16 @@ def plot_ellipsoid(tables: Path, figures: Path) -> Path:
         if pts is not None:
             ax.plot(pts[0], pts[1], color="C0",
                     label=r"$x^T G_O x \leq 1$, section through the mean final state")
+        if region is not None:
+            Q, c = np.asarray(region["Q"]), np.asarray(region["center"])
+            reg = _slice_ellipse(Q, mean - c, i, j)
+            if reg is not None:
+                reg = reg + c[[i, j]][:, None]
+                ax.plot(reg[0], reg[1], color="0.4", ls="--",
+                        label=f"certified region ({region['shape']}), same section")
+                span = reg.max(axis=1) - reg.min(axis=1)
+                ax.set_xlim(reg[0].min() - 0.05 * span[0], reg[0].max() + 0.05 * span[0])
+                ax.set_ylim(reg[1].min() - 0.05 * span[1], reg[1].max() + 0.05 * span[1])
         ax.scatter(finals[a], finals[b], s=6, color="C3", label="final states (event runs)")
         ax.set(xlabel=f"{a} ({_UNIT[a]})", ylabel=f"{b} ({_UNIT[b]})")
         ax.ticklabel_format(useOffset=False)
@@ -106,7 +118,7 @@ def plot_ellipsoid(tables: Path, figures: Path) -> Path:
         zoom.set_title("final states, zoomed", fontsize=6)
         zoom.tick_params(labelsize=5)
     h, lab = axes[0].get_legend_handles_labels()
-    fig.legend(h, lab, loc="lower center", ncol=2, fontsize=8)
+    fig.legend(h, lab, loc="lower center", ncol=3, fontsize=8)
     w = np.linalg.eigvalsh(G)
     reach = (f"would reach {1 / np.sqrt(w[0]):.2g} (mixed units)" if w[0] > 0 else
              "would be unbounded (G_O is not positive definite)")
