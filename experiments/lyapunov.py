@@ -270,11 +270,11 @@ def _variants(cfg: LyapunovConfig, params: PusherBlock
 
 def _select(cfg: LyapunovConfig, params: PusherBlock,
             results: dict[str, tuple[VariantResult, Variant]],
-            rng: np.random.Generator) -> tuple[list[dict], str | None]:
+            rng: np.random.Generator) -> tuple[list[dict], list[str]]:
     """The quick checks of every variant with a certificate (in ``results`` order, drawing
-    from ``rng``): the rows of the diagnostic table and the name of the passing variant
-    with the largest ``trace G_O`` (``None`` if none passes)."""
-    rows, best = [], None
+    from ``rng``): the rows of the diagnostic table and the names of the passing variants,
+    largest ``trace G_O`` first."""
+    rows, passing = [], []
     for name, (res, v) in results.items():
         with stage(f"quick_checks/{name}"):
             chk = {}
@@ -287,11 +287,11 @@ def _select(cfg: LyapunovConfig, params: PusherBlock,
                           and chk["region_covers_level"] and v.strict > 0
                           and _all_conditions(v))
                 chk["passes_quick_checks"] = bool(passes)
-                gain = np.trace(res.final.G)
-                if passes and (best is None or gain > np.trace(results[best][0].final.G)):
-                    best = name
+                if passes:
+                    passing.append(name)
             rows.append(_variant_row(res, v, chk))
-    return rows, best
+    passing.sort(key=lambda n: -float(np.trace(results[n][0].final.G)))
+    return rows, passing
 
 
 def _stick_metrics(fal: list) -> dict[str, Any]:
@@ -473,8 +473,8 @@ def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
     """The thesis formulation, the variants, the checks, tables and figures.
 
     One generator ``default_rng(cfg.seed)`` is passed along; its draws come in this order:
-    the thesis superposition residual, the quick checks of each variant, then the final
-    certificate's falsification, containment, event-driven and pybullet runs.
+    the thesis superposition residual, the quick checks of each variant, then, per verified
+    variant, its falsification, containment, event-driven and pybullet runs.
     """
     rng = np.random.default_rng(cfg.seed)
     params = cfg.model
@@ -483,20 +483,42 @@ def run(cfg: LyapunovConfig, writer: ResultWriter) -> dict:
     var_records, var_results = _variants(cfg, params)
     records += var_records
     results = {cfg.thesis.name: (thesis_res, cfg.thesis)} | var_results
-    rows, best = _select(cfg, params, results, rng)
+    rows, passing = _select(cfg, params, results, rng)
     writer.table("variants", pd.DataFrame(rows))
     writer.table("alternation", pd.DataFrame([asdict(r) for r in records]))
-    # no variant passes: the first of verify.fallback_variants (fixed in the config) that
-    # has a certificate goes through the full checks, for the record
-    name = best or next((n for n in cfg.verify.fallback_variants
-                         if n in results and results[n][0].final is not None), None)
-    if name is None:  # nothing to verify: fail rather than write a result without its checks
-        with stage("verify"):
-            raise RuntimeError("no variant passed and none of verify.fallback_variants "
-                               f"({cfg.verify.fallback_variants}) has a certificate to check")
-    metrics["final.variant"] = name
-    res, v = results[name]
-    metrics.update(_verify(cfg, params, res, v, name, best == name, rng, writer))
+    # the passing variants get the full checks, largest trace G_O first, until one survives
+    # all of them (the final certificate); none passes the quick checks: the first of
+    # verify.fallback_variants (fixed in the config) with a certificate, for the record
+    tried: list[dict[str, Any]] = []
+    final: dict[str, Any] | None = None
+    for name in passing:
+        res, v = results[name]
+        m = _verify(cfg, params, res, v, name, True, rng, writer)
+        tried.append({"variant": name, "trace_G": m["final.trace_G"], "rho": m["final.rho"],
+                      "certified": m["final.certified"],
+                      "checks_failed": ",".join(m["final.checks_failed"])})
+        final = m | {"final.variant": name}
+        if m["final.certified"]:
+            break
+    if final is not None and not final["final.certified"] and len(tried) > 1:
+        name = passing[0]     # none survives: report the first (its tables written last)
+        res, v = results[name]
+        final = _verify(cfg, params, res, v, name, True, rng, writer) | {"final.variant": name}
+    if final is None:
+        name = next((n for n in cfg.verify.fallback_variants
+                     if n in results and results[n][0].final is not None), None)
+        if name is None:  # nothing to verify: fail rather than write a result without checks
+            with stage("verify"):
+                raise RuntimeError("no variant passed and none of verify.fallback_variants "
+                                   f"({cfg.verify.fallback_variants}) has a certificate")
+        res, v = results[name]
+        final = _verify(cfg, params, res, v, name, False, rng, writer) | {"final.variant": name}
+        tried.append({"variant": name, "trace_G": final["final.trace_G"],
+                      "rho": final["final.rho"], "certified": final["final.certified"],
+                      "checks_failed": ",".join(final["final.checks_failed"])})
+    writer.table("verified", pd.DataFrame(tried))
+    metrics.update(final)
+    metrics["verify.tried"] = [t["variant"] for t in tried]
     with stage("figures"):
         from experiments.plots.lyapunov import plot_all
 
