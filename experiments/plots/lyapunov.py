@@ -35,12 +35,17 @@ def plot_V(tables: Path, figures: Path) -> Path:
     axes[0].set_ylim(lo - 0.05 * (rho - lo), rho + 0.1 * (rho - lo))
     axes[0].set_ylabel("V(x(t))")
     axes[0].legend(loc="upper right")
-    where = ("every run starts inside" if bool((start <= rho).all())
-             else f"{int((start > rho).sum())} of {len(start)} runs start outside")
-    fig.suptitle(f"V along the runs: {where} " + r"$\{V \leq \rho\}$"
-                 f" (start V in [{start.min():.3g}, {start.max():.3g}]), so they test that the "
-                 "set is kept,\nnot that it attracts from V > rho; min V = "
-                 f"{traj.V.min():.3g}", fontsize=9)
+    outside = int((start > rho).sum())
+    if outside == 0:
+        where = ("every run starts inside " + r"$\{V \leq \rho\}$" + ", so the runs test that "
+                 "the set is kept,\nnot that it attracts from V > rho")
+    else:
+        where = (f"{outside} of {len(start)} runs start outside " + r"$\{V \leq \rho\}$"
+                 + " (boundary layer of the certified set),\nso they test that it attracts "
+                 "from V > rho and is kept")
+    fig.suptitle(f"V along the runs: {where}; start V in [{start.min():.3g}, "
+                 f"{start.max():.3g}], min V = {traj.V.min():.3g}", fontsize=9)
+    fig.axes[0].set_ylim(lo - 0.05 * (start.max() - lo), start.max() + 0.1 * (start.max() - lo))
     fig.tight_layout()
     return save_figure(fig, figures, "V_runs")
 
@@ -129,13 +134,18 @@ def plot_ellipsoid(tables: Path, figures: Path) -> Path:
     return save_figure(fig, figures, "ellipsoid")
 
 
-def _status(variants, name: str) -> str:  # noqa: ANN001 - DataFrame or None
-    """``certified`` or why not, from ``variants.csv`` (falsification, sealed region)."""
+def _status(variants, name: str, verified=None) -> str:  # noqa: ANN001 - DataFrames or None
+    """``certified`` or why not, from ``verified.csv`` (the full checks) and
+    ``variants.csv`` (falsification, sealed region)."""
+    if verified is not None and name in set(verified.variant):
+        r = verified[verified.variant == name].iloc[0]
+        return ("certified: passes every full check" if bool(r.certified)
+                else f"not certified: fails {r.checks_failed}")
     if variants is None or name not in set(variants.variant):
         return "checks not recorded"
     r = variants[variants.variant == name].iloc[0]
     if bool(r.get("passes_quick_checks", False) is True):
-        return "passes the checks"
+        return "passes the quick checks"
     why = []
     if r.get("falsify_counterexamples", 0) > 0:
         why.append(f"{int(r['falsify_counterexamples'])} counterexamples")
@@ -151,6 +161,8 @@ def plot_trace(tables: Path, figures: Path) -> Path:
     alt = read_table(tables, "alternation")
     path = Path(tables) / "variants.csv"
     variants = read_table(tables, "variants") if path.exists() else None
+    vpath = Path(tables) / "verified.csv"
+    verified = read_table(tables, "verified") if vpath.exists() else None
     ok = alt[(alt.status == "optimal") & np.isfinite(alt.trace_G)]
     fig, ax = plt.subplots(figsize=(8, 4.6))
     single = []
@@ -159,12 +171,15 @@ def plot_trace(tables: Path, figures: Path) -> Path:
         if len(best) < 2:
             single.append(name)
             continue
-        status = _status(variants, name)
-        ax.plot(best.index, best.values, marker="o", ls="-" if status.startswith("passes")
+        status = _status(variants, name, verified)
+        ax.plot(best.index, best.values, marker="o", ls="-" if status.startswith("certified")
                 else "--", label=f"{name} ({status})")
     ax.set(xlabel="iteration (0 = initial guess)", ylabel="trace G_O")
     ax.legend(fontsize=7)
-    note = f"; initial guess only: {', '.join(single)}" if single else ""
+    note = "".join(f"\ninitial guess only: {n} ({_status(variants, n, verified)})"
+                   for n in single if verified is not None and n in set(verified.variant))
+    rest = [n for n in single if verified is None or n not in set(verified.variant)]
+    note += f"\ninitial guess only, not verified: {', '.join(rest)}" if rest else ""
     ax.set_title("trace G_O per iteration (dashed: not certified, the growth is not a "
                  f"certified enlargement){note}", fontsize=8)
     fig.tight_layout()
