@@ -445,6 +445,9 @@ def _verify(cfg: LyapunovConfig, params: PusherBlock, res: VariantResult, v: Var
         metrics.update(_falsification(cfg, cert, v, params, region, rng, writer))
     with stage("containment"):
         metrics.update(_containment(cfg, cert, v, params, region, rng))
+    with stage("second_opinion"):   # V, rho, K fixed: do the multipliers exist for SCS too?
+        metrics["certificate.recheck_scs"] = solve_step("feasibility", cert, params, v,
+                                                        solver="SCS").status
     level = metrics["final.level_sealed"]
     level = level if metrics["final.region_sealed"] else cert.rho
     metrics["sim.start_level"] = float(level)

@@ -185,14 +185,22 @@ def test_quick_profile_end_to_end(quick_pipeline):
                 "final.variant", "thesis_formulation.status", "falsification.samples",
                 "falsification.max_dV", "falsification.counterexamples", "sim.runs",
                 "sim.converged_frac", "pybullet.runs", "pybullet.converged_frac",
-                "superposition_residual", "initial_rho_feasible", "steps_failed"):
+                "superposition_residual", "initial_rho_feasible", "steps_failed",
+                # issue 25's contract
+                "final.region_sealed", "final.level_sealed", "final.G_min_eig",
+                "final.logdet_G", "sim.started_outside_frac", "pybullet.started_outside_frac",
+                "falsification.samples_min_nonempty_mode", "falsification.vacuous_modes"):
         assert key in m
+    assert isinstance(m["falsification.vacuous_modes"], list)
+    assert m["final.certified"] is False           # the quick profile has too few samples
     tables = out / "tables"
     for name in ("V.csv", "certificate.json", "alternation.csv", "trajectories.csv.gz",
-                 "variants.csv", "falsification.csv"):
+                 "variants.csv", "falsification.csv", "verified.csv"):
         assert (tables / name).exists()
     cert = json.loads((tables / "certificate.json").read_text())
     assert np.asarray(cert["G_O"]).shape == (8, 8) and np.asarray(cert["K"]).shape == (2, 6)
+    assert np.asarray(cert["region"]["Q"]).shape == (8, 8)
+    assert cert["level_sealed"] == pytest.approx(m["final.level_sealed"])
     header = (tables / "alternation.csv").read_text().splitlines()[0]
     assert header == "variant,iteration,step,solver,status,rho,trace_G,time_s"
     traj = pd.read_csv(tables / "trajectories.csv.gz")
