@@ -34,16 +34,24 @@ from cwslib.lyapunov.conditions import (
     quadratic_polynomial,
 )
 from cwslib.lyapunov.model import PusherBlock
+from cwslib.lyapunov.region import REGION_SHAPES, Region, make_region
 from cwslib.settings import Check, nonnegative, one_of, positive, require
+from cwslib.solvers import solve_accepting_inaccurate, solver_options
 from cwslib.sos import Polynomial, SOSProgram, monomial_basis, solve_sdp
 
 __all__ = ["Options", "Certificate", "StepResult", "solve_step", "STEPS", "SEARCHED",
-           "IMPACTS", "SOLVERS"]
+           "IMPACTS", "SOLVERS", "OBJECTIVES", "SCS_OPTIONS", "region_of"]
+
+#: What the steps that search ``G_O`` maximize: ``trace G_O`` (Eq. 6.31) or ``log det G_O``.
+OBJECTIVES = ("trace", "logdet")
 
 #: The impact conditions: the infinitesimal form as written (Eq. 6.29-6.30) or the jump.
 IMPACTS = ("infinitesimal", "jump")
 #: The SDP solvers of the variants (SCS: a second opinion).
 SOLVERS = ("CLARABEL", "SCS")
+#: SCS as a second opinion decides what Clarabel's solver errors leave open (issue 25:
+#: tight tolerances, a large iteration budget); Clarabel keeps the workspace's defaults.
+SCS_OPTIONS = {"eps_abs": 1.0e-7, "eps_rel": 1.0e-7, "max_iters": 100_000}
 
 #: What each step searches (the rest is fixed at the current certificate).
 SEARCHED: dict[str, set[str]] = {
@@ -54,6 +62,7 @@ SEARCHED: dict[str, set[str]] = {
     "step3": {"ctrl", "mults"},
     "v_search": {"V", "mults"},             # a variant: V with L = 0 (decrease everywhere)
     "v_init": {"V", "G", "rho", "dmults"},  # a variant: V with L, sigma_0 fixed constants
+    "v_feasible": {"V", "dmults"},          # issue 25: is there any V at this rho (no G_O)?
 }
 STEPS = ("step1", "step2", "step3")
 
@@ -105,6 +114,27 @@ class Options:
         The ``ball_level`` condition on physical states only (guards, sensors >= 0).
     ball_multiplier : float or None
         ``sigma_b`` fixed in ``v_init`` (None: ``level_multiplier``).
+    region_shape : str
+        ``"ball"`` (``|z - z*| <= region``) or ``"impact_invariant"`` (positions, the
+        sensor coordinates ``w`` and the kinetic energy, :mod:`cwslib.lyapunov.region`).
+    w_scale : float or None
+        ``D_w`` of the impact-invariant region (N; None: the ``zeta`` scale).
+    objective : str
+        ``"trace"`` (Eq. 6.31) or ``"logdet"`` of ``G_O``.
+    gap_tol : float or None
+        Clarabel's relative and absolute duality-gap tolerance (None: its default 1e-8),
+        with the feasibility tolerance relaxed to 1e-7 (default 1e-8) alongside.
+        A degenerate SDP (no strictly feasible point) reaches primal and dual residuals of
+        1e-8 while its gap stalls near 1e-4; only the objective's optimality depends on the
+        gap, and every certificate is checked independently of its SDP anyway.
+    G_bound : float or None
+        ``D G_O D <= G_bound I`` (scaled units): bounds ``G_O`` when ``{V <= rho}`` may
+        flatten (then ``trace G_O`` is unbounded and the solvers stall).
+    seal_free : bool
+        The seal ``{V <= kappa rho} (n physical) inside the region`` in the linear form
+        ``V - kappa rho + t r - sum s_k h_k`` SOS with ``t, s_k >= 0`` searched in every step
+        (``t = 1 / sigma_b``: the fixed ``sigma_b`` of ``ball_multiplier`` is one choice of
+        it), so the seal is linear in ``V`` and ``rho`` and never fixes a multiplier.
     """
 
     degree: int = 2
@@ -128,6 +158,12 @@ class Options:
     init_region: float | None = None
     ball_domains: bool = False
     ball_multiplier: float | None = None
+    region_shape: str = "ball"
+    w_scale: float | None = None
+    objective: str = "trace"
+    seal_free: bool = False
+    G_bound: float | None = None
+    gap_tol: float | None = None
 
     def __post_init__(self) -> None:
         def pos_or_none(name: str) -> Check:
@@ -136,8 +172,11 @@ class Options:
 
         require(one_of(self, "degree", (2, 4)), one_of(self, "impact", IMPACTS),
                 one_of(self, "solver", SOLVERS), nonnegative(self, "strict"),
+                one_of(self, "region_shape", REGION_SHAPES),
+                one_of(self, "objective", OBJECTIVES),
                 positive(self, "level_multiplier", "upper_multiplier", "epsilon"),
-                [pos_or_none(n) for n in ("region", "gain_trust", "ball_multiplier")],
+                [pos_or_none(n) for n in ("region", "gain_trust", "ball_multiplier",
+                                          "w_scale", "G_bound", "gap_tol")],
                 [("ball_level", self.ball_level is None or (self.ball_level > 1
                                                             and self.region is not None),
                   "must be > 1 and needs a region"),
@@ -225,6 +264,7 @@ class _Build:
     rho: float | cp.Variable
     one: Polynomial
     zc: NDArray[np.float64]
+    region: Region | None = None
     new_mults: dict[str, Polynomial] = field(default_factory=dict)
 
     @property
@@ -265,7 +305,14 @@ def _fixed_level_multipliers(cert: Certificate, opts: Options) -> Certificate:
     return cert
 
 
-def _build(step: str, cert: Certificate, opts: Options) -> _Build:
+def region_of(opts: Options, cert: Certificate, params: PusherBlock) -> Region | None:
+    """The region of the options (None without ``region``) around the certificate's centre,
+    in its scaling."""
+    return make_region(opts.region_shape, opts.region, cert.scale, cert.center, params,
+                       opts.w_scale)
+
+
+def _build(step: str, cert: Certificate, opts: Options, params: PusherBlock) -> _Build:
     """The blocks of ``step``: decisions for the searched ones (:data:`SEARCHED`)."""
     searched = SEARCHED[step]
     basis = monomial_basis(8, opts.degree, 1)
@@ -276,7 +323,8 @@ def _build(step: str, cert: Certificate, opts: Options) -> _Build:
         K, b = cert.K, cert.b
     rho = cp.Variable() if "rho" in searched else cert.rho
     return _Build(step, searched, cert, opts, SOSProgram(8), V, K, b, rho,
-                  Polynomial.constant(8, 1.0), cert.center / cert.scale)
+                  Polynomial.constant(8, 1.0), cert.center / cert.scale,
+                  region_of(opts, cert, params))
 
 
 def _add_conditions(s: _Build, params: PusherBlock) -> None:
@@ -289,7 +337,7 @@ def _add_conditions(s: _Build, params: PusherBlock) -> None:
     cap = s.level_minus_V(opts.sublevel) if opts.sublevel is not None else None
     for c in opts.conditions:
         dV = decrease(c, s.V, u, params, D, opts.impact)
-        dom = domain(c, params, D, opts.products, opts.region, s.cert.center, opts.domains)
+        dom = domain(c, params, D, opts.products, s.region, s.cert.center, opts.domains)
         top = max(dV.degree, opts.degree, opts.sos_degree)
         top += top % 2
         expr = -dV
@@ -329,10 +377,20 @@ def _add_seals(s: _Build, params: PusherBlock) -> None:
     opts = s.opts
     if s.step == "feasibility":
         return
-    if opts.region is not None and opts.ball_level is not None:
+    if opts.region is not None and opts.ball_level is not None and opts.seal_free:
+        # V - kappa rho + t r - sum_k s_k h_k SOS, t, s >= 0: V >= kappa rho outside the region
+        t = cp.Variable(nonneg=True)
+        expr = (-1.0) * s.level_minus_V(opts.ball_level) + s.region.polynomial(s.cert.scale) * t
+        if opts.ball_domains:
+            phys = physical_constraints(params, s.cert.scale)
+            tk = cp.Variable(len(phys), nonneg=True)
+            for k, h in enumerate(phys):
+                expr = expr - h * tk[k]
+        s.prog.add_sos(expr, name="ball")
+    elif opts.region is not None and opts.ball_level is not None:
         # R^2 - |z - z*|^2 - sigma_b (kappa rho - V) SOS: {V <= kappa rho} inside the ball
-        ball = _ball(opts.region, s.zc)
-        expr = ball - s.mult("ball", 0) * s.level_minus_V(opts.ball_level)
+        expr = s.region.polynomial(s.cert.scale) \
+            - s.mult("ball", 0) * s.level_minus_V(opts.ball_level)
         if opts.ball_domains:      # only physical states (guards, sensors >= 0) must be inside
             phys = physical_constraints(params, s.cert.scale)
             t = cp.Variable(len(phys), nonneg=True)
@@ -361,10 +419,18 @@ def _add_positive(s: _Build) -> None:
 
 
 def _problem(s: _Build, G: NDArray[np.float64] | cp.Variable | None) -> cp.Problem:
-    """Maximize ``trace G_O`` (when searched) subject to the SOS constraints, ``rho >= 0``
-    and the gain trust region."""
-    objective = cp.Maximize(cp.trace(G)) if isinstance(G, cp.Variable) else cp.Minimize(0)
+    """Maximize ``trace G_O`` or ``log det G_O`` (when searched) subject to the SOS
+    constraints, ``rho >= 0`` and the gain trust region."""
+    if not isinstance(G, cp.Variable):
+        objective = cp.Minimize(0)
+    elif s.opts.objective == "logdet":
+        objective = cp.Maximize(cp.log_det(G))
+    else:
+        objective = cp.Maximize(cp.trace(G))
     cons = list(s.prog.constraints)
+    if isinstance(G, cp.Variable) and s.opts.G_bound is not None:
+        D = np.diag(s.cert.scale)
+        cons.append(s.opts.G_bound * np.eye(8) - D @ G @ D >> 0)
     if isinstance(s.rho, cp.Variable):
         cons.append(s.rho >= 0)
     if "ctrl" in s.searched and s.opts.gain_trust is not None:
@@ -395,16 +461,22 @@ def solve_step(step: str, cert: Certificate, params: PusherBlock, opts: Options,
     """Build and solve one SDP of Algorithm 3 (see :data:`SEARCHED`): the conditions
     (Eq. 6.31-6.34), the containment (Eq. 6.12), the region seals and ``V``'s positivity."""
     solver = solver or opts.solver
-    if step == "v_init":
+    if step in ("v_init", "v_feasible"):
         cert = _fixed_level_multipliers(cert, opts)
-    s = _build(step, cert, opts)
+    s = _build(step, cert, opts, params)
     _add_conditions(s, params)
     G = _add_containment(s)
     _add_seals(s, params)
     _add_positive(s)
     problem = _problem(s, G)
     t0 = time.perf_counter()
-    status, _ = solve_sdp(problem, solver)
+    if solver == "SCS":
+        status = solve_accepting_inaccurate(problem, solver, SCS_OPTIONS).status
+    elif opts.gap_tol is not None:
+        status = solve_accepting_inaccurate(problem, solver, solver_options(
+            solver, tol_gap_rel=opts.gap_tol, tol_gap_abs=opts.gap_tol, tol_feas=1e-7)).status
+    else:
+        status, _ = solve_sdp(problem, solver)
     elapsed = time.perf_counter() - t0
     if not _ok(status):
         return StepResult(step, solver, status, elapsed, None)
