@@ -6,7 +6,9 @@ Modules: :mod:`~cwslib.lyapunov.model` (Eq. 6.1-6.17), :mod:`~cwslib.lyapunov.si
 :mod:`~cwslib.lyapunov.conditions` (Eq. 6.27-6.30 as polynomials),
 :mod:`~cwslib.lyapunov.program` (one SDP of Algorithm 3), :mod:`~cwslib.lyapunov.alternation`,
 :mod:`~cwslib.lyapunov.initial` (Eq. 6.35-6.36), :mod:`~cwslib.lyapunov.falsify`,
-:mod:`~cwslib.lyapunov.checks`, :mod:`~cwslib.lyapunov.polynomials`.
+:mod:`~cwslib.lyapunov.checks`, :mod:`~cwslib.lyapunov.polynomials`,
+:mod:`~cwslib.lyapunov.region` (the certified region, its seal), :mod:`~cwslib.lyapunov.seed`
+(a V fitted to simulated runs).
 """
 
 from cwslib.lyapunov.alternation import AlternationSettings, Variant, run_variant
