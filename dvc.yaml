@@ -150,6 +150,7 @@ stages:
       - cwslib/settings.py
       - experiments/__init__.py
       - experiments/grasp.py
+      - experiments/grasp_scaling_metrics.py
       - experiments/trends.py
       - experiments/grasp_scaling.py
       - experiments/grasp_common.py

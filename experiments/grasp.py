@@ -16,9 +16,7 @@ collected into ``scaling.csv`` (Fig. 5-9 to 5-11). Figures: :mod:`experiments.pl
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import hydra
 import numpy as np
@@ -46,10 +44,13 @@ from cwslib.grasp.records import IterationRecord, OptimizationResult, facets_of,
 from cwslib.grasp.sos_bound import exact_epsilon, grasp_epsilon_sos, whitening
 from cwslib.grasp.synthesis import synthesize_force_closure
 from experiments.app import launch, run_app
-from experiments.config import Check, ConfigError, at_least, positive
-from experiments.grasp_common import point_path, sweep_grid
+from experiments.config import Check, at_least, positive
+from experiments.grasp_scaling_metrics import (
+    ScalingCollectConfig,
+    collect_scaling,
+    scaling_metrics,
+)
 from experiments.io import ResultWriter, progress, stage
-from experiments.trends import fit_trend, loglog_slope, relative_trend
 
 __all__ = ["GraspConfig", "run", "THESIS_STEP2", "bmi_only_history", "facet_metrics",
            "soc_exact_rows", "soc_exact_metrics", "diamond_alternation_metrics"]
@@ -144,21 +145,6 @@ class OptimizationConfig:
                  lambda: self.diamond_alternation_iterations >= 0,
                  f"must be >= 0, got {self.diamond_alternation_iterations}"),
                 *positive(self, "diamond_alternation_time_limit_s")]
-
-
-@dataclass
-class ScalingCollectConfig:
-    """Where the scalability points of ``experiments.grasp_scaling`` are read from."""
-
-    enabled: bool = True
-    #: ``results/grasp_scaling`` (the dvc stage's sweeps), or a multirun folder
-    #: (``multirun/grasp_scaling``): :func:`find_point`
-    points_dir: str = "results/grasp_scaling"
-    sweeps: list[str] = field(default_factory=lambda: ["contacts", "facets"])
-
-    def checks(self) -> list[Check]:
-        return [("sweeps", lambda: set(self.sweeps) <= {"contacts", "facets"},
-                 f"contacts and/or facets, got {self.sweeps}")]
 
 
 @dataclass
@@ -311,111 +297,6 @@ def sphere_fc_start(sphere: Sphere, mu: float, num_edges: int | None) -> list[Co
     deg = np.radians
     return sphere_grasp(sphere, [(0.0, 0.0, 0.3), (deg(100), deg(25), 0.1),
                                  (deg(215), deg(-20), 0.5)], mu, num_edges)
-
-
-def find_point(points_dir: str | Path, sweep: str, num_contacts: int, num_facets: int,
-               seed: int) -> Path:
-    """The record of a sweep point under ``points_dir``: where a sweep with
-    ``out_dir=<points_dir>`` wrote it, else the newest one a multirun wrote into its job
-    folders below ``points_dir`` (``<date>/<job>/results/grasp_scaling/<sweep>/...``); the
-    direct path when there is none."""
-    path = point_path(points_dir, sweep, num_contacts, num_facets, seed)
-    if path.exists():
-        return path
-    found = Path(points_dir).glob(f"**/results/grasp_scaling/{sweep}/{path.name}")
-    return max(found, key=lambda p: p.stat().st_mtime, default=path)
-
-
-def collect_scaling(cfg: ScalingCollectConfig) -> pd.DataFrame:
-    """The points of the configured sweeps (:func:`find_point`), in grid order (a missing
-    point is an error that names the multirun command to run)."""
-    rows = []
-    for sweep in cfg.sweeps:
-        for c, f, s in sweep_grid(sweep):
-            path = find_point(cfg.points_dir, sweep, c, f, s)
-            if not path.exists():
-                raise ConfigError("scaling.points_dir", f"no point {path}: run `python -m "
-                                  f"experiments.grasp_scaling --multirun +sweep={sweep}` (or "
-                                  f"`dvc repro grasp_scaling`), or set scaling.enabled=false")
-            rows.append(json.loads(Path(path).read_text()))
-    return pd.DataFrame(rows)
-
-
-def scaling_metrics(df: pd.DataFrame) -> dict:
-    """Fig. 5-9 to 5-11 in numbers. The time per SDP (a property of the SDP's size) is
-    averaged over every point; SDP calls are counted over the points whose synthesis
-    converged (the success rate is reported beside them)."""
-    out: dict = {}
-    out["scaling.points"] = len(df)
-    out["scaling.success_rate"] = float(df["success"].mean()) if len(df) else 0.0
-    c = df[df["sweep"] == "contacts"]
-    if c["num_contacts"].nunique() >= 2:
-        g = c.groupby("num_contacts")
-        n, t = np.array(g.size().index, float), g["time_per_sdp_s"].mean().to_numpy()
-        slope, icpt = np.polyfit(n, t, 1)
-        resid = t - (slope * n + icpt)
-        out["scaling.contacts_time_slope_s"] = float(slope)
-        out["scaling.contacts_time_r2"] = float(1 - resid @ resid / np.sum((t - t.mean())**2))
-        out["scaling.contacts_success_rate"] = float(c["success"].mean())
-        calls = c[c["success"]].groupby("num_contacts")["num_sdp"].median().to_numpy()
-        if calls.size:
-            out["scaling.contacts_sdp_calls_median_min"] = float(calls.min())
-            out["scaling.contacts_sdp_calls_median_max"] = float(calls.max())
-            out["scaling.contacts_sdp_calls_ratio"] = float(calls.max() / calls.min())
-        out["scaling.contacts_max_psd_size"] = int(c["max_psd_size"].max())
-        out["scaling.contacts_max_psd_size_min"] = int(c["max_psd_size"].min())
-        out.update(_contacts_trends(c))
-    f = df[df["sweep"] == "facets"]
-    if f["num_facets"].nunique() >= 2:
-        t = f.groupby("num_facets")["time_per_sdp_s"].mean()
-        out["scaling.facets_time_ratio"] = float(t.iloc[-1] / t.iloc[0])
-        out["scaling.facets_time_ratio_max"] = float(t.max() / t.min())
-        out["scaling.facets_success_rate"] = float(f["success"].mean())
-        calls = f[f["success"]].groupby("num_facets")["num_sdp"].median()
-        if calls.size:
-            out["scaling.facets_sdp_calls_ratio"] = float(calls.max() / calls.min())
-        out["scaling.facets_psd_sizes_constant"] = bool(f["max_psd_size"].nunique() == 1
-                                                        and f["num_psd"].nunique() == 1)
-        ok = f[f["success"]]
-        if ok["num_facets"].nunique() >= 2:
-            out.update(_ci("scaling.facets_total_time_rel_trend",
-                           relative_trend(ok["num_facets"], ok["sdp_time_total_s"])))
-            if "wall_time_s" in ok:
-                out.update(_ci("scaling.facets_wall_time_rel_trend",
-                               relative_trend(ok["num_facets"], ok["wall_time_s"])))
-    return out
-
-
-def _ci(key: str, trend: object) -> dict:
-    return {key: float(trend.value), f"{key}_ci_low": float(trend.ci_low),
-            f"{key}_ci_high": float(trend.ci_high)}
-
-
-def _contacts_trends(c: pd.DataFrame) -> dict:
-    """Fig. 5-9 / 5-10 as slopes with 95 % intervals over every successful random start
-    (:mod:`experiments.trends`): SDP calls (relative trend), time per SDP and total time
-    (``sdp_time_total_s``, the SDPs' wall time; log-log slopes); the number of PSD blocks
-    against a least-squares line."""
-    out: dict = {}
-    n_psd = c.groupby("num_contacts")["num_psd"].max()
-    a, b = np.polyfit(n_psd.index.to_numpy(float), n_psd.to_numpy(float), 1)
-    out["scaling.contacts_num_psd_linear_resid"] = int(np.max(np.abs(np.rint(
-        n_psd.to_numpy(float) - (a * n_psd.index.to_numpy(float) + b)))))
-    out["scaling.contacts_num_psd_per_contact"] = float(a)
-    ok = c[c["success"]]
-    if ok["num_contacts"].nunique() >= 2:
-        n = ok["num_contacts"]
-        out.update(_ci("scaling.contacts_sdp_calls_rel_trend", relative_trend(n, ok["num_sdp"])))
-        out.update(_ci("scaling.contacts_time_per_sdp_loglog_slope",
-                       loglog_slope(n, ok["time_per_sdp_s"])))
-        out.update(_ci("scaling.contacts_total_time_loglog_slope",
-                       loglog_slope(n, ok["sdp_time_total_s"])))
-        if "wall_time_s" in ok:
-            out.update(_ci("scaling.contacts_wall_time_loglog_slope",
-                           loglog_slope(n, ok["wall_time_s"])))
-        out["scaling.contacts_time_per_sdp_slope_s"] = float(
-            fit_trend(n, ok["time_per_sdp_s"]).value)
-    return out
 
 
 def synthesis_grid(cfg: SynthesisConfig, writer: ResultWriter,

@@ -79,8 +79,12 @@ def test_sphere_alternation_table_recheck(quick_run: Path):
 
 def test_scaling_metrics_closed_form_and_missing_points(tmp_path: Path):
     from experiments.config import ConfigError
-    from experiments.grasp import ScalingCollectConfig, collect_scaling, scaling_metrics
     from experiments.grasp_common import sweep_grid
+    from experiments.grasp_scaling_metrics import (
+        ScalingCollectConfig,
+        collect_scaling,
+        scaling_metrics,
+    )
 
     rows = [{"sweep": "contacts", "num_contacts": n, "num_facets": 30, "seed": s,
              "success": True, "num_sdp": 10, "time_per_sdp_s": 0.05 * n + 0.01,
@@ -121,7 +125,7 @@ def test_scaling_job_writes_a_point(run_pipeline, tmp_path: Path):
 def test_sweep_jobs_write_into_their_hydra_folder(run_pipeline, tmp_path: Path):
     """Without ``out_dir=`` a multirun job writes under its own Hydra job folder, never into
     ``results/``, and ``experiments.grasp`` finds the point there."""
-    from experiments.grasp import find_point
+    from experiments.grasp_scaling_metrics import find_point
 
     sweeps = tmp_path / "multirun"
     proc = run_pipeline("grasp_scaling", "--multirun", "num_contacts=3", "num_facets=10",
