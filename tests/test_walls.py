@@ -140,3 +140,23 @@ def test_diagnose_names_worst_block():
     msg = diagnose(Fake(), viol)
     assert "contact left_hand" in msg and "knot 0" in msg and "reach" in msg
     assert "frame arm_left_4_link" in diagnose(Fake(), np.array([0, 0, 0.1, 0.2]))
+
+
+def test_ipopt_iterations_are_logged(caplog):
+    """IPOPT's iteration callback logs every ``log_every``-th iteration with the objective and
+    the largest constraint violation of that iterate."""
+    import logging
+
+    nlp = BlockNLP()
+    nlp.log_every = 5
+    x = nlp.variable("x", 2, -5, 5, [-1.9, 2.0])
+    nlp.constrain(x[0] ** 2 + x[1] ** 2, -ca.inf, 10.0, ("disc", "", 0), "g0")
+    nlp.minimize(100 * (x[1] - x[0] ** 2) ** 2 + (1 - x[0]) ** 2)
+    with caplog.at_level(logging.INFO, logger="cwslib.walls.nlp"):
+        sol = nlp.solve({"print_level": 0, "sb": "yes", "max_iter": 200}, "rosenbrock")
+    assert sol.stats["iterations"] >= 10
+    lines = [r.getMessage() for r in caplog.records if r.name == "cwslib.walls.nlp"]
+    assert len(lines) == sol.stats["iterations"] // 5
+    assert lines[0].startswith("rosenbrock: iteration 5, objective ")
+    assert "constraint violation 0.00e+00" in lines[0]
+    assert np.allclose(sol.x, [1.0, 1.0], atol=1e-5)

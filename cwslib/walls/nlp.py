@@ -125,6 +125,8 @@ class BlockNLP:
         self._derivs: dict[str, tuple[ca.Function, ca.Function, ca.Function]] = {}
         #: per constraint block, its tag and rows in ``g`` (filled by :meth:`build`)
         self.blocks_meta: list[tuple[Any, slice]] = []
+        #: IPOPT iterations between progress lines (:class:`IterationLog`)
+        self.log_every = 25
 
     # ------------------------------------------------------------------ declaration
     def variable(self, name: str, n: int, lb: Any, ub: Any, x0: Any) -> ca.SX:
@@ -290,7 +292,7 @@ class BlockNLP:
             "hess_lag": ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [H],
                                     ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"]),
         }
-        self._iteration_log = IterationLog(name, n, m, lbg, ubg)
+        self._iteration_log = IterationLog(name, n, m, lbg, ubg, self.log_every)
         opts["iteration_callback"] = self._iteration_log
         solver = ca.nlpsol(name, "ipopt", nlp, opts)
         bounds = {
