@@ -23,6 +23,7 @@ from cwslib.walls import Trajectory, WallsScene, WholeBody
 from cwslib.walls.dynamic_replay import DynamicReplay, dynamic_replay
 from experiments.app import launch, validated_config
 from experiments.io import TABLE_FLOAT_FORMAT
+from experiments.provenance import git_state
 from experiments.walls_tables import knot_forces
 
 __all__ = ["dynamic_stage", "knot_forces", "replay_metrics", "trajectory_from_tables"]
@@ -88,6 +89,9 @@ def main(dcfg: DictConfig) -> None:
     robot = WholeBody.from_spec(cfg.robot)
     scene = build_scene(cfg, robot)
     metrics, table = dynamic_stage(cfg, robot, scene, root / "tables", root / "figures")
+    rev, dirty = git_state()
+    metrics["run.dynamic_replay_git_rev"] = rev  # this replay's code, when rerun on a run's tables
+    metrics["run.dynamic_replay_git_dirty"] = dirty
     table.to_csv(root / "tables" / "dynamic_replay.csv", index=False,
                  float_format=TABLE_FLOAT_FORMAT)
     path = root / "metrics.json"
