@@ -22,7 +22,7 @@ from omegaconf import DictConfig
 from cwslib.walls import Trajectory, WallsScene, WholeBody
 from cwslib.walls.dynamic_replay import DynamicReplay, dynamic_replay
 from experiments.app import launch, validated_config
-from experiments.io import TABLE_FLOAT_FORMAT
+from experiments.io import TABLE_FLOAT_FORMAT, atomic_write_text
 from experiments.provenance import git_state
 from experiments.walls_tables import knot_forces
 
@@ -92,12 +92,12 @@ def main(dcfg: DictConfig) -> None:
     rev, dirty = git_state()
     metrics["run.dynamic_replay_git_rev"] = rev  # this replay's code, when rerun on a run's tables
     metrics["run.dynamic_replay_git_dirty"] = dirty
-    table.to_csv(root / "tables" / "dynamic_replay.csv", index=False,
-                 float_format=TABLE_FLOAT_FORMAT)
+    atomic_write_text(root / "tables" / "dynamic_replay.csv",
+                      table.to_csv(index=False, float_format=TABLE_FLOAT_FORMAT))
     path = root / "metrics.json"
     all_m = json.loads(path.read_text())
     all_m.update(metrics)
-    path.write_text(json.dumps(all_m, indent=2, sort_keys=True) + "\n")
+    atomic_write_text(path, json.dumps(all_m, indent=2, sort_keys=True) + "\n")
     plot_dynamic_replay(root / "tables", root / "figures")
     print(json.dumps(metrics, indent=2))
 
