@@ -401,7 +401,29 @@ class Transcription:
                     P = ca.mtimes(R, ca.DM(T.T)) + ca.repmat(p, 1, len(T))
                     self.constrain("tips", ca.mtimes(n.T, P) - off, 0.0, ca.inf,
                                    contact=c.name, knot=i)
+            self._tip_sample_rows(col, c, T, n, off)
         return len(ks)
+
+    def _tip_sample_rows(self, col: SceneCollisions, c: ContactSpec, T: NDArray, n: ca.DM,
+                         off: float) -> None:
+        """The fingertip rows of ``c`` also at the samples ``q[i-1] (+) s dv[i]`` between two
+        knots of one stance (where its contact bodies' spheres are not held off its surface)."""
+        kin = self.robot.kinematics
+        R, p = kin.frame_placement_expr(c.frame)
+        tips = ca.Function(f"tips_{c.name}", [kin.q],
+                           [(ca.mtimes(n.T, ca.mtimes(R, ca.DM(T.T)) + ca.repmat(p, 1, len(T)))
+                             - off).T])
+        qp, dv = ca.SX.sym("q_prev", self.robot.nq), ca.SX.sym("dv", self.robot.nv)
+        integ = self.robot.integrator()
+        Fs = [ca.Function(f"tips_{c.name}_s{k}", [qp, dv], [tips(integ(qp, s * dv))])
+              for k, s in enumerate(col.settings.fractions)]
+        for i in range(1, self.N):
+            if c.stance_at(i) is None or c.stance_at(i) != c.stance_at(i - 1):
+                continue
+            for k, Fk in enumerate(Fs):
+                self.nlp.constrain_call(Fk, [self.q[i - 1], self.dv[i]], 0.0, np.inf,
+                                        ("tips", f"{c.name} s={col.settings.fractions[k]:.2f}",
+                                         i))
 
     def _sphere_rows(self, col: SceneCollisions, ks: NDArray, js: NDArray) -> None:
         """Rows ``n_j . c_k(q) - d_j - r_k - margin >= 0`` of the pairs ``(ks, js)``."""

@@ -17,11 +17,10 @@ sequence:
 nlp:
   fixed_multipliers: false
   max_iter: 1000
-# The collision rows (conf/walls/config.yaml `collision`) stay off in the full profile: with
-# them (screen 0.3 m, 3 samples per interval), phase 3 of the 12-knot motion ran to IPOPT's
-# max_iter 1000 (1864 s CPU, 2026-12-22) with the objective flat at -3.58296 from iteration ~700
-# and the constraint violation oscillating around 1e-3 (certificate at knot 4: 3.5e-4), so the
-# committed run is the motion without them; its clearance replay measures how deep the links
-# go (walls.penetration). The quick profile keeps them on.
+  max_cpu_time: 3600.0
+# Beyond the thesis: every link kept off the walls and the floor in phase 3 (conf/walls/config.yaml
+# `collision`), with sphere-face pairs screened at 0.15 m: with the quick profile's 0.3 m,
+# phase 3 ran to max_iter 1000 unconverged (objective flat, violation ~1e-3; 2026-12-22).
 collision:
-  enabled: false
+  enabled: true
+  screen: 0.15
