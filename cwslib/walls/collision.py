@@ -16,7 +16,8 @@ stance's knots and at the samples between two knots of the stance); a hand's con
 instead keep their mesh vertices at the fingertips (those within
 :attr:`CollisionSettings.tip_depth` of the foremost along the approach axis) on the robot's
 side of the wall at every stance knot (``n . x - d >= 0``, linear in the lifted frame
-placement) and at the samples between two knots of the stance. A flat sole needs no such rows: it is flat on the ground by Eq. (5.56).
+placement) and at the samples between two knots of the stance. A flat sole needs no such
+rows: it is flat on the ground by Eq. (5.56).
 Only sphere-face pairs that come within :attr:`CollisionSettings.screen` of the face at a
 knot of the warm start get rows (the clearance replay of :mod:`cwslib.walls.clearance`
 checks all of them afterwards).
