@@ -51,10 +51,11 @@ def test_reference_is_the_backward_euler_motion(setup):
 
 @pytest.mark.slow
 def test_static_stance_holds(setup):
-    """The first knot (static, hands and feet in contact, their planned forces) held 1 s:
-    no fall and the CoM within the 5 cm of walls.dynamic_replay (the motion committed before
-    the collision rows has its fingertips 2-3 cm inside the walls at this knot: pybullet
-    pushes them out at the start; measured 4.5 cm, 7.8 cm contact slip)."""
+    """The first knot (static, hands and feet in contact, their planned forces) held 1 s with
+    the torques within the effort limits: no fall, the CoM within 5 mm and every contact point
+    within 1 cm of where it started (the committed motion keeps its fingertips out of the walls:
+    measured 2.3 mm and 5.7 mm; the motion committed before the collision rows had them 2-3 cm
+    inside, and pybullet pushed them out: 4.5 cm, 7.8 cm without limits, a fall with them)."""
     cfg, robot, scene, traj = setup
     forces = knot_forces(pd.read_csv(TABLES / "forces_optimized.csv"),
                          traj.num_knots)
@@ -64,10 +65,10 @@ def test_static_stance_holds(setup):
     contacts = tuple(replace(c, stances=((0, N - 1),), regions=(None,)) for c in scene.active(0))
     static = WallsScene(N, scene.surfaces, contacts, scene.geometry)
     res = dynamic_replay(robot, static, still, [forces[0]] * N, cfg.robot.urdf,
-                         replace(cfg.dynamic_replay, hold=0.2, effort_limits=False))
+                         replace(cfg.dynamic_replay, hold=0.2, effort_limits=True))
     assert res.completed
-    assert res.max_com_error_m < 0.05
-    assert res.max_contact_slip_m < 0.1
+    assert res.max_com_error_m < 0.005
+    assert res.max_contact_slip_m < 0.01
 
 
 def test_inverse_dynamics_keeps_torques_within_limits(setup):
