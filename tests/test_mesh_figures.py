@@ -41,6 +41,8 @@ def test_walls_figures_from_committed_tables(tmp_path):
     expected = {"fig5_27_margin.png", "fig5_28_postures.png", "com_cam.png"}
     if (tables / "dynamic_replay.csv").exists():
         expected.add("dynamic_replay_com.png")
+    if (tables / "torques_optimized.csv").exists():
+        expected.add("torques.png")
     assert {p.name for p in out} == expected
     from PIL import Image
 
