@@ -93,3 +93,20 @@ def test_inverse_dynamics_keeps_torques_within_limits(setup):
     free = _torques(model, data, scene, q, np.zeros(model.nv), np.zeros(model.nv), pts,
                     cfg.dynamic_replay, np.full_like(limit, np.inf))
     assert np.max(np.abs(free[6:]) / limit) > 1.0
+
+
+def test_bounded_least_squares_against_scipy():
+    """The residual-form QP of the replay against scipy's bounded least squares on a random
+    problem (bounds as rows), and without any inequality row against numpy's lstsq."""
+    from scipy.optimize import lsq_linear
+
+    from cwslib.walls.dynamic_replay import _bounded_least_squares
+
+    rng = np.random.default_rng(3)
+    C = rng.normal(size=(12, 5)) * np.array([1e3, 1, 1, 1e-2, 1])
+    d = rng.normal(size=12)
+    x = _bounded_least_squares(C, d, -np.eye(5), np.zeros(5))  # x >= 0
+    ref = lsq_linear(C, d, bounds=(0, np.inf), method="bvls").x
+    assert np.allclose(x, ref, atol=1e-6)
+    x = _bounded_least_squares(C, d, np.zeros((0, 5)), np.zeros(0))
+    assert np.allclose(x, np.linalg.lstsq(C, d, rcond=None)[0], atol=1e-6)

@@ -198,8 +198,8 @@ def _bounded_least_squares(C: NDArray, d: NDArray, A: NDArray, b: NDArray) -> ND
                           format="csc")
     settings = clarabel.DefaultSettings()
     settings.verbose = False
-    sol = clarabel.DefaultSolver(P, np.zeros(n + m), A_all, np.concatenate([d, b]),
-                                 [clarabel.ZeroConeT(m), clarabel.NonnegativeConeT(len(b))],
+    cones = [clarabel.ZeroConeT(m)] + ([clarabel.NonnegativeConeT(len(b))] if len(b) else [])
+    sol = clarabel.DefaultSolver(P, np.zeros(n + m), A_all, np.concatenate([d, b]), cones,
                                  settings).solve()
     if str(sol.status) not in ("Solved", "AlmostSolved"):
         return None
