@@ -83,23 +83,8 @@ def _phase1_transcription(
 ) -> Transcription:
     """The transcription with contact forces in the (bounded) friction cones."""
     tr = Transcription(robot, scene, body, opts, weights, elastic)
-    mg = tr.mg
     for i in range(tr.N):
-        wsum = ca.SX.zeros(6)
-        for c in scene.active(i):
-            plane = scene.plane(c)
-            E = ca.DM(c.contacts(np.zeros((1, 3)), plane)[0].edges.T)  # 3 x ne
-            P = tr.contact_points(i, c)
-            scale = (c.max_force / mg) if c.is_bounded else 1.0
-            for k in range(len(c.points)):
-                lam = tr.variable(f"lambda_{c.name}{i}_{k}", c.num_edges, 0.0, 10.0,
-                                  0.1 if not c.is_bounded else 0.05)
-                if c.is_bounded:
-                    tr.constrain("bound", ca.sum1(lam), -ca.inf, 1.0, contact=c.name, knot=i)
-                f = scale * ca.mtimes(E, lam)
-                wsum += ca.vertcat(f, ca.cross(P[:, k], f))
-                tr.nlp.minimize(weights.forces * ca.sumsqr(f))
-        tr.constrain("wrench", tr.w[i] - wsum, knot=i)
+        tr.contact_forces(i, weights.forces)
     tr.add_costs()
     return tr
 
@@ -340,6 +325,8 @@ def optimized_trajectory(
         tr.nlp.minimize(-weights.margin * z[0] + 1e-6 * ca.sumsqr(z[1:]))
         z_info.append((C, fixed))
     pairs = tr.add_collisions(collisions, initial.q) if collisions is not None else 0
+    if opts.torque_limit > 0:
+        tr.add_torque_limits(opts.torque_limit)
     tr.add_costs()
     ip = opts.ipopt()
     ip["fixed_variable_treatment"] = "make_parameter"

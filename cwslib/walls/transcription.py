@@ -80,6 +80,11 @@ class SolverOptions:
         Box on the certificate's entries.
     length : float
         Length unit of the certificate's normalized frame (m).
+    torque_limit : float
+        Beyond the thesis: when positive, phase 3 carries contact forces in the friction cones
+        that produce each knot's wrench and keeps the quasi-static joint torques
+        ``g(q) - sum_k J_k(q)^T f_k`` within this fraction of the URDF effort limits
+        (:meth:`Transcription.add_torque_limits`); 0: off.
     """
 
     dt: tuple[float, float] = (0.2, 0.3)
@@ -100,6 +105,7 @@ class SolverOptions:
     acceptable_tol: float = 1e-4
     z_bound: float = 50.0
     length: float = 1.0
+    torque_limit: float = 0.0
 
     def __post_init__(self) -> None:
         dt, T = self.dt, self.duration
@@ -111,7 +117,7 @@ class SolverOptions:
              ("backoff", 0 < self.backoff <= 1, f"must be in (0, 1], got {self.backoff}")],
             positive(self, "joint_velocity", "base_velocity", "tol", "acceptable_tol",
                      "max_cpu_time", "z_bound", "length"),
-            nonnegative(self, "swing_clearance", "min_diag"),
+            nonnegative(self, "swing_clearance", "min_diag", "torque_limit"),
             at_least(self, 1, "max_iter"),
         )
 
@@ -457,6 +463,61 @@ class Transcription:
             for k, Fk in enumerate(Fs):
                 self.nlp.constrain_call(Fk, [self.q[i - 1], self.dv[i]], lower(held), np.inf,
                                         ("collision", f"s={st.fractions[k]:.2f}", i))
+
+    def contact_forces(self, i: int, cost_weight: float) -> list[tuple[ContactSpec, list]]:
+        """Contact forces (over ``m g``) of knot ``i`` in the (bounded) linearized friction
+        cones summing to the wrench ``w[i]`` (Eq. 3.5-3.7), cost ``cost_weight |f|^2``: per
+        active contact, its cone weights (one variable block per point) and the map
+        ``scale * E`` (3 x edges) from weights to force."""
+        mg = self.mg
+        wsum = ca.SX.zeros(6)
+        out = []
+        for c in self.scene.active(i):
+            plane = self.scene.plane(c)
+            E = ca.DM(c.contacts(np.zeros((1, 3)), plane)[0].edges.T)  # 3 x ne
+            P = self.contact_points(i, c)
+            scale = (c.max_force / mg) if c.is_bounded else 1.0
+            lams = []
+            for k in range(len(c.points)):
+                lam = self.variable(f"lambda_{c.name}{i}_{k}", c.num_edges, 0.0, 10.0,
+                                    0.1 if not c.is_bounded else 0.05)
+                if c.is_bounded:
+                    self.constrain("bound", ca.sum1(lam), -ca.inf, 1.0, contact=c.name, knot=i)
+                f = scale * ca.mtimes(E, lam)
+                wsum += ca.vertcat(f, ca.cross(P[:, k], f))
+                self.nlp.minimize(cost_weight * ca.sumsqr(f))
+                lams.append(lam)
+            out.append((c, lams, scale * E))
+        self.constrain("wrench", self.w[i] - wsum, knot=i)
+        return out
+
+    def add_torque_limits(self, fraction: float) -> None:
+        """Beyond the thesis: at every knot, contact forces (:meth:`contact_forces`) and the
+        quasi-static joint torques ``tau = dU/dq - sum_k J_k(q)^T f_k`` (``U = m g z_com``,
+        the joints' rows; pinocchio's ``rnea(q, 0, 0) - J^T f``) within ``fraction`` of the
+        effort limits. One casadi Function per set of active contacts."""
+        kin, model = self.robot.kinematics, self.robot.model
+        q = kin.q
+        lim = np.asarray(model.effortLimit, float)[6:] / self.mg * fraction
+        zc = kin.com()(q)[2]
+        grav = ca.jacobian(zc, q)[:, 7:].T  # dU/dq_j / (m g)
+        fns: dict[tuple[str, ...], ca.Function] = {}
+        for i in range(self.N):
+            fc = self.contact_forces(i, self.weights.forces)
+            key = tuple(c.name for c, _, _ in fc)
+            if key not in fns:
+                syms, tau = [], grav
+                for c, lams, SE in fc:
+                    R, p = kin.frame_placement_expr(c.frame)
+                    P = ca.repmat(p, 1, len(c.points)) + ca.mtimes(R, ca.DM(c.points.T))
+                    for k in range(len(lams)):
+                        lam = ca.SX.sym(f"lam_{c.name}_{k}", c.num_edges)
+                        f = ca.mtimes(SE, lam)
+                        tau = tau - ca.mtimes(ca.jacobian(P[:, k], q)[:, 7:].T, f)
+                        syms.append(lam)
+                fns[key] = ca.Function(f"torques_{'_'.join(key)}", [q, *syms], [tau])
+            args = [self.q[i]] + [lam for _, lams, _ in fc for lam in lams]
+            self.nlp.constrain_call(fns[key], args, -lim, lim, ("torque", "", i))
 
     # ------------------------------------------------------------------ cost
     def add_costs(self) -> None:
