@@ -106,3 +106,39 @@ def test_best_ratio_matches_an_independent_lp(setup, knot):
     tau = tau_id - Jall.T @ f
     assert res.plan_ratio == pytest.approx(np.max(np.abs(tau[6:]) / limit), rel=1e-4)
     assert res.best_ratio <= res.plan_ratio + 1e-6 or res.base_residual > 1e-3
+
+
+def test_static_torque_function_against_pinocchio(setup):
+    """The NLP's quasi-static torque rows (``nlp.torque_limit``) at a knot's configuration and
+    random cone weights: ``rnea(q, 0, 0) - sum_k J_k^T f_k`` by pinocchio, over m g."""
+    import casadi as ca
+
+    from cwslib.walls.torques import static_torque_function
+
+    robot, scene, traj, _ = setup
+    model = robot.model
+    mg = robot.mass * 9.81
+    rng = np.random.default_rng(0)
+    contacts = []
+    for c in scene.active(0):
+        E = c.contacts(np.zeros((1, 3)), scene.plane(c))[0].edges.T
+        contacts.append((c, (c.max_force / mg if c.is_bounded else 1.0) * E))
+    F = static_torque_function(robot, contacts, mg)
+    q = traj.q[0]
+    lams = [rng.uniform(0, 0.3, c.num_edges) for c, _ in contacts for _ in c.points]
+    tau = np.asarray(F(q, *lams)).ravel() * mg
+    data = model.createData()
+    ref = pin.rnea(model, data, q, np.zeros(model.nv), np.zeros(model.nv)).copy()
+    pin.computeJointJacobians(model, data, q)
+    pin.framesForwardKinematics(model, data, q)
+    k = 0
+    for c, SE in contacts:
+        fid = model.getFrameId(c.frame)
+        J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        for j in range(len(c.points)):
+            r = data.oMf[fid].rotation @ np.asarray(c.points[j], float)
+            Jp = J[:3] - pin.skew(r) @ J[3:]
+            ref -= Jp.T @ (SE @ lams[k]) * mg
+            k += 1
+    assert np.abs(tau - ref[6:]).max() < 1e-7 * max(1.0, np.abs(ref).max())
+    assert isinstance(F, ca.Function)

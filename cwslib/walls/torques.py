@@ -18,18 +18,21 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import casadi as ca
 import cvxpy as cp
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
 from cwslib.contacts import Contact
+from cwslib.geometry import GRAVITY
 from cwslib.solvers import solve_sdp
 from cwslib.walls.robot import WholeBody
 from cwslib.walls.scene import ContactSpec, WallsScene
 from cwslib.walls.trajectory import Trajectory
 
-__all__ = ["KnotTorques", "contact_point_rows", "knot_contact_points", "knot_torques"]
+__all__ = ["KnotTorques", "contact_point_rows", "knot_contact_points", "knot_torques",
+           "static_torque_function"]
 
 
 @dataclass(frozen=True)
@@ -158,3 +161,25 @@ def knot_torques(robot: WholeBody, scene: WallsScene, traj: Trajectory,
         out.append(KnotTorques(i, float(r.max()), names[int(np.argmax(r))], best, best_joint,
                                float(np.abs(tau[:6]).max())))
     return out
+
+
+def static_torque_function(robot: WholeBody, contacts: Sequence[tuple[ContactSpec, NDArray]],
+                           mg: float) -> ca.Function:
+    """``(q, lambda_1, ..., lambda_K) -> tau / (m g)``: the quasi-static joint torques
+    ``dU/dq - sum_k J_k(q)^T f_k`` of the actuated joints (``U = m g z_com``, pinocchio's
+    ``rnea(q, 0, 0)`` minus the contact forces' ``J^T f``), ``f_k = SE lambda_k`` per contact
+    point in contact order (``contacts``: each with its map ``SE`` (3 x edges) from cone
+    weights to force over ``m g``), as one casadi Function of the robot's casadi kinematics."""
+    kin = robot.kinematics
+    q = kin.q
+    tau = ca.jacobian(kin.com()(q)[2], q)[:, 7:].T * (robot.mass * -float(GRAVITY[2]) / mg)
+    syms = []
+    for c, SE in contacts:
+        R, p = kin.frame_placement_expr(c.frame)
+        P = ca.repmat(p, 1, len(c.points)) + ca.mtimes(R, ca.DM(c.points.T))
+        for k in range(len(c.points)):
+            lam = ca.SX.sym(f"lam_{c.name}_{k}", c.num_edges)
+            tau = tau - ca.mtimes(ca.jacobian(P[:, k], q)[:, 7:].T,
+                                  ca.mtimes(ca.DM(np.asarray(SE, float)), lam))
+            syms.append(lam)
+    return ca.Function(f"torques_{'_'.join(c.name for c, _ in contacts)}", [q, *syms], [tau])

@@ -493,29 +493,18 @@ class Transcription:
 
     def add_torque_limits(self, fraction: float) -> None:
         """Beyond the thesis: at every knot, contact forces (:meth:`contact_forces`) and the
-        quasi-static joint torques ``tau = dU/dq - sum_k J_k(q)^T f_k`` (``U = m g z_com``,
-        the joints' rows; pinocchio's ``rnea(q, 0, 0) - J^T f``) within ``fraction`` of the
-        effort limits. One casadi Function per set of active contacts."""
-        kin, model = self.robot.kinematics, self.robot.model
-        q = kin.q
-        lim = np.asarray(model.effortLimit, float)[6:] / self.mg * fraction
-        zc = kin.com()(q)[2]
-        grav = ca.jacobian(zc, q)[:, 7:].T  # dU/dq_j / (m g)
+        quasi-static joint torques (:func:`cwslib.walls.torques.static_torque_function`)
+        within ``fraction`` of the effort limits."""
+        from cwslib.walls.torques import static_torque_function
+
+        lim = np.asarray(self.robot.model.effortLimit, float)[6:] / self.mg * fraction
         fns: dict[tuple[str, ...], ca.Function] = {}
         for i in range(self.N):
             fc = self.contact_forces(i, self.weights.forces)
             key = tuple(c.name for c, _, _ in fc)
             if key not in fns:
-                syms, tau = [], grav
-                for c, lams, SE in fc:
-                    R, p = kin.frame_placement_expr(c.frame)
-                    P = ca.repmat(p, 1, len(c.points)) + ca.mtimes(R, ca.DM(c.points.T))
-                    for k in range(len(lams)):
-                        lam = ca.SX.sym(f"lam_{c.name}_{k}", c.num_edges)
-                        f = ca.mtimes(SE, lam)
-                        tau = tau - ca.mtimes(ca.jacobian(P[:, k], q)[:, 7:].T, f)
-                        syms.append(lam)
-                fns[key] = ca.Function(f"torques_{'_'.join(key)}", [q, *syms], [tau])
+                fns[key] = static_torque_function(
+                    self.robot, [(c, SE) for c, _, SE in fc], self.mg)
             args = [self.q[i]] + [lam for _, lams, _ in fc for lam in lams]
             self.nlp.constrain_call(fns[key], args, -lim, lim, ("torque", "", i))
 
