@@ -18,7 +18,6 @@ nlp:
   fixed_multipliers: false
   max_iter: 1000
   max_cpu_time: 3600.0
-  torque_limit: 0.8     # beyond the thesis: quasi-static joint torques within 0.8 of the effort limits
 # Beyond the thesis: every link kept off the walls and the floor in phase 3 (conf/walls/config.yaml
 # `collision`), with sphere-face pairs screened at 0.15 m: with the quick profile's 0.3 m,
 # phase 3 ran to max_iter 1000 unconverged (objective flat, violation ~1e-3; 2026-12-22).
