@@ -40,8 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 from cwslib.bmi import BMIProblem
 from cwslib.grasp.quadrics import Cylinder
 from cwslib.grasp_arm.model import ArmHand
-from cwslib.ik.chain import kinematic_chain
-from cwslib.ik.kinematics import KinematicTree, TipRobot, TreeKinematics, _BMIBackend
+from cwslib.ik.kinematics import TipRobot, TreeKinematics
 
 __all__ = ["BallSet", "LinkKinematics", "arm_hand_balls", "ball_centres", "ball_set",
            "balls_below", "collision_cuts", "cylinder_clearance", "push_out"]
@@ -195,17 +194,7 @@ class LinkKinematics(TreeKinematics):
 
     def __init__(self, prob: BMIProblem, robot: TipRobot, free: Sequence[str],
                  reference: ArrayLike, joint_trust: float | None = None) -> None:
-        self.prob, self.robot = prob, robot
-        self.reference = np.asarray(reference, dtype=float).copy()
-        chains = [kinematic_chain(robot.model, f, pt)
-                  for f, pt in zip(robot.tips, robot.tip_points, strict=True)]
-        backend = _BMIBackend(prob, self.reference, joint_trust)
-        tree = KinematicTree(chains, backend, free, self.reference)
-        self.free, self.joints, self.cs = tree.free, tree.joints, backend.cs
-        self.constraints = backend.constraints
-        self.tips = [t if isinstance(t, cp.Expression) else cp.Constant(t) for t in tree.tips]
-        prob.add_constraints(self.constraints)
-        self._tree, self._backend = tree, backend
+        super().__init__(prob, robot, free, reference, joint_trust)
         self._data = robot.model.createData()
         pin.forwardKinematics(robot.model, self._data, self.reference)
 

@@ -357,6 +357,7 @@ class TreeKinematics:
         self.constraints = backend.constraints
         self.tips = [t if isinstance(t, cp.Expression) else cp.Constant(t) for t in tree.tips]
         prob.add_constraints(self.constraints)
+        self._tree, self._backend = tree, backend
 
     def angles(self) -> dict[str, float]:
         """Joint angles ``2 atan2(s, c)`` of the free joints at the solved ``cs`` (wrapped into
