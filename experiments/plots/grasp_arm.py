@@ -165,6 +165,8 @@ def plot_fig5_23(tables: Path, figures: Path) -> Path:
     bx.axhline(0.0, color="k", lw=0.5)
     bx.set(xlabel="iteration", ylabel="m", title="contact height on the cylinder")
     bx.legend()
+    for a in (ax, bx):
+        a.xaxis.get_major_locator().set_params(integer=True)
     fig.tight_layout()
     return save_figure(fig, figures, "fig5_23")
 
