@@ -4,7 +4,8 @@ A job synthesizes a force-closure grasp (Eq. 5.27, linearized cones, facet searc
 Eq. 5.34-5.36) with ``num_contacts`` contacts on a random polyhedron with ``num_facets``
 facets (:func:`cwslib.polyhedron.random_polyhedron`, drawn from ``seed``; the same seed
 randomizes the sequential SDP) and records the number of SDP calls, the time per SDP and
-the size of the SDP in ``<out_dir>/<sweep>/c<contacts>_f<facets>_s<seed>.json`` (written
+the size of the SDP, with the run's provenance (``run.*``, ``env.*``), in
+``<out_dir>/<sweep>/c<contacts>_f<facets>_s<seed>.json`` (written
 atomically; a synthesis that does not converge is a data point too). The sweeps are Hydra
 multiruns, defined once in ``conf/grasp_scaling/sweep/{contacts,facets}.yaml``::
 
@@ -33,10 +34,11 @@ from omegaconf import DictConfig
 
 from cwslib.grasp.synthesis import synthesize_force_closure
 from cwslib.polyhedron import random_polyhedron
-from experiments.app import launch, resolve_out_dir, validated_config
+from experiments.app import launch, run_context, validated_config
 from experiments.config import Check, at_least, nonnegative, positive
 from experiments.grasp_common import point_path
 from experiments.io import atomic_write_text
+from experiments.provenance import environment_record, run_record
 
 __all__ = ["ScalingConfig", "scaling_point"]
 
@@ -98,8 +100,11 @@ def scaling_point(cfg: ScalingConfig) -> dict:
 def main(dcfg: DictConfig) -> None:
     """Hydra entry point: one sweep point."""
     cfg = validated_config(dcfg)
+    ctx = run_context("grasp_scaling", cfg.out_dir)
     record = scaling_point(cfg)
-    out_dir = hydra.utils.to_absolute_path(str(resolve_out_dir("grasp_scaling", cfg.out_dir)))
+    record.update(environment_record())
+    record.update(run_record(ctx.profile, ctx.overrides, ctx.started))
+    out_dir = hydra.utils.to_absolute_path(str(ctx.out_dir))
     path = point_path(out_dir, cfg.sweep, cfg.num_contacts, cfg.num_facets, cfg.seed)
     atomic_write_text(path, json.dumps(record, indent=2, sort_keys=True) + "\n")
     print(f"wrote {path}: {record['status']}, {record['num_sdp']} SDPs, "

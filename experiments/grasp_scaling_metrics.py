@@ -13,6 +13,7 @@ import pandas as pd
 
 from experiments.config import Check, ConfigError
 from experiments.grasp_common import point_path, sweep_grid
+from experiments.provenance import is_provenance
 from experiments.trends import fit_trend, loglog_slope, relative_trend
 
 __all__ = ["ScalingCollectConfig", "collect_scaling", "find_point", "scaling_metrics"]
@@ -58,7 +59,9 @@ def collect_scaling(cfg: ScalingCollectConfig) -> pd.DataFrame:
                 raise ConfigError("scaling.points_dir", f"no point {path}: run `python -m "
                                   f"experiments.grasp_scaling --multirun +sweep={sweep}` (or "
                                   f"`dvc repro grasp_scaling`), or set scaling.enabled=false")
-            rows.append(json.loads(Path(path).read_text()))
+            point = json.loads(Path(path).read_text())
+            rows.append({k: v for k, v in point.items()
+                         if not is_provenance(k) or k == "run.git_rev"})
     return pd.DataFrame(rows)
 
 
