@@ -128,6 +128,51 @@ stages:
       - results/grasp_scaling:
           cache: false
           persist: true
+  grasp_seeds:
+    # Issue 20: the grasp pipeline's sequential-SDP cases from 5 starts each, one Hydra job per
+    # (case, seed) (joblib here, hydra/launcher=submitit_slurm on a cluster); grid in
+    # conf/grasp/sweep/seeds.yaml, settings those of the grasp pipeline (conf/grasp).
+    cmd: python -m experiments.grasp_seeds --multirun +sweep=seeds out_dir=results/grasp_seeds
+    deps:
+      - cwslib/__init__.py
+      - cwslib/lazy.py
+      - cwslib/bmi
+      - cwslib/contact_geometry.py
+      - cwslib/contact_sets.py
+      - cwslib/contacts.py
+      - cwslib/errors.py
+      - cwslib/geometry.py
+      - cwslib/grasp
+      - cwslib/margin.py
+      - cwslib/polygon.py
+      - cwslib/polyhedron.py
+      - cwslib/solvers.py
+      - cwslib/sos.py
+      - cwslib/sos_margin.py
+      - cwslib/wrench_set.py
+      - cwslib/settings.py
+      - experiments/__init__.py
+      - experiments/grasp_seeds.py
+      - experiments/grasp_seeds_metrics.py
+      - experiments/grasp.py
+      - experiments/grasp_scaling_metrics.py
+      - experiments/trends.py
+      - experiments/grasp_common.py
+      - experiments/app.py
+      - experiments/config.py
+      - experiments/io.py
+      - experiments/provenance.py
+      - experiments/plots/__init__.py
+      - experiments/plots/grasp.py
+      - experiments/plots/common.py
+    params:
+      - conf/grasp/config.yaml:
+      - conf/grasp/profile/full.yaml:
+      - conf/grasp/sweep/seeds.yaml:
+    outs:
+      - results/grasp_seeds:
+          cache: false
+          persist: true
   grasp:
     cmd: python -m experiments.grasp
     deps:
@@ -151,6 +196,7 @@ stages:
       - experiments/__init__.py
       - experiments/grasp.py
       - experiments/grasp_scaling_metrics.py
+      - experiments/grasp_seeds_metrics.py
       - experiments/trends.py
       - experiments/grasp_scaling.py
       - experiments/grasp_common.py
@@ -162,7 +208,9 @@ stages:
       - experiments/plots/grasp.py
       - experiments/plots/common.py
       - conf/grasp_scaling/sweep   # the grids collected (experiments.grasp_scaling.sweep_grid)
+      - conf/grasp/sweep/seeds.yaml   # the per-seed grid collected (grasp_seeds_metrics.seed_grid)
       - results/grasp_scaling
+      - results/grasp_seeds
     params:
       - conf/grasp/config.yaml:
       - conf/grasp/profile/full.yaml:

@@ -42,7 +42,7 @@ from cwslib.grasp.quadrics import Cylinder, Ellipsoid, Sphere
 from cwslib.grasp.quality import soc_epsilon_exact
 from cwslib.grasp.records import IterationRecord, OptimizationResult, facets_of, pairwise_angles
 from cwslib.grasp.sos_bound import exact_epsilon, grasp_epsilon_sos, whitening
-from cwslib.grasp.synthesis import synthesize_force_closure
+from cwslib.grasp.synthesis import SynthesisResult, synthesize_force_closure
 from experiments.app import launch, run_app
 from experiments.config import Check, at_least, positive
 from experiments.grasp_scaling_metrics import (
@@ -50,6 +50,7 @@ from experiments.grasp_scaling_metrics import (
     collect_scaling,
     scaling_metrics,
 )
+from experiments.grasp_seeds_metrics import SeedsConfig, collect_seeds, seeds_metrics
 from experiments.io import ResultWriter, progress, stage
 
 __all__ = ["GraspConfig", "run", "THESIS_STEP2", "bmi_only_history", "facet_metrics",
@@ -155,6 +156,7 @@ class GraspConfig:
     synthesis: SynthesisConfig = field(default_factory=SynthesisConfig)
     optimization: OptimizationConfig = field(default_factory=OptimizationConfig)
     scaling: ScalingCollectConfig = field(default_factory=ScalingCollectConfig)
+    seeds: SeedsConfig = field(default_factory=SeedsConfig)
 
 
 ConfigStore.instance().store(name="grasp_schema", node=GraspConfig)
@@ -209,7 +211,7 @@ def mesh_rows(name: str, geometry: object) -> list[dict]:
             for k, t in enumerate(T)]
 
 
-def _alternation_metrics(prefix: str, res: OptimizationResult, centre: np.ndarray) -> dict:
+def alternation_metrics(prefix: str, res: OptimizationResult, centre: np.ndarray) -> dict:
     hist = [h for h in res.history if h.accepted]
     exact = np.array([h.eps_exact for h in hist])
     sos = np.array([h.eps_sos for h in hist])
@@ -299,19 +301,28 @@ def sphere_fc_start(sphere: Sphere, mu: float, num_edges: int | None) -> list[Co
                                  (deg(215), deg(-20), 0.5)], mu, num_edges)
 
 
+def synthesize_case(cfg: SynthesisConfig, name: str, cone: str,
+                    seeds: list[int] | None = None) -> SynthesisResult:
+    """Force-closure synthesis on geometry ``name`` (of :func:`geometries`) with linearized
+    (``cone="lin"``) or second-order (``"soc"``) cones: 4 contacts on the polyhedron,
+    ``cfg.num_contacts`` elsewhere, the randomizations ``seeds`` (default ``cfg.seeds``)."""
+    geom, mu, Q_w = geometries()[name]
+    return synthesize_force_closure(geom, cfg.num_contacts if name != "polyhedron" else 4, mu,
+                                    cfg.num_edges if cone == "lin" else None, Q_w=Q_w,
+                                    seeds=tuple(cfg.seeds if seeds is None else seeds))
+
+
 def synthesis_grid(cfg: SynthesisConfig, writer: ResultWriter,
                    metrics: dict) -> dict[str, list[Contact]]:
     """The 2 x 4 force-closure grid (Fig. 5-8): metrics, contact tables and meshes; returns
     the grasps found, by ``<object>_<lin|soc>``."""
     found: dict[str, list[Contact]] = {}
     meshes = []
-    for name, (geom, mu, Q_w) in progress(geometries().items(), "grasp synthesis"):
+    for name, (geom, _, _) in progress(geometries().items(), "grasp synthesis"):
         meshes += mesh_rows(name, geom)
-        for cone, edges in (("lin", cfg.num_edges), ("soc", None)):
+        for cone in ("lin", "soc"):
             with stage(f"synthesis/{name}/{cone}"):
-                res = synthesize_force_closure(geom, cfg.num_contacts if name != "polyhedron"
-                                               else 4, mu, edges, Q_w=Q_w,
-                                               seeds=tuple(cfg.seeds))
+                res = synthesize_case(cfg, name, cone)
             key = f"force_closure.{name}.{cone}"
             metrics[f"{key}.found"] = bool(res.success)
             metrics[f"{key}.num_sdp"] = res.num_sdp
@@ -360,7 +371,7 @@ def facet_metrics(diamond: object, res: OptimizationResult) -> dict:
                                                          / contact_resultant(first))}
 
 
-def _binary_search_metrics(diamond: object, res: OptimizationResult) -> dict:
+def binary_search_metrics(diamond: object, res: OptimizationResult) -> dict:
     hist = [h for h in res.history if h.accepted]
     f0, f1 = facets_of(diamond, hist[0].contacts), facets_of(diamond, hist[-1].contacts)
     exact = np.array([h.eps_exact for h in hist])
@@ -410,7 +421,7 @@ def psd_ratio_joint_over_alternation(diamond: object, contacts: list[Contact],
             "polyhedron.max_psd_joint_over_alternation": float(j / a)}
 
 
-def _sphere_cases(cfg: OptimizationConfig, found: dict[str, list[Contact]],
+def sphere_cases(cfg: OptimizationConfig, found: dict[str, list[Contact]],
                   sphere: Sphere) -> list[tuple[str, list[Contact], dict]]:
     """``(case, start, keyword arguments of bilinear_alternation)`` of Algorithm 1 on the
     sphere."""
@@ -466,6 +477,19 @@ def diamond_rows(diamond: object, res: OptimizationResult) -> list[dict]:
     return rows
 
 
+def diamond_binary_search(cfg: OptimizationConfig, start: list[Contact]) -> OptimizationResult:
+    """Algorithm 2 on the diamond (Fig. 5-18 to 5-20) from ``start`` with the configured
+    variant, multipliers, levels and facet move."""
+    return binary_search(geometries()["polyhedron"][0], start, POLYHEDRON_Q_W,
+                         max_steps=cfg.binary_search_steps, variant=cfg.binary_search_variant,
+                         multipliers=cfg.joint_multipliers,
+                         warm_start=cfg.binary_search_warm_start,
+                         upper_factor=cfg.binary_search_upper_factor,
+                         regrow_upper=cfg.binary_search_regrow_upper,
+                         rtol=cfg.binary_search_rtol,
+                         facet_candidates=cfg.binary_search_facet_candidates)
+
+
 def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
                   writer: ResultWriter, metrics: dict) -> None:
     """Algorithm 1 on the sphere (both cone models, Fig. 5-14 to 5-17) and Algorithm 2 on
@@ -474,10 +498,10 @@ def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
     results: dict[str, OptimizationResult] = {}
     with stage("sphere/optimum"):
         metrics.update(optimum_metrics(cfg, sphere))
-    for case, start, kwargs in _sphere_cases(cfg, found, sphere):
+    for case, start, kwargs in sphere_cases(cfg, found, sphere):
         with stage(f"{case}/alternation"):
             results[case] = bilinear_alternation(sphere, start, SPHERE_Q_W, **kwargs)
-        metrics.update(_alternation_metrics(case, results[case], sphere.centre))
+        metrics.update(alternation_metrics(case, results[case], sphere.centre))
     if "sphere_soc" in results:
         with stage("sphere_soc/exact"):
             rows = soc_exact_rows(results["sphere_soc"], sphere)
@@ -490,18 +514,8 @@ def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
     if "polyhedron_lin" in found:
         diamond = geometries()["polyhedron"][0]
         with stage("polyhedron/binary_search"):
-            results["polyhedron"] = binary_search(diamond, found["polyhedron_lin"],
-                                                  POLYHEDRON_Q_W,
-                                                  max_steps=cfg.binary_search_steps,
-                                                  variant=cfg.binary_search_variant,
-                                                  multipliers=cfg.joint_multipliers,
-                                                  warm_start=cfg.binary_search_warm_start,
-                                                  upper_factor=cfg.binary_search_upper_factor,
-                                                  regrow_upper=cfg.binary_search_regrow_upper,
-                                                  rtol=cfg.binary_search_rtol,
-                                                  facet_candidates=(
-                                                      cfg.binary_search_facet_candidates))
-        metrics.update(_binary_search_metrics(diamond, results["polyhedron"]))
+            results["polyhedron"] = diamond_binary_search(cfg, found["polyhedron_lin"])
+        metrics.update(binary_search_metrics(diamond, results["polyhedron"]))
         metrics.update(psd_ratio_joint_over_alternation(diamond, found["polyhedron_lin"],
                                                         cfg.joint_multipliers))
         if cfg.diamond_alternation_iterations > 0:
@@ -522,7 +536,8 @@ def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
 
 
 def run(cfg: GraspConfig, writer: ResultWriter) -> dict:
-    """Synthesis grid, sphere alternation (both cones), diamond binary search, scaling."""
+    """Synthesis grid, sphere alternation (both cones), diamond binary search, scaling and
+    the per-seed runs (:mod:`experiments.grasp_seeds_metrics`)."""
     metrics: dict = {}
     found = synthesis_grid(cfg.synthesis, writer, metrics)
     optimizations(cfg.optimization, found, writer, metrics)
@@ -531,6 +546,11 @@ def run(cfg: GraspConfig, writer: ResultWriter) -> dict:
             points = collect_scaling(cfg.scaling)
         writer.table("scaling", points)
         metrics.update(scaling_metrics(points))
+    if cfg.seeds.enabled:
+        with stage("seeds/collect"):
+            seeds = collect_seeds(cfg.seeds)
+        writer.table("seeds", seeds)
+        metrics.update(seeds_metrics(seeds))
     with stage("figures"):
         from experiments.plots.grasp import plot_all
 

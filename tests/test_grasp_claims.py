@@ -21,7 +21,7 @@ from cwslib.grasp.records import IterationRecord, OptimizationResult
 from experiments.claims import load_claims, verdict
 from experiments.grasp import (
     THESIS_STEP2,
-    _binary_search_metrics,
+    binary_search_metrics,
     bmi_only_history,
     diamond_alternation_metrics,
     facet_metrics,
@@ -62,7 +62,7 @@ def _facet_move_run() -> tuple[object, OptimizationResult]:
 def test_facet_move_only_crossing_does_not_make_the_thesis_row_yes() -> None:
     d, res = _facet_move_run()
     assert [h.iteration for h in bmi_only_history(res)] == [0, 1]
-    metrics = {**_binary_search_metrics(d, res)}
+    metrics = {**binary_search_metrics(d, res)}
     assert metrics["polyhedron.facets_changed"] == 1           # the whole run, facet move in
     assert metrics["polyhedron.facets_changed_by_bmi"] == 0     # Algorithm 2 alone
     assert metrics["polyhedron.eps_ratio_by_bmi"] == 2.0        # not 6

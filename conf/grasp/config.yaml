@@ -4,6 +4,7 @@ defaults:
   - grasp_schema
   - _self_
   - profile: full      # after _self_: a profile overrides the defaults below
+  - override hydra/launcher: joblib   # the per-seed multirun (experiments.grasp_seeds)
 
 out_dir: results/grasp
 synthesis:
@@ -55,6 +56,16 @@ scaling:
   enabled: true
   points_dir: results/grasp_scaling   # written by python -m experiments.grasp_scaling -m +sweep=...
   sweeps: [contacts, facets]
+# Per-seed runs of the sequential-SDP cases (issue 20), grid in sweep/seeds.yaml:
+#   python -m experiments.grasp_seeds --multirun +sweep=seeds out_dir=results/grasp_seeds
+# seed 0 is the pipeline's own start; seeds >= 1 move each contact by perturbation x the
+# object's size along a random tangent (force closure: other randomizations of Algorithm 4).
+seeds:
+  enabled: true
+  points_dir: results/grasp_seeds
+  case: polyhedron      # of one job
+  seed: 0               # of one job
+  perturbation: 0.05
 
 hydra:
   run:

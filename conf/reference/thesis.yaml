@@ -419,9 +419,11 @@ claims:
   kind: timing
 - id: grasp.force_closure_all_geometries
   pipeline: grasp
-  metric: force_closure.found_count
-  claim: Force-closure contacts are found on the sphere, ellipsoid, polyhedron (facets not prescribed)
-    and cylinder with both cone models (8 cases)
+  metric: seeds.force_closure.found_count.median
+  claim: 'Force-closure contacts are found on the sphere, ellipsoid, polyhedron (facets not prescribed)
+    and cylinder with both cone models (8 cases). Judged on the median of 5 runs, so the rule holds in
+    at least 3 of 5 (seed 0 the pipeline''s randomizations of Algorithm 4, seeds 1-4 others; runs: grasp
+    tables/seeds.csv)'
   source: Sec. 5.3.5, Fig. 5-8
   value_source: thesis figure (4 geometries x 2 cone models)
   thesis: 8
@@ -431,10 +433,12 @@ claims:
   kind: claim
 - id: grasp.sphere_contacts_spread_evenly
   pipeline: grasp
-  metric: sphere_lin_thesis.contact_angle_spread_deg
+  metric: seeds.sphere_lin_thesis.contact_angle_spread_deg.median
   claim: 'Bilinear alternation spreads the 3 sphere contacts evenly, the known best 3-point grasp (largest
     deviation of a pairwise angle from 120 deg; the thesis''s step 2 as written: eps fixed at eps_k, any
-    feasible grasp, Algorithm 4 cold-started (case sphere_lin_thesis; lands at the next grasp rerun))'
+    feasible grasp, Algorithm 4 cold-started (case sphere_lin_thesis)). Judged on the median of 5 runs,
+    so the rule holds in at least 3 of 5 (seed 0 the pipeline''s start, seeds 1-4 each contact moved by
+    5 % of the object''s size; range: seeds.*.min/max, runs: grasp tables/seeds.csv)'
   source: Sec. 5.3.5, Fig. 5-15
   value_source: none (120 deg is the known optimum the thesis cites)
   thesis: 0
@@ -444,11 +448,13 @@ claims:
   kind: claim
 - id: grasp.sphere_eps_near_even_optimum
   pipeline: grasp
-  metric: sphere_lin_thesis.eps_final
+  metric: seeds.sphere_lin_thesis.eps_final.median
   claim: 'Bilinear alternation reaches the best 3-contact sphere grasp: final exact eps over the exact
     eps of the evenly spaced great-circle grasp (same Q_w), from a non-degenerate force-closure start
     (the thesis''s step 2 as written: eps fixed at eps_k, any feasible grasp, Algorithm 4 cold-started
-    (case sphere_lin_thesis; lands at the next grasp rerun))'
+    (case sphere_lin_thesis)). Judged on the median of 5 runs, so the rule holds in at least 3 of 5 (seed
+    0 the pipeline''s start, seeds 1-4 each contact moved by 5 % of the object''s size; range: seeds.*.min/max,
+    runs: grasp tables/seeds.csv)'
   source: Sec. 5.3.5, Fig. 5-15/5-16
   value_source: none (the optimum is computed independently)
   thesis: 1.0
@@ -459,10 +465,12 @@ claims:
   kind: claim
 - id: grasp.ours_sphere_contacts_spread_evenly
   pipeline: grasp
-  metric: sphere_lin.contact_angle_spread_deg
+  metric: seeds.sphere_lin.contact_angle_spread_deg.median
   claim: 'Ours (this workspace''s step 2: eps >= eps_k maximized with an objective weight, warm-started
     at the incumbent, l0 refreshed (case sphere_lin)): the 3 sphere contacts end evenly spread (within
-    5 deg)'
+    5 deg). Judged on the median of 5 runs, so the rule holds in at least 3 of 5 (seed 0 the pipeline''s
+    start, seeds 1-4 each contact moved by 5 % of the object''s size; range: seeds.*.min/max, runs: grasp
+    tables/seeds.csv)'
   source: this workspace (Algorithm 1, step 2 modified)
   value_source: none (120 deg is the known optimum the thesis cites)
   thesis: 0
@@ -472,10 +480,12 @@ claims:
   kind: check
 - id: grasp.ours_sphere_eps_near_even_optimum
   pipeline: grasp
-  metric: sphere_lin.eps_final
+  metric: seeds.sphere_lin.eps_final.median
   claim: 'Ours (this workspace''s step 2: eps >= eps_k maximized with an objective weight, warm-started
     at the incumbent, l0 refreshed (case sphere_lin)): final exact eps over the evenly spaced grasp''s
-    (>= 0.98)'
+    (>= 0.98). Judged on the median of 5 runs, so the rule holds in at least 3 of 5 (seed 0 the pipeline''s
+    start, seeds 1-4 each contact moved by 5 % of the object''s size; range: seeds.*.min/max, runs: grasp
+    tables/seeds.csv)'
   source: this workspace (Algorithm 1, step 2 modified)
   value_source: none (the optimum is computed independently)
   thesis: 1.0
@@ -572,10 +582,11 @@ claims:
   kind: claim
 - id: grasp.polyhedron_facets_change
   pipeline: grasp
-  metric: polyhedron.facets_changed_by_bmi
+  metric: seeds.polyhedron.facets_changed_by_bmi.median
   claim: 'Binary search on the diamond moves contacts to other facets (contacts whose facet changed; Algorithm
-    2 as the thesis runs it: the levels the BMI accepted before this workspace''s first facet move; lands
-    at the next grasp rerun)'
+    2 as the thesis runs it: the levels the BMI accepted before this workspace''s first facet move). Judged
+    on the median of 5 runs, so the rule holds in at least 3 of 5 (seed 0 the pipeline''s start, seeds
+    1-4 each contact moved by 5 % of the object''s size; range: seeds.*.min/max, runs: grasp tables/seeds.csv)'
   source: Sec. 5.3.5, Fig. 5-18/5-19
   value_source: none ('the facets ... are changed')
   thesis: 1
@@ -585,14 +596,15 @@ claims:
   kind: claim
   note: 'the committed run''s only crossing (iteration 10) is the facet-move step added here; the warm-started
     BMI alone never leaves the current facets (0 crossings with binary_search_facet_candidates=0): see
-    the ours_ row'
+    the ours_ row (single-run note, before the per-seed runs)'
 - id: grasp.polyhedron_contacts_more_even
   pipeline: grasp
-  metric: polyhedron.contact_resultant_by_bmi
+  metric: seeds.polyhedron.contact_resultant_by_bmi.median
   claim: 'Diamond: optimized contacts are more evenly distributed than the initial ones (length of the
     mean unit vector from the centre to the contacts, final over initial; Algorithm 2 as the thesis runs
-    it: the levels the BMI accepted before this workspace''s first facet move; lands at the next grasp
-    rerun)'
+    it: the levels the BMI accepted before this workspace''s first facet move). Judged on the median of
+    5 runs, so the rule holds in at least 3 of 5 (seed 0 the pipeline''s start, seeds 1-4 each contact
+    moved by 5 % of the object''s size; range: seeds.*.min/max, runs: grasp tables/seeds.csv)'
   source: Sec. 5.3.5, Fig. 5-19
   value_source: none
   thesis: null
@@ -602,10 +614,11 @@ claims:
   kind: claim
 - id: grasp.polyhedron_eps_grows
   pipeline: grasp
-  metric: polyhedron.eps_ratio_by_bmi
+  metric: seeds.polyhedron.eps_ratio_by_bmi.median
   claim: 'Binary search on the diamond improves the grasp (final over initial exact eps; Algorithm 2 as
-    the thesis runs it: the levels the BMI accepted before this workspace''s first facet move; lands at
-    the next grasp rerun)'
+    the thesis runs it: the levels the BMI accepted before this workspace''s first facet move). Judged
+    on the median of 5 runs, so the rule holds in at least 3 of 5 (seed 0 the pipeline''s start, seeds
+    1-4 each contact moved by 5 % of the object''s size; range: seeds.*.min/max, runs: grasp tables/seeds.csv)'
   source: Sec. 5.3.5, Fig. 5-20
   value_source: none
   thesis: null
@@ -615,10 +628,12 @@ claims:
   kind: claim
 - id: grasp.ours_polyhedron_facets_change
   pipeline: grasp
-  metric: polyhedron.facets_changed
+  metric: seeds.polyhedron.facets_changed.median
   claim: 'Ours (Algorithm 2 with this workspace''s facet move (single-contact moves to adjacent facets,
     ranked by qhull, certified by SOS, when a level''s BMI fails)): contacts whose facet changed over
-    the whole run'
+    the whole run. Judged on the median of 5 runs, so the rule holds in at least 3 of 5 (seed 0 the pipeline''s
+    start, seeds 1-4 each contact moved by 5 % of the object''s size; range: seeds.*.min/max, runs: grasp
+    tables/seeds.csv)'
   source: this workspace (facet move added to Algorithm 2)
   value_source: none
   thesis: 1
@@ -628,10 +643,12 @@ claims:
   kind: check
 - id: grasp.ours_polyhedron_contacts_more_even
   pipeline: grasp
-  metric: polyhedron.contact_resultant_final_over_initial
+  metric: seeds.polyhedron.contact_resultant_final_over_initial.median
   claim: 'Ours (Algorithm 2 with this workspace''s facet move (single-contact moves to adjacent facets,
     ranked by qhull, certified by SOS, when a level''s BMI fails)): contacts more evenly spread at the
-    end (resultant ratio <= 1)'
+    end (resultant ratio <= 1). Judged on the median of 5 runs, so the rule holds in at least 3 of 5 (seed
+    0 the pipeline''s start, seeds 1-4 each contact moved by 5 % of the object''s size; range: seeds.*.min/max,
+    runs: grasp tables/seeds.csv)'
   source: this workspace (facet move added to Algorithm 2)
   value_source: none
   thesis: null
@@ -641,9 +658,11 @@ claims:
   kind: check
 - id: grasp.ours_polyhedron_eps_grows
   pipeline: grasp
-  metric: polyhedron.eps_ratio
+  metric: seeds.polyhedron.eps_ratio.median
   claim: 'Ours (Algorithm 2 with this workspace''s facet move (single-contact moves to adjacent facets,
-    ranked by qhull, certified by SOS, when a level''s BMI fails)): final over initial exact eps (>= 1.05)'
+    ranked by qhull, certified by SOS, when a level''s BMI fails)): final over initial exact eps (>= 1.05).
+    Judged on the median of 5 runs, so the rule holds in at least 3 of 5 (seed 0 the pipeline''s start,
+    seeds 1-4 each contact moved by 5 % of the object''s size; range: seeds.*.min/max, runs: grasp tables/seeds.csv)'
   source: this workspace (facet move added to Algorithm 2)
   value_source: none
   thesis: null

@@ -11,7 +11,8 @@ Tables read (written by :mod:`experiments.grasp`):
   nx,ny,nz,tx,ty,tz,mu,num_edges,sos_eps,exact_eps`` (``n`` the inward normal, ``t`` the
   tangent of edge 0, ``num_edges`` empty for a second-order cone);
 * ``iterations.csv``: ``case,iteration,accepted,sos_eps,exact_eps,exact_eps_upper,trial_eps,..``;
-* ``scaling.csv``: one row per sweep point of :mod:`experiments.grasp_scaling`.
+* ``scaling.csv``: one row per sweep point of :mod:`experiments.grasp_scaling`;
+* ``seeds.csv``: ``case,seed,metric,value``, the per-seed runs of :mod:`experiments.grasp_seeds`.
 
 Friction cones are drawn outside the object, apex at the contact (forces push inward).
 """
@@ -409,11 +410,67 @@ def plot_epsilon_history(tables: Path, figures: Path, case: str, name: str,
     return save_figure(fig, figures, name)
 
 
+#: Panels of the per-seed figure: (case, metric, label, rule of its claim row); eps panels
+#: give the rule relative to the even-grasp optimum, which the figure does not draw.
+SEED_PANELS = (
+    ("force_closure", "force_closure.found_count", "grasps found of 8", (">=", 8.0)),
+    ("sphere_lin_thesis", "sphere_lin_thesis.contact_angle_spread_deg",
+     "sphere, thesis step 2: angle spread (deg)", ("<=", 5.0)),
+    ("sphere_lin_thesis", "sphere_lin_thesis.eps_final",
+     "sphere, thesis step 2: final eps (rule >= 0.98 x even optimum)", None),
+    ("sphere_lin", "sphere_lin.contact_angle_spread_deg", "sphere, ours: angle spread (deg)",
+     ("<=", 5.0)),
+    ("sphere_lin", "sphere_lin.eps_final", "sphere, ours: final eps (rule >= 0.98 x optimum)",
+     None),
+    ("polyhedron", "polyhedron.facets_changed_by_bmi", "diamond, Alg. 2: facets changed",
+     (">=", 1.0)),
+    ("polyhedron", "polyhedron.eps_ratio_by_bmi", "diamond, Alg. 2: eps final / initial",
+     (">=", 1.05)),
+    ("polyhedron", "polyhedron.contact_resultant_by_bmi",
+     "diamond, Alg. 2: contact resultant final / initial", ("<=", 1.0)),
+    ("polyhedron", "polyhedron.facets_changed", "diamond, ours (facet move): facets changed",
+     (">=", 1.0)),
+)
+
+
+def plot_seeds(tables: Path, figures: Path) -> Path:
+    """Every per-seed run of the sequential-SDP cases (seed 0, the pipeline's own start, in
+    black), the median (the value the claim rows are judged on) and the rule."""
+    df = read_table(tables, "seeds")
+    panels = [p for p in SEED_PANELS if ((df["case"] == p[0]) & (df["metric"] == p[1])).any()]
+    ncol = 3
+    nrow = max(1, -(-len(panels) // ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 2.8 * nrow), squeeze=False)
+    for ax, (case, metric, label, rule) in zip(axes.flat, panels, strict=False):
+        d = df[(df["case"] == case) & (df["metric"] == metric)].sort_values("seed")
+        v = pd.to_numeric(d["value"]).to_numpy(float)
+        seeds = d["seed"].to_numpy(int)
+        ax.scatter(seeds, v, color=np.where(seeds == 0, "black", "tab:blue"), zorder=3)
+        med = float(np.median(v))
+        ax.axhline(med, color="tab:blue", lw=1, ls="--", label=f"median {med:.4g}")
+        if rule is not None:
+            op, t = rule
+            ok = int(np.sum(v >= t) if op == ">=" else np.sum(v <= t))
+            ax.axhline(t, color="tab:red", lw=1, label=f"rule {op} {t:g}: {ok} of {len(v)}")
+        ax.set_title(textwrap.fill(label, 42), fontsize=9)
+        ax.set_xlabel("seed (0: the pipeline's start)", fontsize=8)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(panels):]:
+        ax.axis("off")
+    fig.suptitle("Per-seed runs of the sequential-SDP cases (claims judged on the median)",
+                 fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, figures, "seeds")
+
+
 FIGURES = {
     "fig5_8": (plot_fig5_8, ["meshes"]),
     "fig5_9": (plot_fig5_9, ["scaling"]),
     "fig5_10": (plot_fig5_10, ["scaling"]),
     "fig5_11": (plot_fig5_11, ["scaling"]),
+    "seeds": (plot_seeds, ["seeds"]),
     "fig5_14_15": (lambda t, f: plot_alternation(
         t, f, "sphere_lin", "sphere", "fig5_14_15_sphere_alternation",
         ("Fig. 5-14: initial contacts", "Fig. 5-15: optimized contacts")),

@@ -11,3 +11,5 @@ optimization:
   best_grasp_starts: 0
 scaling:
   enabled: false
+seeds:
+  enabled: false
