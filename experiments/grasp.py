@@ -16,7 +16,9 @@ collected into ``scaling.csv`` (Fig. 5-9 to 5-11). Figures: :mod:`experiments.pl
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import hydra
 import numpy as np
@@ -119,6 +121,9 @@ class OptimizationConfig:
     diamond_alternation_iterations: int = 0
     #: its safety stop (``bilinear_alternation(time_limit_s=)``), checked between iterations
     diamond_alternation_time_limit_s: float = 600.0
+    #: worker processes of the independent optimizations (:func:`run_cases`); 1 = in this
+    #: process. Each worker's BLAS runs single-threaded (joblib's loky limits it)
+    n_jobs: int = 2
 
     def checks(self) -> list[Check]:
         return [*at_least(self, 1, "alternation_iterations"),
@@ -145,7 +150,8 @@ class OptimizationConfig:
                 ("diamond_alternation_iterations",
                  lambda: self.diamond_alternation_iterations >= 0,
                  f"must be >= 0, got {self.diamond_alternation_iterations}"),
-                *positive(self, "diamond_alternation_time_limit_s")]
+                *positive(self, "diamond_alternation_time_limit_s"),
+                *at_least(self, 1, "n_jobs")]
 
 
 @dataclass
@@ -490,42 +496,87 @@ def diamond_binary_search(cfg: OptimizationConfig, start: list[Contact]) -> Opti
                          facet_candidates=cfg.binary_search_facet_candidates)
 
 
+#: The optimizations in the order they are handed to the workers: longest first (the
+#: full-profile wall times of the committed run), so two workers finish close together.
+LONGEST_FIRST = ("sphere_soc", "polyhedron_alternation", "sphere_lin_degenerate", "polyhedron",
+                 "sphere_lin_thesis", "sphere_lin", "sphere_lin_feasibility", "optimum",
+                 "polyhedron_psd")
+
+
+def _sphere_soc_case(sphere: Sphere, start: list[Contact], kwargs: dict) -> tuple:
+    """Algorithm 1 with second-order cones and the exact metric of its accepted grasps:
+    ``(result, soc_exact_rows, exact eps of the evenly spaced grasp)``."""
+    res = bilinear_alternation(sphere, start, SPHERE_Q_W, **kwargs)
+    even = soc_epsilon_exact(even_sphere_grasp(sphere, 3, 1.0, None), SPHERE_Q_W,
+                             reference_point=sphere).epsilon
+    return res, soc_exact_rows(res, sphere), even
+
+
+def _staged(name: str, fn: Callable[..., Any], args: tuple, kwargs: dict) -> tuple[str, Any]:
+    """``(name, fn(*args, **kwargs))`` inside :func:`stage` (a worker's task)."""
+    with stage(name):
+        return name, fn(*args, **kwargs)
+
+
+def run_cases(tasks: dict[str, tuple[Callable[..., Any], tuple, dict]],
+              n_jobs: int) -> dict[str, Any]:
+    """Run independent ``name -> (fn, args, kwargs)`` tasks on ``n_jobs`` worker processes
+    (joblib's loky backend, :data:`LONGEST_FIRST` order; ``n_jobs=1``: one after the other in
+    this process) and return their results by name, in the order of ``tasks``."""
+    from joblib import Parallel, delayed
+
+    rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
+    order = sorted(tasks, key=lambda name: rank.get(name, len(rank)))
+    jobs = (delayed(_staged)(name, *tasks[name]) for name in order)
+    runner = Parallel(n_jobs=min(n_jobs, len(tasks)) or 1, return_as="generator_unordered")
+    done = dict(progress(runner(jobs), "grasp optimizations", total=len(tasks)))
+    return {name: done[name] for name in tasks}
+
+
 def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
                   writer: ResultWriter, metrics: dict) -> None:
     """Algorithm 1 on the sphere (both cone models, Fig. 5-14 to 5-17) and Algorithm 2 on
-    the diamond (Fig. 5-18 to 5-20): contact tables, metrics and ``iterations.csv``."""
+    the diamond (Fig. 5-18 to 5-20), independent of each other and run on ``cfg.n_jobs``
+    processes (:func:`run_cases`): contact tables, metrics and ``iterations.csv``."""
     sphere = geometries()["sphere"][0]
-    results: dict[str, OptimizationResult] = {}
-    with stage("sphere/optimum"):
-        metrics.update(optimum_metrics(cfg, sphere))
+    diamond = geometries()["polyhedron"][0]
+    tasks: dict[str, tuple[Callable[..., Any], tuple, dict]] = {
+        "optimum": (optimum_metrics, (cfg, sphere), {})}
     for case, start, kwargs in sphere_cases(cfg, found, sphere):
-        with stage(f"{case}/alternation"):
-            results[case] = bilinear_alternation(sphere, start, SPHERE_Q_W, **kwargs)
-        metrics.update(alternation_metrics(case, results[case], sphere.centre))
-    if "sphere_soc" in results:
-        with stage("sphere_soc/exact"):
-            rows = soc_exact_rows(results["sphere_soc"], sphere)
-            even = soc_epsilon_exact(even_sphere_grasp(sphere, 3, 1.0, None), SPHERE_Q_W,
-                                     reference_point=sphere).epsilon
-        writer.table("sphere_soc_exact", pd.DataFrame(rows))
-        metrics.update(soc_exact_metrics("sphere_soc", rows, even))
+        tasks[case] = ((_sphere_soc_case, (sphere, start, kwargs), {}) if case == "sphere_soc"
+                       else (bilinear_alternation, (sphere, start, SPHERE_Q_W), kwargs))
+    if "polyhedron_lin" in found:
+        start = found["polyhedron_lin"]
+        tasks["polyhedron"] = (diamond_binary_search, (cfg, start), {})
+        tasks["polyhedron_psd"] = (psd_ratio_joint_over_alternation,
+                                   (diamond, start, cfg.joint_multipliers), {})
+        if cfg.diamond_alternation_iterations > 0:
+            limits = {"max_iterations": cfg.diamond_alternation_iterations,
+                      "time_limit_s": cfg.diamond_alternation_time_limit_s}
+            tasks["polyhedron_alternation"] = (bilinear_alternation,
+                                               (diamond, start, POLYHEDRON_Q_W),
+                                               {**limits, **THESIS_STEP2})
+    out = run_cases(tasks, cfg.n_jobs)
+    metrics.update(out.pop("optimum"))
+    if "polyhedron_psd" in out:
+        metrics.update(out.pop("polyhedron_psd"))
+    results: dict[str, OptimizationResult] = {}
+    for case, value in out.items():
+        if case == "sphere_soc":
+            results[case], rows, even = value
+            writer.table("sphere_soc_exact", pd.DataFrame(rows))
+            metrics.update(soc_exact_metrics("sphere_soc", rows, even))
+        else:
+            results[case] = value
+        if case.startswith("sphere"):
+            metrics.update(alternation_metrics(case, results[case], sphere.centre))
     if "sphere_lin" in results:
         metrics["sphere_lin.start"] = cfg.sphere_start
-    if "polyhedron_lin" in found:
-        diamond = geometries()["polyhedron"][0]
-        with stage("polyhedron/binary_search"):
-            results["polyhedron"] = diamond_binary_search(cfg, found["polyhedron_lin"])
+    if "polyhedron" in results:
         metrics.update(binary_search_metrics(diamond, results["polyhedron"]))
-        metrics.update(psd_ratio_joint_over_alternation(diamond, found["polyhedron_lin"],
-                                                        cfg.joint_multipliers))
-        if cfg.diamond_alternation_iterations > 0:
-            with stage("polyhedron/alternation"):
-                results["polyhedron_alternation"] = bilinear_alternation(
-                    diamond, found["polyhedron_lin"], POLYHEDRON_Q_W,
-                    max_iterations=cfg.diamond_alternation_iterations,
-                    time_limit_s=cfg.diamond_alternation_time_limit_s, **THESIS_STEP2)
-            metrics.update(diamond_alternation_metrics(results["polyhedron_alternation"],
-                                                       results["polyhedron"]))
+    if "polyhedron_alternation" in results:
+        metrics.update(diamond_alternation_metrics(results["polyhedron_alternation"],
+                                                   results["polyhedron"]))
     for case, res in results.items():
         rows = (diamond_rows(diamond, res) if case.startswith("polyhedron")
                 else history_rows(res))

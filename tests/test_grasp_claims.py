@@ -13,6 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from cwslib.contacts import Contact
 from cwslib.grasp.alternation import bilinear_alternation
@@ -29,6 +30,7 @@ from experiments.grasp import (
     soc_exact_metrics,
     sphere_fc_start,
 )
+from experiments.grasp_seeds_metrics import seeds_metrics
 
 REFERENCE = Path(__file__).resolve().parents[1] / "conf" / "reference" / "thesis.yaml"
 
@@ -67,6 +69,11 @@ def test_facet_move_only_crossing_does_not_make_the_thesis_row_yes() -> None:
     assert metrics["polyhedron.facets_changed_by_bmi"] == 0     # Algorithm 2 alone
     assert metrics["polyhedron.eps_ratio_by_bmi"] == 2.0        # not 6
     rows = {r["id"]: r for r in load_claims(REFERENCE)}
+    # the rows read the median over the per-seed runs: here every run is this one
+    df = pd.DataFrame([{"case": "polyhedron", "seed": s, "metric": k, "value": v}
+                       for s in range(5) for k, v in metrics.items()
+                       if isinstance(v, (int, float))])
+    metrics = seeds_metrics(df)
     assert verdict(rows["grasp.polyhedron_facets_change"], metrics)[0] == "no"
     assert verdict(rows["grasp.ours_polyhedron_facets_change"], metrics)[0] == "confirmed"
     assert verdict(rows["grasp.polyhedron_eps_grows"], metrics)[0] == "yes"

@@ -398,10 +398,13 @@ def certificate_solver_options(solver: str) -> dict[str, Any]:
     the KKT matrix: Clarabel's ``faer`` factorization solves it about twice as fast as
     ``qdldl`` (0.82 s against 1.80 s on the sphere's start certificate, the same 19
     iterations; ``benchmarks/grasp.py``), the reverse of the sparse force-closure SDPs for
-    which :data:`cwslib.solvers.CLARABEL_OPTIONS` picks ``qdldl``.
+    which :data:`cwslib.solvers.CLARABEL_OPTIONS` picks ``qdldl``. Single-threaded
+    (``max_threads=1``): faster still on these sizes (6 iterations of the sphere alternation,
+    30 SDPs: 16.0 s against 23.7 s multi-threaded on 2 cores, eps within 3e-6) and the same
+    arithmetic however many cores the machine has, so parallel cases do not compete for them.
     """
     if solver.upper() == "CLARABEL":
-        return solver_options(solver, direct_solve_method="faer")
+        return solver_options(solver, direct_solve_method="faer", max_threads=1)
     return solver_options(solver)
 
 
