@@ -24,10 +24,10 @@ from typing import Any, Union, get_args, get_origin, get_type_hints
 import numpy as np
 from omegaconf import MISSING
 
-from cwslib.settings import Check, SettingError, at_least, holds, nonnegative, one_of, positive
+from cwslib.settings import Check, SettingError, at_least, holds, nonnegative, positive
 
 __all__ = ["ConfigError", "Check", "validate", "schema_of", "positive_definite",
-           "positive", "nonnegative", "at_least", "one_of"]
+           "positive", "nonnegative", "at_least"]
 
 
 class ConfigError(ValueError):

@@ -23,7 +23,8 @@ import numpy as np
 import pandas as pd
 from omegaconf import OmegaConf
 
-from experiments.config import Check, ConfigError, nonnegative, one_of
+from cwslib.settings import one_of
+from experiments.config import Check, ConfigError, nonnegative
 from experiments.provenance import is_provenance
 
 __all__ = ["SEEDS_SWEEP", "SUMMARIZED", "SeedsConfig", "collect_seeds", "seed_grid",
