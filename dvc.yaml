@@ -325,6 +325,59 @@ stages:
       - results/grasp_reachability/metrics.json:
           cache: false
           persist: true
+  grasp_arm_seeds:
+    # Issue 20: the arm grasp from seeds 1-4 (Hydra multirun, joblib here,
+    # hydra/launcher=submitit_slurm on a cluster), each the whole pipeline into s<seed>/;
+    # the grasp_arm stage (seed 0) collects them.
+    cmd: python -m experiments.grasp_arm --multirun +sweep=seeds out_dir=results/grasp_arm_seeds
+    deps:
+      - cwslib/__init__.py
+      - cwslib/lazy.py
+      - cwslib/bmi
+      - cwslib/contact_geometry.py
+      - cwslib/contact_sets.py
+      - cwslib/contacts.py
+      - cwslib/errors.py
+      - cwslib/geometry.py
+      - cwslib/grasp
+      - cwslib/grasp_arm
+      - cwslib/ik
+      - cwslib/margin.py
+      - cwslib/polygon.py
+      - cwslib/polyhedron.py
+      - cwslib/posture
+      - cwslib/robots
+      - cwslib/sim
+      - cwslib/solvers.py
+      - cwslib/sos.py
+      - cwslib/sos_margin.py
+      - cwslib/wrench_set.py
+      - cwslib/settings.py
+      - experiments/__init__.py
+      - experiments/grasp_arm.py
+      - experiments/grasp_arm_seeds.py
+      - experiments/grasp_seeds_metrics.py
+      - experiments/app.py
+      - experiments/config.py
+      - experiments/io.py
+      - experiments/provenance.py
+      - experiments/plots/__init__.py
+      - experiments/plots/grasp_arm.py
+      - experiments/plots/common.py
+      - experiments/plots/mesh_panels.py
+      - experiments/plots/posture_scene.py
+      - experiments/plots/render.py
+      - experiments/scenes/__init__.py
+      - experiments/scenes/common.py
+      - experiments/scenes/grasp_arm.py
+    params:
+      - conf/grasp_arm/config.yaml:
+      - conf/grasp_arm/profile/full.yaml:
+      - conf/grasp_arm/sweep/seeds.yaml:
+    outs:
+      - results/grasp_arm_seeds:
+          cache: false
+          persist: true
   grasp_arm:
     # Fig. 5-21 to 5-23: UR5 + Allegro grasp of a cylinder, Algorithm 1 with the kinematic BMI.
     cmd: python -m experiments.grasp_arm
@@ -353,6 +406,8 @@ stages:
       - cwslib/settings.py
       - experiments/__init__.py
       - experiments/grasp_arm.py
+      - experiments/grasp_arm_seeds.py
+      - experiments/grasp_seeds_metrics.py
       - experiments/app.py
       - experiments/config.py
       - experiments/io.py
@@ -366,6 +421,8 @@ stages:
       - experiments/scenes/__init__.py
       - experiments/scenes/common.py
       - experiments/scenes/grasp_arm.py
+      - conf/grasp_arm/sweep/seeds.yaml   # the per-seed grid collected (arm_seed_grid)
+      - results/grasp_arm_seeds
     params:
       - conf/grasp_arm/config.yaml:
       - conf/grasp_arm/profile/full.yaml:

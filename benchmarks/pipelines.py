@@ -27,11 +27,13 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 
 #: Seconds per stage: issue 27's budgets (cws, walking and posture "as today or faster": the
-#: stage times of the fresh-clone run it measured; grasp_arm: issue 24's 5 minutes).
+#: stage times of the fresh-clone run it measured; grasp_arm: issue 24's 5 minutes;
+#: grasp_seeds, the per-seed runs of issue 20 written after issue 27: the grasp stage's 5 minutes).
 BUDGET_S: dict[str, float] = {
     "cws": 270.0,
     "walking": 30.0,
     "grasp_scaling": 300.0,
+    "grasp_seeds": 300.0,
     "grasp": 300.0,
     "posture": 240.0,
     "grasp_reachability": 480.0,

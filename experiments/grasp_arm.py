@@ -66,6 +66,13 @@ from cwslib.ik.models import placement
 from cwslib.robots.models import data_path
 from experiments.app import launch, run_app
 from experiments.config import Check, schema_of
+from experiments.grasp_arm_seeds import (
+    ARM_SUMMARIZED,
+    ArmSeedsConfig,
+    arm_seed_paths,
+    collect_arm_seeds,
+)
+from experiments.grasp_seeds_metrics import seeds_metrics
 from experiments.io import log, stage
 
 __all__ = ["ArmGraspConfig", "build_setup", "run"]
@@ -210,6 +217,8 @@ class ArmGraspConfig:
     #: the pybullet hold test of the initial and final grasps (cwslib.grasp_arm.hold)
     hold: HoldSettings = field(default_factory=HoldSettings)
     penetration_depth_m: float = 1e-3
+    #: the per-seed runs (issue 20, :mod:`experiments.grasp_arm_seeds`)
+    seeds: ArmSeedsConfig = field(default_factory=ArmSeedsConfig)
 
     def checks(self) -> list[Check]:
         return [("start.angles_deg", len(self.start.angles_deg) == len(self.robot.tips),
@@ -416,6 +425,9 @@ def metrics_of(res: ArmGraspResult, pen: pd.DataFrame) -> dict:
 def run(cfg: ArmGraspConfig, writer) -> dict:  # noqa: ANN001 - ResultWriter
     """Start, alternation, verification, penetration report, tables, figures."""
     t0 = time.perf_counter()
+    if cfg.seeds.enabled and not cfg.seeds.job:
+        with stage("seeds/check"):  # every per-seed run is there before anything is solved
+            arm_seed_paths(cfg.seeds)
     setup = build_setup(cfg)
     with stage("start"):
         st = tip_start(setup.robot, setup.reference, setup.finger_joints, setup.geometry,
@@ -481,12 +493,20 @@ def run(cfg: ArmGraspConfig, writer) -> dict:  # noqa: ANN001 - ResultWriter
 
         plot_all(writer.tables_dir, writer.figures_dir)
     metrics["total_wall_time_s"] = time.perf_counter() - t0
-    return {k: v for k, v in metrics.items() if v is not None}
+    metrics = {k: v for k, v in metrics.items() if v is not None}
+    if cfg.seeds.enabled and not cfg.seeds.job:
+        with stage("seeds/collect"):
+            seeds = collect_arm_seeds(cfg.seeds, metrics, cfg.seed)
+        writer.table("seeds", seeds)
+        metrics.update(seeds_metrics(seeds, ARM_SUMMARIZED))
+    return metrics
 
 
 @hydra.main(version_base="1.3", config_path="../conf/grasp_arm", config_name="config")
 def main(dcfg: DictConfig) -> None:
-    """Hydra entry point."""
+    """Hydra entry point (a per-seed job, ``seeds.job``, writes into ``<out_dir>/s<seed>``)."""
+    if dcfg.seeds.job:
+        dcfg.out_dir = f"{dcfg.out_dir}/s{dcfg.seed}"
     run_app(dcfg, run, PIPELINE)
 
 

@@ -99,12 +99,13 @@ def collect_seeds(cfg: SeedsConfig, grid: list[tuple[str, int]] | None = None) -
     return pd.DataFrame(rows, columns=["case", "seed", "metric", "value"])
 
 
-def seeds_metrics(df: pd.DataFrame) -> dict:
+def seeds_metrics(df: pd.DataFrame,
+                  summarized: dict[str, tuple[str, ...]] | None = None) -> dict:
     """``seeds.<case>.runs`` and ``seeds.<case>.<metric>.{median,min,max}`` of the
-    :data:`SUMMARIZED` metrics (the metric keys keep their case prefix, e.g.
-    ``seeds.polyhedron.eps_ratio_by_bmi.median``)."""
+    ``summarized`` metrics per case (default :data:`SUMMARIZED`; a metric key loses its
+    ``<case>.`` prefix, e.g. ``seeds.polyhedron.eps_ratio_by_bmi.median``)."""
     out: dict = {}
-    for case, keys in SUMMARIZED.items():
+    for case, keys in (SUMMARIZED if summarized is None else summarized).items():
         sub = df[df["case"] == case]
         if sub.empty:
             continue
@@ -112,7 +113,7 @@ def seeds_metrics(df: pd.DataFrame) -> dict:
         for key in keys:
             v = pd.to_numeric(sub.loc[sub["metric"] == key, "value"]).to_numpy(float)
             if v.size:
-                short = key.split(".", 1)[1]
+                short = key.removeprefix(f"{case}.")
                 out[f"seeds.{case}.{short}.median"] = float(np.median(v))
                 out[f"seeds.{case}.{short}.min"] = float(v.min())
                 out[f"seeds.{case}.{short}.max"] = float(v.max())

@@ -7,6 +7,7 @@ defaults:
   - grasp_arm_schema
   - _self_
   - profile: full      # after _self_: a profile overrides the defaults below
+  - override hydra/launcher: joblib   # the per-seed multirun (sweep/seeds.yaml)
 
 out_dir: results/grasp_arm
 seed: 0
@@ -70,6 +71,11 @@ hold:                            # pybullet hold test (cwslib.grasp_arm.hold.Hol
   slip_m: 5.0e-3
   slip_deg: 5.0
 penetration_depth_m: 1.0e-3      # overlaps reported beyond this depth
+
+seeds:                 # per-seed runs (issue 20): python -m experiments.grasp_arm --multirun
+  enabled: true        #   +sweep=seeds out_dir=results/grasp_arm_seeds (dvc stage grasp_arm_seeds)
+  points_dir: results/grasp_arm_seeds
+  job: false
 
 hydra:
   run:

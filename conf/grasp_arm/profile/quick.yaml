@@ -6,3 +6,5 @@ start:
 alternation:
   max_iterations: 2
   time_limit_s: null
+seeds:
+  enabled: false
