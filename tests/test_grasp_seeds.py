@@ -123,3 +123,43 @@ def test_quick_seed_multirun_writes_one_record_per_job(tmp_path: Path):
         assert r["env.cpu"] and r["run.git_rev"] and r["polyhedron.eps_ratio"] >= 1.0
     df = collect_seeds(SeedsConfig(points_dir=str(out)), [("polyhedron", 0), ("polyhedron", 1)])
     assert isinstance(df, pd.DataFrame) and df["seed"].nunique() == 2
+
+
+def test_arm_seeds_are_collected_with_the_pipelines_own_run(tmp_path: Path):
+    from experiments.grasp_arm_seeds import (
+        ARM_SUMMARIZED,
+        ArmSeedsConfig,
+        arm_seed_grid,
+        collect_arm_seeds,
+    )
+
+    assert arm_seed_grid() == [1, 2, 3, 4]  # with the pipeline's own run: 5
+    for seed, h in ((1, 0.03), (2, 0.01)):
+        path = tmp_path / f"s{seed}" / "metrics.json"
+        path.parent.mkdir(parents=True)
+        path.write_text(json.dumps({"contact_height_final_m": h, "stop_reason": "x",
+                                    "env.cpu": "y"}))
+    cfg = ArmSeedsConfig(points_dir=str(tmp_path))
+    df = collect_arm_seeds(cfg, {"contact_height_final_m": 0.05}, 0, grid=[1, 2])
+    assert sorted(df["seed"]) == [0, 1, 2] and set(df["metric"]) == {"contact_height_final_m"}
+    m = seeds_metrics(df, ARM_SUMMARIZED)
+    assert m["seeds.grasp_arm.runs"] == 3
+    assert m["seeds.grasp_arm.contact_height_final_m.median"] == 0.03
+    assert m["seeds.grasp_arm.contact_height_final_m.max"] == 0.05
+    with pytest.raises(ConfigError, match="experiments.grasp_arm --multirun"):
+        collect_arm_seeds(cfg, {}, 0, grid=[3])
+
+
+@pytest.mark.slow
+def test_quick_arm_seed_job_writes_its_own_folder(tmp_path: Path):
+    out = tmp_path / "arm_seeds"
+    proc = subprocess.run(
+        [sys.executable, "-m", "experiments.grasp_arm", "--multirun", "+sweep=seeds",
+         "profile=quick", "seed=3", f"out_dir={out}", f"hydra.sweep.dir={tmp_path / 'sweep'}"],
+        cwd=tmp_path, env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True,
+        text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    m = json.loads((out / "s3" / "metrics.json").read_text())
+    assert "run.overrides" in m and "seed=3" in m["run.overrides"]
+    assert not any(k.startswith("seeds.") for k in m)  # a job collects nothing
+    assert not (out / "metrics.json").exists()

@@ -1011,9 +1011,11 @@ claims:
   kind: timing
 - id: grasp_arm.grasps_the_middle
   pipeline: grasp_arm
-  metric: contact_height_final_m
-  claim: The optimized arm + hand grasp holds the cylinder around its middle (mean |z| of the contacts
-    at most a quarter of the half-height 0.1 m)
+  metric: seeds.grasp_arm.contact_height_final_m.median
+  claim: 'The optimized arm + hand grasp holds the cylinder around its middle (mean |z| of the contacts
+    at most a quarter of the half-height 0.1 m). Judged on the median of 5 runs (seed 0 the pipeline''s,
+    seeds 1-4 other randomizations of the start''s multi-start IK and of Algorithm 4), so the rule holds
+    in at least 3 of 5; runs: grasp_arm tables/seeds.csv'
   source: Sec. 5.3.5, Fig. 5-21/5-22
   value_source: none
   thesis: 0.0
@@ -1035,20 +1037,23 @@ claims:
   kind: check
 - id: grasp_arm.eps_improves
   pipeline: grasp_arm
-  metric: eps_final
-  claim: The arm + hand grasp quality improves over the alternation (final over initial exact eps)
+  metric: seeds.grasp_arm.eps_ratio.median
+  claim: 'The arm + hand grasp quality improves over the alternation (final over initial exact eps). Judged
+    on the median of 5 runs (seed 0 the pipeline''s, seeds 1-4 other randomizations of the start''s multi-start
+    IK and of Algorithm 4), so the rule holds in at least 3 of 5; runs: grasp_arm tables/seeds.csv'
   source: Sec. 5.3.5, Fig. 5-23
   value_source: none
   thesis: null
   check: ge
   threshold: 1.000001
-  over: eps_initial
   unit: ratio
   kind: claim
 - id: grasp_arm.sos_below_exact
   pipeline: grasp_arm
-  metric: sos_excess_rel_max
-  claim: 'Arm grasp: the SOS bound stays below the exact eps (Eq. 5.41)'
+  metric: seeds.grasp_arm.sos_excess_rel_max.max
+  claim: 'Arm grasp: the SOS bound stays below the exact eps (Eq. 5.41). Judged on the largest value over
+    5 runs (seed 0 the pipeline''s, seeds 1-4 other randomizations), so the rule holds in every run; runs:
+    grasp_arm tables/seeds.csv'
   source: Sec. 5.3.5, Fig. 5-23
   value_source: none (a theorem)
   thesis: 0.0
@@ -1058,9 +1063,11 @@ claims:
   kind: claim
 - id: grasp_arm.fingertips_on_cylinder
   pipeline: grasp_arm
-  metric: fk_contact_error_max_m
+  metric: seeds.grasp_arm.fk_contact_error_max_m.max
   claim: 'Arm grasp: at every accepted iteration pinocchio FK of the recovered joint angles puts the fingertips
-    on the cylinder (converged BMIs are kinematically consistent)'
+    on the cylinder (converged BMIs are kinematically consistent). Judged on the largest value over 5
+    runs (seed 0 the pipeline''s, seeds 1-4 other randomizations), so the rule holds in every run; runs:
+    grasp_arm tables/seeds.csv'
   source: Sec. 5.2.2, 5.3.5; App. A.3, Lemma 3
   value_source: none
   thesis: 0.0
