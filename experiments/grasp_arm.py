@@ -176,6 +176,9 @@ class StartConfig:
     heights_m: list[float] = field(default_factory=lambda: [0.06, 0.08, 0.05])
     target_weight: float = 0.3
     starts: int = 12
+    #: seed of the multi-start least squares; ``None``: the pipeline's ``seed`` (the per-seed
+    #: runs hold it at 0, so they share the tip start and differ in Algorithm 4 only)
+    seed: int | None = None
 
     def checks(self) -> list[Check]:
         return [("heights_m", len(self.heights_m) == len(self.angles_deg),
@@ -433,7 +436,8 @@ def run(cfg: ArmGraspConfig, writer) -> dict:  # noqa: ANN001 - ResultWriter
         st = tip_start(setup.robot, setup.reference, setup.finger_joints, setup.geometry,
                        cfg.start.angles_deg, cfg.start.heights_m,
                        target_weight=cfg.start.target_weight, starts=cfg.start.starts,
-                       seed=cfg.seed, balls=setup.balls,
+                       seed=cfg.seed if cfg.start.seed is None else cfg.start.seed,
+                       balls=setup.balls,
                        margin=cfg.alternation.collision_margin_m)
     if st.distance_error_m > 1e-4:
         raise SolverError("grasp_arm start", "not touching",

@@ -1,14 +1,15 @@
 """Per-seed runs of the arm grasp (issue 20): Algorithm 1 with the kinematic BMI from 5 seeds.
 
-The seed randomizes the start's multi-start IK and Algorithm 4's directions in every contact
-step, so one run of the arm grasp is one draw of a sequential SDP that is sensitive to the last
-bits of floating point. The multirun ``python -m experiments.grasp_arm --multirun +sweep=seeds
-out_dir=results/grasp_arm_seeds`` (grid in ``conf/grasp_arm/sweep/seeds.yaml``, seeds 1-4;
-the dvc stage ``grasp_arm_seeds``) runs the whole pipeline per seed into
-``<out_dir>/s<seed>/``; the pipeline's own run is seed 0 and collects the others
-(:func:`collect_arm_seeds`) into ``tables/seeds.csv`` (``case,seed,metric,value``) and the
-metrics ``seeds.grasp_arm.<metric>.{median,min,max}``, ``seeds.grasp_arm.runs``. A claim row
-judged on the median of 5 runs holds exactly when its rule holds in at least 3 of 5.
+The seed randomizes Algorithm 4's directions in every contact step (the per-seed runs keep the
+pipeline's tip start: ``start.seed`` 0), so one run of the arm grasp is one draw of a
+sequential SDP that is sensitive to the last bits of floating point. The multirun
+``python -m experiments.grasp_arm --multirun +sweep=seeds out_dir=results/grasp_arm_seeds``
+(grid in ``conf/grasp_arm/sweep/seeds.yaml``, seeds 1-4; the dvc stage ``grasp_arm_seeds``)
+runs the whole pipeline per seed into ``<out_dir>/s<seed>/``; the pipeline's own run is seed 0
+and collects the others (:func:`collect_arm_seeds`) into ``tables/seeds.csv``
+(``case,seed,metric,value``) and the metrics ``seeds.grasp_arm.<metric>.{median,min,max}``,
+``seeds.grasp_arm.runs``. A claim row judged on the median of 5 runs holds exactly when its
+rule holds in at least 3 of 5.
 """
 
 from __future__ import annotations

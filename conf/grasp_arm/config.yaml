@@ -42,6 +42,7 @@ start:                           # the "tip" grasp (Fig. 5-21): fingertip target
   heights_m: [0.06, 0.08, 0.05]
   target_weight: 0.3
   starts: 12
+  seed: null           # of the multi-start least squares (null: the pipeline's seed)
 alternation:                     # thesis code: res_tol 0.001 / 150 its in the contact step,
   max_iterations: 50             # alpha 0.05, up to 50 alternations
   bmi_tol: 1.0e-3

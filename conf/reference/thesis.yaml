@@ -1014,8 +1014,8 @@ claims:
   metric: seeds.grasp_arm.contact_height_final_m.median
   claim: 'The optimized arm + hand grasp holds the cylinder around its middle (mean |z| of the contacts
     at most a quarter of the half-height 0.1 m). Judged on the median of 5 runs (seed 0 the pipeline''s,
-    seeds 1-4 other randomizations of the start''s multi-start IK and of Algorithm 4), so the rule holds
-    in at least 3 of 5; runs: grasp_arm tables/seeds.csv'
+    seeds 1-4 the same tip start with other randomizations of Algorithm 4), so the rule holds in at least
+    3 of 5; runs: grasp_arm tables/seeds.csv'
   source: Sec. 5.3.5, Fig. 5-21/5-22
   value_source: none
   thesis: 0.0
@@ -1039,8 +1039,8 @@ claims:
   pipeline: grasp_arm
   metric: seeds.grasp_arm.eps_ratio.median
   claim: 'The arm + hand grasp quality improves over the alternation (final over initial exact eps). Judged
-    on the median of 5 runs (seed 0 the pipeline''s, seeds 1-4 other randomizations of the start''s multi-start
-    IK and of Algorithm 4), so the rule holds in at least 3 of 5; runs: grasp_arm tables/seeds.csv'
+    on the median of 5 runs (seed 0 the pipeline''s, seeds 1-4 the same tip start with other randomizations
+    of Algorithm 4), so the rule holds in at least 3 of 5; runs: grasp_arm tables/seeds.csv'
   source: Sec. 5.3.5, Fig. 5-23
   value_source: none
   thesis: null
