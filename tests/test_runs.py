@@ -90,10 +90,13 @@ def test_a_quick_run_from_the_repository_leaves_results_alone(tmp_path: Path):
 @pytest.mark.slow
 def test_an_interrupt_exits_130_and_says_so(tmp_path: Path):
     out = tmp_path / "results" / "cws"
+    # The child gets SIGINT's default disposition: a test run started in the background (`cmd &`
+    # in a script, nohup) inherits SIGINT ignored, and Python keeps an ignored SIGINT ignored.
     proc = subprocess.Popen([sys.executable, "-m", "experiments.cws", "profile=quick",
                              f"out_dir={out}", f"hydra.run.dir={tmp_path / 'run'}"],
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True)
+                            text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert proc.stdout is not None
     lines = []
     deadline = time.time() + 300
