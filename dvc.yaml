@@ -155,6 +155,7 @@ stages:
       - experiments/grasp_seeds.py
       - experiments/grasp_seeds_metrics.py
       - experiments/grasp.py
+      - experiments/parallel.py
       - experiments/grasp_scaling_metrics.py
       - experiments/trends.py
       - experiments/grasp_common.py
@@ -195,6 +196,7 @@ stages:
       - cwslib/settings.py
       - experiments/__init__.py
       - experiments/grasp.py
+      - experiments/parallel.py
       - experiments/grasp_scaling_metrics.py
       - experiments/grasp_seeds_metrics.py
       - experiments/trends.py

@@ -16,9 +16,7 @@ collected into ``scaling.csv`` (Fig. 5-9 to 5-11). Figures: :mod:`experiments.pl
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
 
 import hydra
 import numpy as np
@@ -54,6 +52,7 @@ from experiments.grasp_scaling_metrics import (
 )
 from experiments.grasp_seeds_metrics import SeedsConfig, collect_seeds, seeds_metrics
 from experiments.io import ResultWriter, progress, stage
+from experiments.parallel import Task, run_cases
 
 __all__ = ["GraspConfig", "run", "THESIS_STEP2", "bmi_only_history", "facet_metrics",
            "soc_exact_rows", "soc_exact_metrics", "diamond_alternation_metrics"]
@@ -512,35 +511,15 @@ def _sphere_soc_case(sphere: Sphere, start: list[Contact], kwargs: dict) -> tupl
     return res, soc_exact_rows(res, sphere), even
 
 
-def _staged(name: str, fn: Callable[..., Any], args: tuple, kwargs: dict) -> tuple[str, Any]:
-    """``(name, fn(*args, **kwargs))`` inside :func:`stage` (a worker's task)."""
-    with stage(name):
-        return name, fn(*args, **kwargs)
-
-
-def run_cases(tasks: dict[str, tuple[Callable[..., Any], tuple, dict]],
-              n_jobs: int) -> dict[str, Any]:
-    """Run independent ``name -> (fn, args, kwargs)`` tasks on ``n_jobs`` worker processes
-    (joblib's loky backend, :data:`LONGEST_FIRST` order; ``n_jobs=1``: one after the other in
-    this process) and return their results by name, in the order of ``tasks``."""
-    from joblib import Parallel, delayed
-
-    rank = {name: k for k, name in enumerate(LONGEST_FIRST)}
-    order = sorted(tasks, key=lambda name: rank.get(name, len(rank)))
-    jobs = (delayed(_staged)(name, *tasks[name]) for name in order)
-    runner = Parallel(n_jobs=min(n_jobs, len(tasks)) or 1, return_as="generator_unordered")
-    done = dict(progress(runner(jobs), "grasp optimizations", total=len(tasks)))
-    return {name: done[name] for name in tasks}
-
-
 def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
                   writer: ResultWriter, metrics: dict) -> None:
     """Algorithm 1 on the sphere (both cone models, Fig. 5-14 to 5-17) and Algorithm 2 on
     the diamond (Fig. 5-18 to 5-20), independent of each other and run on ``cfg.n_jobs``
-    processes (:func:`run_cases`): contact tables, metrics and ``iterations.csv``."""
+    processes (:func:`experiments.parallel.run_cases`): contact tables, metrics and
+    ``iterations.csv``."""
     sphere = geometries()["sphere"][0]
     diamond = geometries()["polyhedron"][0]
-    tasks: dict[str, tuple[Callable[..., Any], tuple, dict]] = {
+    tasks: dict[str, Task] = {
         "optimum": (optimum_metrics, (cfg, sphere), {})}
     for case, start, kwargs in sphere_cases(cfg, found, sphere):
         tasks[case] = ((_sphere_soc_case, (sphere, start, kwargs), {}) if case == "sphere_soc"
@@ -556,7 +535,7 @@ def optimizations(cfg: OptimizationConfig, found: dict[str, list[Contact]],
             tasks["polyhedron_alternation"] = (bilinear_alternation,
                                                (diamond, start, POLYHEDRON_Q_W),
                                                {**limits, **THESIS_STEP2})
-    out = run_cases(tasks, cfg.n_jobs)
+    out = run_cases(tasks, cfg.n_jobs, LONGEST_FIRST, "grasp optimizations")
     metrics.update(out.pop("optimum"))
     if "polyhedron_psd" in out:
         metrics.update(out.pop("polyhedron_psd"))
